@@ -1,0 +1,1 @@
+pretouch_add_subdirectories()

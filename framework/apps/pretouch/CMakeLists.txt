@@ -1,0 +1,3 @@
+add_executable(pretouch_cli main.cpp commands_plugins.cpp commands_validate.cpp)
+set_target_properties(pretouch_cli PROPERTIES OUTPUT_NAME pretouch INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+target_link_libraries(pretouch_cli PRIVATE pretouch::framework)

@@ -1,0 +1,33 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "pretouch/engine/engine.hpp"
+
+namespace pretouch::cli {
+
+/// Exit codes of the command.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;     ///< Ran, but the work failed (a fault, a bad file).
+inline constexpr int kExitBadConfig = 2;   ///< The config or the arguments are invalid.
+
+/// Options every subcommand that loads plugins shares.
+struct PluginOptions {
+  std::vector<std::string> plugin_dirs;
+  bool allow_plugin_dirs = false;
+  void add(CLI::App& app);
+  PluginPolicy policy() const { return PluginPolicy{plugin_dirs, allow_plugin_dirs}; }
+  std::vector<std::string> directories() const;
+};
+
+/// Each subcommand registers itself; `run` holds its exit code once CLI11 has parsed.
+void addPluginsCommand(CLI::App& app, int& exit_code);
+void addValidateCommand(CLI::App& app, int& exit_code);
+
+/// Prints every diagnostic of a ConfigError, one per line, to stderr.
+void printDiagnostics(const ConfigError& e);
+
+}  // namespace pretouch::cli

@@ -1,0 +1,84 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pretouch/config/config_node.hpp"
+#include "pretouch/config/params.hpp"
+#include "pretouch/core/gripper.hpp"
+#include "pretouch/map/occupancy_map.hpp"
+#include "pretouch/plugin/abi.hpp"
+
+namespace pretouch {
+
+class PluginRegistry;
+
+/// One plugin as a config names it: `{name: weighted_pca, params: {...}}`.
+struct PluginConfig {
+  PluginKind kind = PluginKind::shape_prior;
+  std::string name;        ///< Empty if the section is absent (the plugin is not used).
+  ParamSet params;         ///< Validated against the plugin's schema, defaults filled in.
+  SourceMark mark;         ///< Where the section starts.
+  std::string key_path;    ///< "planner", "priors[1]", ...
+  bool enabled() const { return !name.empty(); }
+};
+
+/// Bounds of Algorithm 1 and the probing constants.
+struct LoopConfig {
+  int max_iterations = 10;
+  int max_probes = 10;
+  double time_budget_s = 600.0;
+  double stability_threshold = 0.7;     ///< s_t of the paper.
+  bool best_effort_grasp = false;       ///< At the bound, grasp the best candidate anyway.
+  double probe_backoff_m = 0.05;        ///< Pretouch pose stands this far from the contact area.
+  double probe_overshoot_m = 0.02;      ///< Travel past the contact area.
+  double probe_speed_m_per_s = 0.0047;  ///< About 0.2 mm per sensor update at 23 Hz.
+  int max_candidates = 5;               ///< Candidates tried per iteration when one is unreachable.
+};
+
+/// A research comparison: each variant overrides parts of the base config; each runs on every
+/// scene for `trials_per_scene` trials.
+struct ExperimentVariant {
+  std::string name;
+  ConfigNode overrides;  ///< Merged over the base config.
+};
+struct ExperimentConfig {
+  std::string name;
+  std::vector<std::string> scenes;  ///< Paths to scene files (resolved).
+  int trials_per_scene = 0;
+  std::uint64_t seed = 1;
+  std::vector<ExperimentVariant> variants;
+  bool enabled() const { return !scenes.empty(); }
+};
+
+/// A whole validated configuration. Copyable value.
+struct Config {
+  std::string file;                   ///< The top-level file it came from.
+  std::vector<std::string> plugin_dirs;  ///< Resolved; only trusted ones are used (see docs).
+  OccupancyMapParams map;
+  Box workspace;                      ///< World frame; min == max means no crop.
+  GripperModel gripper;
+  PluginConfig hardware, depth_sensor, planner, stability, pretouch_sensor, motion;
+  std::vector<PluginConfig> priors;   ///< Applied in this order.
+  PriorRule prior_rule = PriorRule::set;
+  LoopConfig loop;
+  ExperimentConfig experiment;
+  std::uint64_t seed = 1;
+  ConfigNode tree;                    ///< The merged document, for experiments and records.
+};
+
+/// Reads, merges and validates a config against the plugins `registry` knows. Collects every
+/// problem and throws ConfigError with all of them; returns a Config only when there are none.
+PRETOUCH_API Config loadConfig(const std::string& path, const PluginRegistry& registry);
+/// The same from an already merged tree (experiments merge variants first).
+PRETOUCH_API Config buildConfig(const ConfigNode& tree, const std::string& file,
+                                const PluginRegistry& registry);
+
+/// Validates one `params` map against a schema; appends problems to `diagnostics`.
+PRETOUCH_API ParamSet validateParams(const ConfigNode* params, const ParamSchema& schema,
+                                     const std::string& plugin_name, const std::string& key_path,
+                                     const SourceMark& section_mark,
+                                     std::vector<Diagnostic>& diagnostics);
+
+}  // namespace pretouch

@@ -1,0 +1,113 @@
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <unordered_set>
+#include <utility>
+#include <vector>
+
+#include <octomap/OcTree.h>
+
+#include "pretouch/core/cloud.hpp"
+#include "pretouch/core/export.hpp"
+#include "pretouch/core/pose.hpp"
+
+namespace pretouch {
+
+/// Sensor-model and clamping parameters of the map (defaults: the paper's Kinect model, which
+/// are OctoMap's own defaults).
+struct OccupancyMapParams {
+  double resolution_m = 0.005;
+  double p_hit = 0.7;
+  double p_miss = 0.4;
+  double clamp_min = 0.1192;
+  double clamp_max = 0.971;
+};
+
+/// How a shape prior's inferred probability meets what the map already holds for a cell.
+enum class PriorRule {
+  /// The paper: the cell takes the inferred probability, l = logit(p). Within one batch a cell
+  /// written several times takes the largest p. Applies only to cells that no sensor has updated
+  /// in a way that says "free" or "occupied" more strongly: a cell whose current probability is
+  /// further from 0.5 than the inferred one keeps its value. So a prior never overrides a sensed
+  /// free cell and never lowers a sensed occupied cell.
+  set,
+  /// The authors' later code: l += logit(p), clamped.
+  add_log_odds,
+};
+PRETOUCH_API const char* toString(PriorRule r);
+
+using CellKey = octomap::OcTreeKey;
+/// A set of cells (std::unordered_set: OctoMap's own KeySet is a tr1 set without initializer lists).
+using CellKeySet = std::unordered_set<octomap::OcTreeKey, octomap::OcTreeKey::KeyHash>;
+
+/// The probabilistic occupancy grid of the scene over `octomap::OcTree`. Cells nobody has written
+/// are unknown (p = 0.5). Not thread-safe for writes; const methods may run concurrently while
+/// nobody writes. Move-only (the tree can be large).
+class PRETOUCH_API OccupancyMap {
+ public:
+  explicit OccupancyMap(const OccupancyMapParams& params = {});
+  ~OccupancyMap();
+  OccupancyMap(OccupancyMap&&) noexcept;
+  OccupancyMap& operator=(OccupancyMap&&) noexcept;
+  OccupancyMap(const OccupancyMap&) = delete;
+  OccupancyMap& operator=(const OccupancyMap&) = delete;
+
+  const OccupancyMapParams& params() const { return params_; }
+  double resolution() const { return params_.resolution_m; }
+
+  // ---- keys and coordinates ----
+  /// False if `x` lies outside the tree's addressable volume (about +-163 m at 5 mm).
+  bool keyOf(const Vec3& x, CellKey* key) const;
+  Vec3 centreOf(const CellKey& key) const;
+
+  // ---- batched updates: compute key sets first, then apply once per cell ----
+  /// One scan: every key in `occupied` gets a hit, every key in `free` that is not also in
+  /// `occupied` gets a miss (occupied wins, as in OctoMap's insertPointCloud). Returns the number
+  /// of cells updated.
+  std::size_t applyScan(const CellKeySet& free, const CellKeySet& occupied);
+  /// One update with an explicit inverse-model probability per cell (pretouch sensors): each
+  /// key's log-odds moves by logit(p), clamped. Keys repeated in the list are applied once, with
+  /// the probability furthest from 0.5.
+  std::size_t applyProbabilities(const std::vector<std::pair<CellKey, double>>& cells);
+  /// A shape prior's inferred probabilities, combined by `rule` (see PriorRule). Returns the
+  /// number of cells whose value changed.
+  std::size_t applyPrior(const std::vector<std::pair<CellKey, double>>& cells, PriorRule rule);
+
+  // ---- queries ----
+  /// Occupancy probability of the cell containing `x` (0.5 if unknown).
+  double probability(const Vec3& x) const;
+  double probability(const CellKey& key) const;
+  /// True if some update has written the cell.
+  bool known(const CellKey& key) const;
+  std::size_t knownCells() const;
+  std::size_t cellsAbove(double min_p) const;
+  /// Leaf cells with p >= min_p, each with its probability (the planners' input).
+  ProbabilisticCloud probabilisticCloud(double min_p = 0.5) const;
+
+  // ---- export ----
+  /// `.bt` (binary, max-likelihood) or `.ot` (full probabilities), chosen by extension; octovis
+  /// opens both. Throws pretouch::Error on failure.
+  void save(const std::string& path) const;
+  /// Loads a `.bt` or `.ot` written by save(). Throws pretouch::Error on failure.
+  static OccupancyMap load(const std::string& path, const OccupancyMapParams& params = {});
+
+  /// The underlying tree, for readers such as FCL's OcTree (which keeps a shared pointer to it:
+  /// do not update the map while such a reader runs).
+  std::shared_ptr<const octomap::OcTree> tree() const { return tree_; }
+
+ private:
+  OccupancyMapParams params_;
+  std::shared_ptr<octomap::OcTree> tree_;
+};
+
+/// Writes a probabilistic cloud as an ASCII PCD (fields x y z intensity, intensity = p), which
+/// pcl_viewer and CloudCompare colour by probability. Throws pretouch::Error on failure.
+PRETOUCH_API void savePcd(const ProbabilisticCloud& cloud, const std::string& path);
+
+/// log(p / (1 - p)).
+inline double logit(double p) { return std::log(p / (1.0 - p)); }
+inline double sigmoid(double l) { return 1.0 / (1.0 + std::exp(-l)); }
+
+}  // namespace pretouch

@@ -1,0 +1,451 @@
+#include "pretouch/config/config.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "pretouch/engine/plugin_registry.hpp"
+
+namespace fs = std::filesystem;
+
+namespace pretouch {
+namespace {
+
+using Diags = std::vector<Diagnostic>;
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+  return s.empty() ? "(none)" : s;
+}
+
+std::string kindPhrase(PluginKind k) {
+  switch (k) {
+    case PluginKind::shape_prior: return "shape prior";
+    case PluginKind::grasp_planner: return "grasp planner";
+    case PluginKind::stability_metric: return "stability metric";
+    case PluginKind::depth_sensor: return "depth sensor model";
+    case PluginKind::pretouch_sensor: return "pretouch sensor model";
+    case PluginKind::hardware: return "hardware plugin";
+    case PluginKind::motion_checker: return "motion checker";
+  }
+  return "plugin";
+}
+
+bool parseReal(const std::string& s, double* out) {
+  if (s == ".inf" || s == "+.inf" || s == ".Inf") return *out = INFINITY, true;
+  if (s == "-.inf" || s == "-.Inf") return *out = -INFINITY, true;
+  if (s.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(s.c_str(), &end);
+  if (errno != 0 || end != s.c_str() + s.size() || std::isnan(v)) return false;
+  *out = v;
+  return true;
+}
+
+bool parseInt(const std::string& s, std::int64_t* out) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(s.c_str(), &end, 10);
+  if (errno != 0 || end != s.c_str() + s.size()) return false;
+  *out = v;
+  return true;
+}
+
+bool parseBool(const std::string& s, bool* out) {
+  if (s == "true" || s == "True" || s == "TRUE") return *out = true, true;
+  if (s == "false" || s == "False" || s == "FALSE") return *out = false, true;
+  return false;
+}
+
+std::string rangeText(double min, double max, const std::string& unit) {
+  std::ostringstream os;
+  os << "[" << formatValue(min) << ", " << formatValue(max) << "]";
+  if (!unit.empty()) os << " " << unit;
+  return os.str();
+}
+
+std::string resolvePath(const std::string& value, const ConfigNode& node) {
+  fs::path p(value);
+  if (p.is_relative() && !node.directory().empty()) p = fs::path(node.directory()) / p;
+  return p.lexically_normal().string();
+}
+
+/// Converts one YAML value to a parameter of `spec`; reports what is wrong.
+bool convertValue(const ConfigNode& v, const ParamSpec& spec, const std::string& path, Diags& d,
+                  ParamValue* out) {
+  auto fail = [&](const std::string& what) {
+    d.push_back({v.mark, path, what});
+    return false;
+  };
+  const std::string unit = spec.unit.empty() ? "" : " (" + spec.unit + ")";
+  auto checkRange = [&](double x) {
+    if (x < spec.min || x > spec.max)
+      return fail(formatValue(x) + " is out of range " + rangeText(spec.min, spec.max, spec.unit));
+    return true;
+  };
+  switch (spec.type) {
+    case ParamType::real: {
+      double x;
+      if (!v.isScalar() || !parseReal(v.scalar, &x))
+        return fail("expected a real number" + unit + ", got " + (v.isScalar() ? "'" + v.scalar + "'" : "a " + std::string(v.isMap() ? "map" : v.isSequence() ? "list" : "null")));
+      if (!checkRange(x)) return false;
+      *out = x;
+      return true;
+    }
+    case ParamType::integer: {
+      std::int64_t x;
+      if (!v.isScalar() || !parseInt(v.scalar, &x))
+        return fail("expected an integer, got " + (v.isScalar() ? "'" + v.scalar + "'" : std::string("a non-scalar")));
+      if (!checkRange(static_cast<double>(x))) return false;
+      *out = x;
+      return true;
+    }
+    case ParamType::boolean: {
+      bool x;
+      if (!v.isScalar() || !parseBool(v.scalar, &x))
+        return fail("expected true or false, got " + (v.isScalar() ? "'" + v.scalar + "'" : std::string("a non-scalar")));
+      *out = x;
+      return true;
+    }
+    case ParamType::string:
+    case ParamType::path: {
+      if (!v.isScalar()) return fail("expected a string");
+      if (!spec.choices.empty()) {
+        bool ok = false;
+        for (const auto& c : spec.choices) ok = ok || c == v.scalar;
+        if (!ok) {
+          const std::string near = closestMatch(v.scalar, spec.choices);
+          return fail("'" + v.scalar + "' is not one of: " + joinNames(spec.choices) +
+                      (near.empty() ? "" : "; did you mean '" + near + "'?"));
+        }
+      }
+      *out = spec.type == ParamType::path ? resolvePath(v.scalar, v) : v.scalar;
+      return true;
+    }
+    case ParamType::real_list: {
+      if (!v.isSequence()) return fail("expected a list of real numbers" + unit);
+      std::vector<double> xs;
+      for (const auto& item : v.items) {
+        double x;
+        if (!item.isScalar() || !parseReal(item.scalar, &x)) {
+          d.push_back({item.mark, path, "expected a real number in the list" + unit});
+          return false;
+        }
+        xs.push_back(x);
+      }
+      *out = xs;
+      return true;
+    }
+  }
+  return false;
+}
+
+/// Reads the fixed keys of a framework section and reports unknown ones.
+class SectionReader {
+ public:
+  SectionReader(const ConfigNode* node, std::string path, Diags& d) : node_(node), path_(std::move(path)), d_(d) {
+    if (node_ && !node_->isMap() && !node_->isNull()) {
+      d_.push_back({node_->mark, path_, "expected a map of keys"});
+      node_ = nullptr;
+    }
+  }
+  template <class T>
+  void real(const char* key, T& out, double min, double max, const char* unit = "") {
+    ParamSpec s = realParam(key, 0.0, unit, min, max, "");
+    ParamValue v;
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) out = static_cast<T>(std::get<double>(v));
+  }
+  template <class T>
+  void integer(const char* key, T& out, double min, double max) {
+    ParamSpec s = intParam(key, 0, min, max, "");
+    ParamValue v;
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) out = static_cast<T>(std::get<std::int64_t>(v));
+  }
+  void boolean(const char* key, bool& out) {
+    ParamSpec s = boolParam(key, false, "");
+    ParamValue v;
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) out = std::get<bool>(v);
+  }
+  void text(const char* key, std::string& out, std::vector<std::string> choices = {}) {
+    ParamSpec s = stringParam(key, "", std::move(choices), "");
+    ParamValue v;
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) out = std::get<std::string>(v);
+  }
+  void vec3(const char* key, Vec3& out, const char* unit) {
+    ParamSpec s = realListParam(key, {}, unit, "");
+    ParamValue v;
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) {
+      const auto& xs = std::get<std::vector<double>>(v);
+      if (xs.size() != 3) d_.push_back({n->mark, sub(key), "expected 3 numbers [x, y, z]"});
+      else out = Vec3(xs[0], xs[1], xs[2]);
+    }
+  }
+  /// A key handled elsewhere; marks it known and returns it.
+  const ConfigNode* take(const char* key) {
+    known_.push_back(key);
+    return node_ ? node_->find(key) : nullptr;
+  }
+  std::string sub(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  /// Reports every key nobody took, with a suggestion.
+  void finish() {
+    if (!node_) return;
+    for (const auto& [key, value] : node_->entries) {
+      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
+      const std::string near = closestMatch(key, known_);
+      d_.push_back({value.key_mark, sub(key),
+                    std::string(path_.empty() ? "unknown section" : "unknown key") +
+                        (near.empty() ? "; known: " + joinNames(known_) : "; did you mean '" + near + "'?")});
+    }
+  }
+
+ private:
+  const ConfigNode* node_;
+  std::string path_;
+  Diags& d_;
+  std::vector<std::string> known_;
+};
+
+PluginConfig readPlugin(const ConfigNode* node, PluginKind kind, const std::string& path,
+                        const PluginRegistry& registry, Diags& d) {
+  PluginConfig pc;
+  pc.kind = kind;
+  pc.key_path = path;
+  if (!node || node->isNull()) return pc;
+  pc.mark = node->key_mark;
+  if (node->isScalar()) {  // shorthand: `planner: weighted_pca`
+    ConfigNode expanded;
+    expanded.kind = ConfigNode::Kind::map;
+    expanded.mark = node->mark;
+    expanded.key_mark = node->key_mark;
+    expanded.entries.emplace_back("name", *node);
+    return readPlugin(&expanded, kind, path, registry, d);
+  }
+  SectionReader r(node, path, d);
+  r.text("name", pc.name);
+  const ConfigNode* params = r.take("params");
+  r.finish();
+  if (!node->isMap()) return pc;
+  const ConfigNode* name_node = node->find("name");
+  if (!name_node) {
+    d.push_back({node->key_mark, path + ".name", "missing; name the " + kindPhrase(kind) + " to use (available: " +
+                                                     joinNames(registry.names(kind)) + ")"});
+    return pc;
+  }
+  const PluginInfo* info = registry.find(kind, pc.name);
+  if (!info) {
+    const auto names = registry.names(kind);
+    const std::string near = closestMatch(pc.name, names);
+    d.push_back({name_node->mark, path + ".name",
+                 "no " + kindPhrase(kind) + " '" + pc.name + "'; available: " + joinNames(names) +
+                     (near.empty() ? "" : "; did you mean '" + near + "'?")});
+    return pc;
+  }
+  pc.params = validateParams(params, info->schema, pc.name, path + ".params", node->key_mark, d);
+  return pc;
+}
+
+void readMap(const ConfigNode* node, OccupancyMapParams& m, Diags& d) {
+  SectionReader r(node, "map", d);
+  r.real("resolution_m", m.resolution_m, 0.001, 0.1, "m");
+  r.real("p_hit", m.p_hit, 0.5, 1.0);
+  r.real("p_miss", m.p_miss, 0.0, 0.5);
+  r.real("clamp_min", m.clamp_min, 0.0, 0.5);
+  r.real("clamp_max", m.clamp_max, 0.5, 1.0);
+  r.finish();
+  if (node && (m.p_hit <= 0.5 || m.p_hit >= 1.0 || m.p_miss <= 0.0 || m.p_miss >= 0.5))
+    d.push_back({node->key_mark, "map", "p_hit must lie in (0.5, 1) and p_miss in (0, 0.5)"});
+}
+
+void readGripper(const ConfigNode* node, GripperModel& g, Diags& d) {
+  SectionReader r(node, "gripper", d);
+  r.vec3("palm_min_m", g.palm.min_m, "m");
+  r.vec3("palm_max_m", g.palm.max_m, "m");
+  r.real("finger_start_x_m", g.finger_start_x_m, 0.0, 1.0, "m");
+  r.real("finger_end_x_m", g.finger_end_x_m, 0.0, 1.0, "m");
+  r.real("finger_thickness_m", g.finger_thickness_m, 0.001, 0.2, "m");
+  r.real("finger_height_m", g.finger_height_m, 0.001, 0.2, "m");
+  r.real("pad_centre_x_m", g.pad_centre_x_m, 0.0, 1.0, "m");
+  r.real("pad_length_m", g.pad_length_m, 0.001, 0.2, "m");
+  r.real("pad_height_m", g.pad_height_m, 0.001, 0.2, "m");
+  r.real("min_opening_m", g.min_opening_m, 0.0, 0.5, "m");
+  r.real("max_opening_m", g.max_opening_m, 0.001, 0.5, "m");
+  r.real("tool_point_x_m", g.tool_point_x_m, 0.0, 1.0, "m");
+  r.real("pregrasp_backoff_m", g.pregrasp_backoff_m, 0.0, 1.0, "m");
+  r.finish();
+  if (node && g.finger_end_x_m <= g.finger_start_x_m)
+    d.push_back({node->key_mark, "gripper", "finger_end_x_m must exceed finger_start_x_m"});
+  if (node && g.max_opening_m <= g.min_opening_m)
+    d.push_back({node->key_mark, "gripper", "max_opening_m must exceed min_opening_m"});
+}
+
+void readLoop(const ConfigNode* node, LoopConfig& l, Diags& d) {
+  SectionReader r(node, "loop", d);
+  r.integer("max_iterations", l.max_iterations, 1, 1000);
+  r.integer("max_probes", l.max_probes, 0, 1000);
+  r.real("time_budget_s", l.time_budget_s, 0.0, 86400.0, "s");
+  r.real("stability_threshold", l.stability_threshold, 0.0, 1.0);
+  r.boolean("best_effort_grasp", l.best_effort_grasp);
+  r.real("probe_backoff_m", l.probe_backoff_m, 0.0, 0.5, "m");
+  r.real("probe_overshoot_m", l.probe_overshoot_m, 0.0, 0.2, "m");
+  r.real("probe_speed_m_per_s", l.probe_speed_m_per_s, 1e-4, 1.0, "m/s");
+  r.integer("max_candidates", l.max_candidates, 1, 100);
+  r.finish();
+}
+
+std::vector<std::string> readPathList(const ConfigNode* node, const std::string& path, Diags& d) {
+  std::vector<std::string> out;
+  if (!node || node->isNull()) return out;
+  if (!node->isSequence()) {
+    d.push_back({node->mark, path, "expected a list of paths"});
+    return out;
+  }
+  for (const auto& item : node->items) {
+    if (!item.isScalar()) d.push_back({item.mark, path, "expected a path"});
+    else out.push_back(resolvePath(item.scalar, item));
+  }
+  return out;
+}
+
+void readExperiment(const ConfigNode* node, const ConfigNode& tree, const std::string& file,
+                    const PluginRegistry& registry, ExperimentConfig& e, Diags& d) {
+  if (!node) return;
+  SectionReader r(node, "experiment", d);
+  r.text("name", e.name);
+  e.scenes = readPathList(r.take("scenes"), "experiment.scenes", d);
+  r.integer("trials_per_scene", e.trials_per_scene, 1, 100000);
+  r.integer("seed", e.seed, 0, 9.0e15);
+  const ConfigNode* variants = r.take("variants");
+  r.finish();
+  for (const auto& s : e.scenes)
+    if (!fs::exists(s)) d.push_back({node->key_mark, "experiment.scenes", "scene file '" + s + "' does not exist"});
+  if (!variants) return;
+  if (!variants->isSequence()) {
+    d.push_back({variants->mark, "experiment.variants", "expected a list of {name, overrides}"});
+    return;
+  }
+  for (std::size_t i = 0; i < variants->items.size(); ++i) {
+    const ConfigNode& v = variants->items[i];
+    const std::string vpath = "experiment.variants[" + std::to_string(i) + "]";
+    ExperimentVariant ev;
+    SectionReader vr(&v, vpath, d);
+    vr.text("name", ev.name);
+    const ConfigNode* overrides = vr.take("overrides");
+    vr.finish();
+    if (ev.name.empty()) d.push_back({v.mark, vpath + ".name", "missing; give every variant a name"});
+    if (overrides) {
+      if (!overrides->isMap()) {
+        d.push_back({overrides->mark, vpath + ".overrides", "expected a map of config sections"});
+        continue;
+      }
+      ev.overrides = *overrides;
+      // A variant must itself be a valid config: check it now, not hours into a run.
+      ConfigNode merged = tree;
+      merged.entries.erase(std::remove_if(merged.entries.begin(), merged.entries.end(),
+                                          [](const auto& en) { return en.first == "experiment"; }),
+                           merged.entries.end());
+      mergeInto(merged, *overrides);
+      try {
+        buildConfig(merged, file, registry);
+      } catch (const ConfigError& err) {
+        for (auto diag : err.diagnostics()) {
+          diag.message = "in variant '" + ev.name + "': " + diag.message;
+          d.push_back(diag);
+        }
+      }
+    }
+    e.variants.push_back(std::move(ev));
+  }
+}
+
+}  // namespace
+
+ParamSet validateParams(const ConfigNode* params, const ParamSchema& schema,
+                        const std::string& plugin_name, const std::string& key_path,
+                        const SourceMark& section_mark, Diags& d) {
+  ParamSet set = ParamSet::defaults(schema);
+  if (!params || params->isNull()) return set;
+  if (!params->isMap()) {
+    d.push_back({params->mark, key_path, "expected a map of parameters"});
+    return set;
+  }
+  (void)section_mark;
+  std::vector<std::string> names;
+  for (const auto& s : schema) names.push_back(s.name);
+  for (const auto& [key, value] : params->entries) {
+    const std::string path = key_path + "." + key;
+    const ParamSpec* spec = nullptr;
+    for (const auto& s : schema)
+      if (s.name == key) spec = &s;
+    if (!spec) {
+      const std::string near = closestMatch(key, names);
+      d.push_back({value.key_mark, path,
+                   "unknown parameter of " + plugin_name +
+                       (near.empty() ? "; its parameters: " + joinNames(names) : "; did you mean '" + near + "'?")});
+      continue;
+    }
+    ParamValue v;
+    if (convertValue(value, *spec, path, d, &v)) set.set(key, v);
+  }
+  return set;
+}
+
+Config buildConfig(const ConfigNode& tree, const std::string& file, const PluginRegistry& registry) {
+  Diags d;
+  Config c;
+  c.file = file;
+  c.tree = tree;
+  SectionReader top(&tree, "", d);
+  c.plugin_dirs = readPathList(top.take("plugin_dirs"), "plugin_dirs", d);
+  top.integer("seed", c.seed, 0, 9.0e15);
+  readMap(top.take("map"), c.map, d);
+  {
+    const ConfigNode* ws = top.take("workspace");
+    SectionReader r(ws, "workspace", d);
+    r.vec3("min_m", c.workspace.min_m, "m");
+    r.vec3("max_m", c.workspace.max_m, "m");
+    r.finish();
+    if (ws && !(c.workspace.min_m.array() <= c.workspace.max_m.array()).all())
+      d.push_back({ws->key_mark, "workspace", "min_m must not exceed max_m in any coordinate"});
+  }
+  readGripper(top.take("gripper"), c.gripper, d);
+  c.hardware = readPlugin(top.take("hardware"), PluginKind::hardware, "hardware", registry, d);
+  c.depth_sensor = readPlugin(top.take("depth_sensor"), PluginKind::depth_sensor, "depth_sensor", registry, d);
+  c.planner = readPlugin(top.take("planner"), PluginKind::grasp_planner, "planner", registry, d);
+  c.stability = readPlugin(top.take("stability"), PluginKind::stability_metric, "stability", registry, d);
+  c.pretouch_sensor =
+      readPlugin(top.take("pretouch_sensor"), PluginKind::pretouch_sensor, "pretouch_sensor", registry, d);
+  c.motion = readPlugin(top.take("motion"), PluginKind::motion_checker, "motion", registry, d);
+  if (const ConfigNode* priors = top.take("priors"); priors && !priors->isNull()) {
+    if (!priors->isSequence()) {
+      d.push_back({priors->mark, "priors", "expected a list of priors, applied in order"});
+    } else {
+      for (std::size_t i = 0; i < priors->items.size(); ++i)
+        c.priors.push_back(readPlugin(&priors->items[i], PluginKind::shape_prior,
+                                      "priors[" + std::to_string(i) + "]", registry, d));
+    }
+  }
+  {
+    std::string rule = toString(c.prior_rule);
+    top.text("prior_rule", rule, {"set", "add_log_odds"});
+    c.prior_rule = rule == "add_log_odds" ? PriorRule::add_log_odds : PriorRule::set;
+  }
+  readLoop(top.take("loop"), c.loop, d);
+  top.take("include");
+  readExperiment(top.take("experiment"), tree, file, registry, c.experiment, d);
+  top.finish();
+  if (!d.empty()) throw ConfigError(d);
+  return c;
+}
+
+Config loadConfig(const std::string& path, const PluginRegistry& registry) {
+  return buildConfig(loadYamlFile(path), path, registry);
+}
+
+}  // namespace pretouch

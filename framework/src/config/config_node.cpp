@@ -1,0 +1,231 @@
+#include "pretouch/config/config_node.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace pretouch {
+
+std::string SourceMark::str() const {
+  std::ostringstream os;
+  os << (file.empty() ? "<config>" : file);
+  if (line > 0) os << ":" << line << ":" << column;
+  return os.str();
+}
+
+std::string Diagnostic::format() const {
+  std::string s = mark.str() + ": ";
+  if (!key_path.empty()) s += key_path + ": ";
+  return s + message;
+}
+
+namespace {
+std::string joinDiagnostics(const std::vector<Diagnostic>& d) {
+  std::string s;
+  for (std::size_t i = 0; i < d.size(); ++i) s += (i ? "\n" : "") + d[i].format();
+  return s.empty() ? "invalid configuration" : s;
+}
+
+SourceMark markOf(const YAML::Mark& m, const std::string& file, const SourceMark& fallback) {
+  if (m.is_null() || m.line < 0) return fallback;
+  return SourceMark{file, m.line + 1, m.column + 1};
+}
+
+// Converts yaml-cpp's tree into ours, keeping marks and rejecting duplicate keys.
+ConfigNode convert(const YAML::Node& n, const std::string& file, const SourceMark& fallback,
+                   std::vector<Diagnostic>& errors) {
+  ConfigNode out;
+  out.mark = markOf(n.Mark(), file, fallback);
+  out.key_mark = out.mark;
+  switch (n.Type()) {
+    case YAML::NodeType::Undefined:
+    case YAML::NodeType::Null: out.kind = ConfigNode::Kind::null; break;
+    case YAML::NodeType::Scalar:
+      out.kind = ConfigNode::Kind::scalar;
+      out.scalar = n.Scalar();
+      break;
+    case YAML::NodeType::Sequence:
+      out.kind = ConfigNode::Kind::sequence;
+      for (const auto& item : n) out.items.push_back(convert(item, file, out.mark, errors));
+      break;
+    case YAML::NodeType::Map: {
+      out.kind = ConfigNode::Kind::map;
+      std::set<std::string> seen;
+      for (const auto& kv : n) {
+        const SourceMark key_mark = markOf(kv.first.Mark(), file, out.mark);
+        if (!kv.first.IsScalar()) {
+          errors.push_back({key_mark, "", "map keys must be plain words"});
+          continue;
+        }
+        const std::string key = kv.first.Scalar();
+        if (!seen.insert(key).second) {
+          errors.push_back({key_mark, key, "duplicate key; each key may appear once in a map"});
+          continue;
+        }
+        ConfigNode value = convert(kv.second, file, key_mark, errors);
+        value.key_mark = key_mark;
+        out.entries.emplace_back(key, std::move(value));
+      }
+      break;
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> includeList(const ConfigNode& doc, std::vector<Diagnostic>& errors) {
+  std::vector<std::string> out;
+  const ConfigNode* inc = doc.find("include");
+  if (!inc) return out;
+  if (inc->isScalar()) {
+    out.push_back(inc->scalar);
+  } else if (inc->isSequence()) {
+    for (const auto& i : inc->items) {
+      if (i.isScalar()) out.push_back(i.scalar);
+      else errors.push_back({i.mark, "include", "expected a file path"});
+    }
+  } else {
+    errors.push_back({inc->mark, "include", "expected a file path or a list of file paths"});
+  }
+  return out;
+}
+
+ConfigNode loadRecursive(const std::string& path, std::vector<std::string>& stack,
+                         const SourceMark& included_from) {
+  std::error_code ec;
+  const std::string canonical = fs::weakly_canonical(fs::path(path), ec).string();
+  if (std::find(stack.begin(), stack.end(), canonical) != stack.end()) {
+    std::string chain;
+    for (const auto& s : stack) chain += fs::path(s).filename().string() + " -> ";
+    chain += fs::path(canonical).filename().string();
+    throw ConfigError({{included_from, "include", "include loop: " + chain + "; remove one of them"}});
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw ConfigError(
+        {{included_from.file.empty() ? SourceMark{path, 0, 0} : included_from, "",
+          "cannot read config file '" + path + "'; check the path (relative paths are relative to the including file)"}});
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  ConfigNode doc = parseYaml(ss.str(), path);
+  if (doc.isNull()) {
+    doc.kind = ConfigNode::Kind::map;
+    doc.mark = SourceMark{path, 1, 1};
+  }
+  if (!doc.isMap()) throw ConfigError({{doc.mark, "", "a config file must be a map of sections"}});
+
+  std::vector<Diagnostic> errors;
+  const auto includes = includeList(doc, errors);
+  if (!errors.empty()) throw ConfigError(errors);
+  if (includes.empty()) return doc;
+
+  stack.push_back(canonical);
+  ConfigNode merged;
+  merged.kind = ConfigNode::Kind::map;
+  merged.mark = doc.mark;
+  const fs::path dir = fs::path(path).parent_path();
+  const ConfigNode* inc = doc.find("include");
+  for (std::size_t i = 0; i < includes.size(); ++i) {
+    const SourceMark from = inc->isSequence() ? inc->items[i].mark : inc->mark;
+    fs::path p(includes[i]);
+    if (p.is_relative()) p = dir / p;
+    ConfigNode sub = loadRecursive(p.string(), stack, from);
+    mergeInto(merged, sub);
+  }
+  stack.pop_back();
+  doc.entries.erase(std::remove_if(doc.entries.begin(), doc.entries.end(),
+                                   [](const auto& e) { return e.first == "include"; }),
+                    doc.entries.end());
+  mergeInto(merged, doc);
+  return merged;
+}
+}  // namespace
+
+ConfigError::ConfigError(std::vector<Diagnostic> diagnostics)
+    : Error(joinDiagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+ConfigError::~ConfigError() = default;
+
+const ConfigNode* ConfigNode::find(const std::string& key) const {
+  for (const auto& e : entries)
+    if (e.first == key) return &e.second;
+  return nullptr;
+}
+ConfigNode* ConfigNode::find(const std::string& key) {
+  for (auto& e : entries)
+    if (e.first == key) return &e.second;
+  return nullptr;
+}
+std::string ConfigNode::directory() const {
+  if (mark.file.empty()) return "";
+  return fs::path(mark.file).parent_path().string();
+}
+
+ConfigNode parseYaml(const std::string& text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    SourceMark m{file, e.mark.is_null() ? 0 : e.mark.line + 1, e.mark.is_null() ? 0 : e.mark.column + 1};
+    throw ConfigError({{m, "", "YAML syntax error: " + e.msg + "; check indentation, colons and quotes"}});
+  }
+  std::vector<Diagnostic> errors;
+  ConfigNode n = convert(root, file, SourceMark{file, 1, 1}, errors);
+  if (!errors.empty()) throw ConfigError(errors);
+  return n;
+}
+
+ConfigNode loadYamlFile(const std::string& path) {
+  std::vector<std::string> stack;
+  return loadRecursive(path, stack, SourceMark{});
+}
+
+void mergeInto(ConfigNode& base, const ConfigNode& over) {
+  if (!base.isMap() || !over.isMap()) {
+    const SourceMark key_mark = base.key_mark.line ? base.key_mark : over.key_mark;
+    base = over;
+    if (!over.key_mark.line) base.key_mark = key_mark;
+    return;
+  }
+  for (const auto& [key, value] : over.entries) {
+    if (ConfigNode* existing = base.find(key)) mergeInto(*existing, value);
+    else base.entries.emplace_back(key, value);
+  }
+}
+
+std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates) {
+  auto distance = [](const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diag = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diag = up;
+      }
+    }
+    return row[b.size()];
+  };
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& c : candidates) {
+    const std::size_t d = distance(word, c);
+    if (d < best_d) best_d = d, best = c;
+  }
+  // A plausible typo: at most a third of the word changed (and at least one edit allowed).
+  const std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
+  if (best_d <= limit) return best;
+  // A prefix also counts ("step" for "step_m").
+  for (const auto& c : candidates)
+    if (!word.empty() && (c.rfind(word, 0) == 0 || word.rfind(c, 0) == 0)) return c;
+  return "";
+}
+
+}  // namespace pretouch

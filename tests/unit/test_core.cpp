@@ -1,0 +1,50 @@
+#include <gtest/gtest.h>
+
+#include "pretouch/config/params.hpp"
+#include "pretouch/core/error.hpp"
+#include "pretouch/core/depth_frame.hpp"
+#include "pretouch/core/gripper.hpp"
+#include "pretouch/core/pose.hpp"
+
+using namespace pretouch;
+
+TEST(Pose, FrameFromZIsRightHandedAndAligned) {
+  const Eigen::Matrix3d r = frameFromZ(Vec3(0, 1, 1), Vec3::UnitX());
+  EXPECT_NEAR((r.col(2) - Vec3(0, 1, 1).normalized()).norm(), 0, 1e-12);
+  EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
+  EXPECT_NEAR((r.col(0) - Vec3::UnitX()).norm(), 0, 1e-12);
+  // A hint parallel to z still gives a valid frame.
+  EXPECT_NEAR(frameFromZ(Vec3::UnitX(), Vec3::UnitX()).determinant(), 1.0, 1e-12);
+}
+
+TEST(Gripper, Pr2GeometryMatchesTheClusterPlannerModel) {
+  const GripperModel g = GripperModel::pr2();
+  const Box left = g.fingerBox(Finger::left, 0.083);
+  EXPECT_NEAR(left.min_m.y(), 0.0415, 1e-12);  // inner face at half the opening
+  EXPECT_NEAR(left.max_m.y(), 0.0745, 1e-12);
+  EXPECT_NEAR(g.padCentre(Finger::right, 0.08).y(), -0.04, 1e-12);
+  EXPECT_TRUE(g.closingRegion(0.08).contains(Vec3(0.16, 0.0, 0.0)));
+  EXPECT_FALSE(g.closingRegion(0.08).contains(Vec3(0.16, 0.05, 0.0)));
+}
+
+TEST(DepthFrame, CountsAndTransformsValidPoints) {
+  DepthFrame f;
+  f.intrinsics.width_px = 2;
+  f.intrinsics.height_px = 1;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  f.points_camera = {Vec3f(0, 0, 1), Vec3f(nan, nan, nan)};
+  f.world_T_camera = makePose(Vec3(1, 2, 3));
+  EXPECT_TRUE(f.organised());
+  EXPECT_EQ(f.validCount(), 1u);
+  ASSERT_EQ(f.validPointsWorld().size(), 1u);
+  EXPECT_NEAR((f.validPointsWorld()[0] - Vec3(1, 2, 4)).norm(), 0, 1e-9);
+}
+
+TEST(Params, TypedAccessChecksTypes) {
+  ParamSet p = ParamSet::defaults({realParam("a_m", 0.5, "m", 0, 1, "a"), intParam("n", 3, 0, 9, "n")});
+  EXPECT_DOUBLE_EQ(p.real("a_m"), 0.5);
+  EXPECT_DOUBLE_EQ(p.real("n"), 3.0);  // integers read as reals
+  EXPECT_THROW(p.integer("a_m"), Error);
+  EXPECT_THROW(p.real("missing"), Error);
+  EXPECT_EQ(formatValue(std::vector<double>{1, 2.5}), "[1, 2.5]");
+}
