@@ -7,6 +7,7 @@ add_library(pretouch SHARED
   src/plugin/interfaces.cpp
   src/plugin/plugin_registry.cpp
   src/engine/engine.cpp
+  src/engine/trial.cpp
 )
 add_library(pretouch::framework ALIAS pretouch)
 target_include_directories(pretouch PUBLIC

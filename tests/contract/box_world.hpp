@@ -79,9 +79,11 @@ class BoxWorld final : public GroundTruth {
     const Vec3 t = b_c - a_c;
     auto separated = [&](const Vec3& axis) {
       if (axis.squaredNorm() < 1e-12) return false;
-      const double ra = std::abs(a_h.x() * r.col(0).dot(axis)) + std::abs(a_h.y() * r.col(1).dot(axis)) +
+      const double ra = std::abs(a_h.x() * r.col(0).dot(axis)) +
+                        std::abs(a_h.y() * r.col(1).dot(axis)) +
                         std::abs(a_h.z() * r.col(2).dot(axis));
-      const double rb = std::abs(b_h.x() * axis.x()) + std::abs(b_h.y() * axis.y()) + std::abs(b_h.z() * axis.z());
+      const double rb = std::abs(b_h.x() * axis.x()) + std::abs(b_h.y() * axis.y()) +
+                        std::abs(b_h.z() * axis.z());
       return std::abs(t.dot(axis)) > ra + rb;
     };
     for (int i = 0; i < 3; ++i) {

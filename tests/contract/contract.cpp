@@ -24,11 +24,14 @@ const PluginRegistry& registry() {
   return r;
 }
 
-std::vector<std::string> namesOf(PluginKind kind) { return registry().names(kind); }
+std::vector<std::string> namesOf(PluginKind kind) {
+  return registry().names(kind);
+}
 
 std::vector<std::string> allPlugins() {
   std::vector<std::string> out;
-  for (const auto& p : registry().plugins()) out.push_back(std::string(toString(p.kind)) + "/" + p.name);
+  for (const auto& p : registry().plugins())
+    out.push_back(std::string(toString(p.kind)) + "/" + p.name);
   return out;
 }
 
@@ -51,13 +54,16 @@ ProbabilisticCloud boxCloud(double p) {
   for (double x = -0.03; x <= 0.03 + 1e-9; x += 0.005)
     for (double y = -0.03; y <= 0.03 + 1e-9; y += 0.005)
       for (double z = 0.0; z <= 0.10 + 1e-9; z += 0.005) {
-        const bool surface = std::abs(std::abs(x) - 0.03) < 1e-6 || std::abs(std::abs(y) - 0.03) < 1e-6 || z > 0.0999;
+        const bool surface = std::abs(std::abs(x) - 0.03) < 1e-6 ||
+                             std::abs(std::abs(y) - 0.03) < 1e-6 || z > 0.0999;
         if (surface) c.points.push_back({Vec3(0.6 + x, y, 0.7525 + z), p});
       }
   return c;
 }
 
-bool unit(const Vec3& v) { return std::abs(v.norm() - 1.0) < 1e-6; }
+bool unit(const Vec3& v) {
+  return std::abs(v.norm() - 1.0) < 1e-6;
+}
 
 }  // namespace
 
@@ -74,7 +80,9 @@ TEST_P(AnyPlugin, DeclaresAUsableSchemaAndCreatesWithDefaults) {
   EXPECT_FALSE(info->version.empty());
   for (const auto& s : info->schema) {
     SCOPED_TRACE(s.name);
-    for (char c : s.name) EXPECT_TRUE(std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) || c == '_');
+    for (char c : s.name)
+      EXPECT_TRUE(std::islower(static_cast<unsigned char>(c)) ||
+                  std::isdigit(static_cast<unsigned char>(c)) || c == '_');
     EXPECT_FALSE(s.doc.empty()) << "every parameter needs one line of doc";
     if (s.type == pretouch::ParamType::real) {
       ASSERT_TRUE(std::holds_alternative<double>(s.default_value));
@@ -86,13 +94,17 @@ TEST_P(AnyPlugin, DeclaresAUsableSchemaAndCreatesWithDefaults) {
       const double d = static_cast<double>(std::get<std::int64_t>(s.default_value));
       EXPECT_TRUE(d >= s.min && d <= s.max) << "default outside its own range";
     }
-    if (s.type == pretouch::ParamType::boolean) EXPECT_TRUE(std::holds_alternative<bool>(s.default_value));
+    if (s.type == pretouch::ParamType::boolean)
+      EXPECT_TRUE(std::holds_alternative<bool>(s.default_value));
     if (s.type == pretouch::ParamType::string || s.type == pretouch::ParamType::path) {
       ASSERT_TRUE(std::holds_alternative<std::string>(s.default_value));
       if (!s.choices.empty())
-        EXPECT_NE(std::find(s.choices.begin(), s.choices.end(), std::get<std::string>(s.default_value)), s.choices.end());
+        EXPECT_NE(
+            std::find(s.choices.begin(), s.choices.end(), std::get<std::string>(s.default_value)),
+            s.choices.end());
     }
-    if (s.type == pretouch::ParamType::real_list) EXPECT_TRUE(std::holds_alternative<std::vector<double>>(s.default_value));
+    if (s.type == pretouch::ParamType::real_list)
+      EXPECT_TRUE(std::holds_alternative<std::vector<double>>(s.default_value));
   }
   auto obj = registry().createRaw(kind, info->name, ParamSet::defaults(info->schema));
   EXPECT_NE(obj.get(), nullptr);
@@ -106,7 +118,8 @@ TEST_P(StabilityContract, EmptyCloudIsUnstable) {
   auto m = make<StabilityMetric>(PluginKind::stability_metric, GetParam());
   GraspCandidate g;
   g.contacts_world = {Vec3(0.6, 0.03, 0.8), Vec3(0.6, -0.03, 0.8)};
-  const auto r = m.call([&](StabilityMetric& s) { return s.evaluate(g, GripperModel{}, ProbabilisticCloud{}); });
+  const auto r = m.call(
+      [&](StabilityMetric& s) { return s.evaluate(g, GripperModel{}, ProbabilisticCloud{}); });
   EXPECT_EQ(r[Finger::left].s, 0.0);
   EXPECT_EQ(r[Finger::right].s, 0.0);
 }
@@ -117,8 +130,10 @@ TEST_P(StabilityContract, SensedBeatsHypothesisedAndStaysInRange) {
   g.world_T_tool = makePose(Vec3(0.6 - 0.18, 0, 0.8));
   g.opening_m = 0.06;
   g.contacts_world = {Vec3(0.6, 0.03, 0.8), Vec3(0.6, -0.03, 0.8)};
-  const auto sensed = m.call([&](StabilityMetric& s) { return s.evaluate(g, GripperModel{}, boxCloud(0.97)); });
-  const auto guessed = m.call([&](StabilityMetric& s) { return s.evaluate(g, GripperModel{}, boxCloud(0.55)); });
+  const auto sensed =
+      m.call([&](StabilityMetric& s) { return s.evaluate(g, GripperModel{}, boxCloud(0.97)); });
+  const auto guessed =
+      m.call([&](StabilityMetric& s) { return s.evaluate(g, GripperModel{}, boxCloud(0.55)); });
   for (int f = 0; f < 2; ++f) {
     EXPECT_GE(sensed.finger[f].s, 0.0);
     EXPECT_LE(sensed.finger[f].s, 1.0);
@@ -126,7 +141,8 @@ TEST_P(StabilityContract, SensedBeatsHypothesisedAndStaysInRange) {
     EXPECT_TRUE(sensed.finger[f].contact_centroid_m.allFinite());
   }
 }
-INSTANTIATE_TEST_SUITE_P(Plugins, StabilityContract, ::testing::ValuesIn(namesOf(PluginKind::stability_metric)), safeName);
+INSTANTIATE_TEST_SUITE_P(Plugins, StabilityContract,
+                         ::testing::ValuesIn(namesOf(PluginKind::stability_metric)), safeName);
 
 // ---------------------------------------------------------------- grasp planners
 class PlannerContract : public ::testing::TestWithParam<std::string> {};
@@ -136,7 +152,9 @@ TEST_P(PlannerContract, NoCandidateFromEmptyOrDegenerateClouds) {
   const TablePlane table = TablePlane::horizontal(0.75);
   ProbabilisticCloud one;
   one.points = {{Vec3(0.6, 0, 0.8), 0.9}};
-  EXPECT_TRUE(p.call([&](GraspPlanner& g) { return g.plan(ProbabilisticCloud{}, GripperModel{}, table); }).empty());
+  EXPECT_TRUE(p.call([&](GraspPlanner& g) {
+                 return g.plan(ProbabilisticCloud{}, GripperModel{}, table);
+               }).empty());
   EXPECT_TRUE(p.call([&](GraspPlanner& g) { return g.plan(one, GripperModel{}, table); }).empty());
 }
 
@@ -144,7 +162,8 @@ TEST_P(PlannerContract, CandidatesAreRankedWellFormedAndCollisionFree) {
   auto p = make<GraspPlanner>(PluginKind::grasp_planner, GetParam());
   const GripperModel gripper;
   const auto cloud = boxCloud(0.97);
-  const auto cands = p.call([&](GraspPlanner& g) { return g.plan(cloud, gripper, TablePlane::horizontal(0.75)); });
+  const auto cands =
+      p.call([&](GraspPlanner& g) { return g.plan(cloud, gripper, TablePlane::horizontal(0.75)); });
   ASSERT_FALSE(cands.empty()) << "a 6 cm box on a table must be graspable";
   for (std::size_t i = 0; i < cands.size(); ++i) {
     const auto& c = cands[i];
@@ -167,7 +186,8 @@ TEST_P(PlannerContract, CandidatesAreRankedWellFormedAndCollisionFree) {
     }
   }
 }
-INSTANTIATE_TEST_SUITE_P(Plugins, PlannerContract, ::testing::ValuesIn(namesOf(PluginKind::grasp_planner)), safeName);
+INSTANTIATE_TEST_SUITE_P(Plugins, PlannerContract,
+                         ::testing::ValuesIn(namesOf(PluginKind::grasp_planner)), safeName);
 
 // ---------------------------------------------------------------- shape priors
 class PriorContract : public ::testing::TestWithParam<std::string> {};
@@ -177,11 +197,13 @@ TEST_P(PriorContract, EmptyFrameWritesNothing) {
   OccupancyMap map;
   DepthFrame frame;
   frame.points_camera.assign(640 * 480, Vec3f::Constant(std::numeric_limits<float>::quiet_NaN()));
-  const auto stats = p.call([&](ShapePrior& s) { return s.apply(frame, TabletopSegmentation{}, map); });
+  const auto stats =
+      p.call([&](ShapePrior& s) { return s.apply(frame, TabletopSegmentation{}, map); });
   EXPECT_EQ(stats.cells_written, 0u);
   EXPECT_TRUE(map.probabilisticCloud().empty());
 }
-INSTANTIATE_TEST_SUITE_P(Plugins, PriorContract, ::testing::ValuesIn(namesOf(PluginKind::shape_prior)), safeName);
+INSTANTIATE_TEST_SUITE_P(Plugins, PriorContract,
+                         ::testing::ValuesIn(namesOf(PluginKind::shape_prior)), safeName);
 
 // ---------------------------------------------------------------- depth sensors
 class DepthContract : public ::testing::TestWithParam<std::string> {};
@@ -210,12 +232,14 @@ TEST_P(DepthContract, EmptyAndNonFiniteFramesAreHarmless) {
   auto d = make<DepthSensor>(PluginKind::depth_sensor, GetParam());
   OccupancyMap map;
   DepthFrame empty;
-  EXPECT_EQ(d.call([&](DepthSensor& s) { return s.integrate(empty, Box{}, map); }).cells_updated, 0u);
+  EXPECT_EQ(d.call([&](DepthSensor& s) { return s.integrate(empty, Box{}, map); }).cells_updated,
+            0u);
   DepthFrame bad;
   bad.points_camera.assign(640 * 480, Vec3f(std::numeric_limits<float>::infinity(), 0, 1));
   EXPECT_NO_THROW(d.call([&](DepthSensor& s) { return s.integrate(bad, Box{}, map); }));
 }
-INSTANTIATE_TEST_SUITE_P(Plugins, DepthContract, ::testing::ValuesIn(namesOf(PluginKind::depth_sensor)), safeName);
+INSTANTIATE_TEST_SUITE_P(Plugins, DepthContract,
+                         ::testing::ValuesIn(namesOf(PluginKind::depth_sensor)), safeName);
 
 // ---------------------------------------------------------------- pretouch sensors
 class PretouchContract : public ::testing::TestWithParam<std::string> {};
@@ -246,7 +270,8 @@ TEST_P(PretouchContract, FarFromEverythingNeverDetects) {
     EXPECT_FALSE(decoder->push(reading).detected);
   }
 }
-INSTANTIATE_TEST_SUITE_P(Plugins, PretouchContract, ::testing::ValuesIn(namesOf(PluginKind::pretouch_sensor)), safeName);
+INSTANTIATE_TEST_SUITE_P(Plugins, PretouchContract,
+                         ::testing::ValuesIn(namesOf(PluginKind::pretouch_sensor)), safeName);
 
 // ---------------------------------------------------------------- motion checkers
 class MotionContract : public ::testing::TestWithParam<std::string> {};
@@ -262,7 +287,8 @@ TEST_P(MotionContract, FreeSpaceIsFreeAndTheTableIsNot) {
   const Pose under = makePose(Vec3(0.5, 0.0, 0.70));  // gripper inside the table
   EXPECT_FALSE(m->segmentFree(a, under, 0.08, &why));
 }
-INSTANTIATE_TEST_SUITE_P(Plugins, MotionContract, ::testing::ValuesIn(namesOf(PluginKind::motion_checker)), safeName);
+INSTANTIATE_TEST_SUITE_P(Plugins, MotionContract,
+                         ::testing::ValuesIn(namesOf(PluginKind::motion_checker)), safeName);
 
 // ---------------------------------------------------------------- hardware
 class HardwareContract : public ::testing::TestWithParam<std::string> {};
@@ -273,7 +299,8 @@ TEST_P(HardwareContract, CallsOutOfOrderAreRefused) {
   EXPECT_EQ(h->beginTrial(1), HardwareStatus::not_ready);
   EXPECT_THROW(h->captureDepth(), Error);
 }
-INSTANTIATE_TEST_SUITE_P(Plugins, HardwareContract, ::testing::ValuesIn(namesOf(PluginKind::hardware)), safeName);
+INSTANTIATE_TEST_SUITE_P(Plugins, HardwareContract,
+                         ::testing::ValuesIn(namesOf(PluginKind::hardware)), safeName);
 
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(StabilityContract);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(PlannerContract);

@@ -7,7 +7,9 @@
 namespace {
 class ThrowingPlanner final : public pretouch::GraspPlanner {
  public:
-  explicit ThrowingPlanner(const pretouch::ParamSet&) { throw std::runtime_error("cannot open calibration file"); }
+  explicit ThrowingPlanner(const pretouch::ParamSet&) {
+    throw std::runtime_error("cannot open calibration file");
+  }
   static pretouch::ParamSchema schema() { return {}; }
   pretouch::GraspCandidates plan(const pretouch::ProbabilisticCloud&, const pretouch::GripperModel&,
                                  const pretouch::TablePlane&) const override {
@@ -16,5 +18,5 @@ class ThrowingPlanner final : public pretouch::GraspPlanner {
 };
 }  // namespace
 
-PRETOUCH_PLUGIN(ThrowingPlanner, pretouch::PluginKind::grasp_planner, "test_throwing_create", "0.0.1",
-                "Test plugin: create throws", &ThrowingPlanner::schema)
+PRETOUCH_PLUGIN(ThrowingPlanner, pretouch::PluginKind::grasp_planner, "test_throwing_create",
+                "0.0.1", "Test plugin: create throws", &ThrowingPlanner::schema)

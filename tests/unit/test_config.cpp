@@ -50,7 +50,9 @@ TEST(Config, ValidConfigFillsDefaultsAndOverrides) {
 TEST(Config, UnknownParameterSuggestsClosest) {
   TempDir t;
   const auto f = t.file("c.yaml", "stability:\n  name: test_echo\n  params:\n    valeu: 0.8\n");
-  EXPECT_EQ(only(problems(f)), f + ":4:5: stability.params.valeu: unknown parameter of test_echo; did you mean 'value'?");
+  EXPECT_EQ(
+      only(problems(f)),
+      f + ":4:5: stability.params.valeu: unknown parameter of test_echo; did you mean 'value'?");
 }
 
 TEST(Config, UnknownSectionAndKeySuggest) {
@@ -65,22 +67,24 @@ TEST(Config, UnknownSectionAndKeySuggest) {
 TEST(Config, UnknownPluginListsAvailable) {
   TempDir t;
   const auto f = t.file("c.yaml", "stability:\n  name: test_ech\n");
-  EXPECT_EQ(only(problems(f)),
-            f + ":2:9: stability.name: no stability metric 'test_ech'; available: test_echo; did you mean 'test_echo'?");
+  EXPECT_EQ(only(problems(f)), f + ":2:9: stability.name: no stability metric 'test_ech'; "
+                                   "available: test_echo; did you mean 'test_echo'?");
 }
 
 TEST(Config, WrongTypeAndOutOfRange) {
   TempDir t;
-  const auto f = t.file("c.yaml",
-                        "stability:\n  name: test_echo\n  params:\n    value: high\n    count: 2.5\n"
-                        "    throw_on_evaluate: maybe\n    mode: medium\n"
-                        "map:\n  resolution_m: 2.0\n");
+  const auto f =
+      t.file("c.yaml",
+             "stability:\n  name: test_echo\n  params:\n    value: high\n    count: 2.5\n"
+             "    throw_on_evaluate: maybe\n    mode: medium\n"
+             "map:\n  resolution_m: 2.0\n");
   const auto d = problems(f);
   ASSERT_EQ(d.size(), 5u);
   EXPECT_EQ(d[0].format(), f + ":9:17: map.resolution_m: 2 is out of range [0.001, 0.1] m");
   EXPECT_EQ(d[1].format(), f + ":4:12: stability.params.value: expected a real number, got 'high'");
   EXPECT_EQ(d[2].format(), f + ":5:12: stability.params.count: expected an integer, got '2.5'");
-  EXPECT_EQ(d[3].format(), f + ":6:24: stability.params.throw_on_evaluate: expected true or false, got 'maybe'");
+  EXPECT_EQ(d[3].format(),
+            f + ":6:24: stability.params.throw_on_evaluate: expected true or false, got 'maybe'");
   EXPECT_EQ(d[4].format(), f + ":7:11: stability.params.mode: 'medium' is not one of: fast, slow");
 }
 
@@ -101,7 +105,8 @@ TEST(Config, YamlSyntaxErrorHasPosition) {
 TEST(Config, DuplicateKeyIsAnError) {
   TempDir t;
   const auto f = t.file("c.yaml", "loop:\n  max_probes: 3\n  max_probes: 4\n");
-  EXPECT_EQ(only(problems(f)), f + ":3:3: max_probes: duplicate key; each key may appear once in a map");
+  EXPECT_EQ(only(problems(f)),
+            f + ":3:3: max_probes: duplicate key; each key may appear once in a map");
 }
 
 TEST(Config, IncludeMergesAndOverrides) {
@@ -131,7 +136,8 @@ TEST(Config, IncludeLoopIsReported) {
 
 TEST(Config, MissingFileIsReported) {
   const std::string msg = only(problems("/nonexistent/dir/c.yaml"));
-  EXPECT_NE(msg.find("cannot read config file '/nonexistent/dir/c.yaml'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("cannot read config file '/nonexistent/dir/c.yaml'"), std::string::npos)
+      << msg;
 }
 
 TEST(Config, MissingIncludeNamesTheIncludingLine) {
@@ -149,19 +155,24 @@ TEST(Config, ShorthandPluginName) {
 
 TEST(Config, EveryProblemIsCollected) {
   TempDir t;
-  const auto f = t.file("c.yaml", "planner:\n  name: nope\nstability:\n  nam: test_echo\nloop:\n  max_iterations: 0\n");
+  const auto f =
+      t.file("c.yaml",
+             "planner:\n  name: nope\nstability:\n  nam: test_echo\nloop:\n  max_iterations: 0\n");
   EXPECT_EQ(problems(f).size(), 4u);  // unknown planner, unknown key 'nam', missing name, range
 }
 
 TEST(Config, ExperimentVariantsAreValidatedEach) {
   TempDir t;
   t.file("scene.yaml", "table: {}\n");
-  const auto f = t.file("c.yaml",
-                        "experiment:\n  name: cmp\n  scenes: [scene.yaml]\n  trials_per_scene: 2\n"
-                        "  variants:\n    - name: a\n      overrides:\n        loop: {max_probes: 2}\n"
-                        "    - name: b\n      overrides:\n        loop: {max_probs: 2}\n");
+  const auto f =
+      t.file("c.yaml",
+             "experiment:\n  name: cmp\n  scenes: [scene.yaml]\n  trials_per_scene: 2\n"
+             "  variants:\n    - name: a\n      overrides:\n        loop: {max_probes: 2}\n"
+             "    - name: b\n      overrides:\n        loop: {max_probs: 2}\n");
   const std::string msg = only(problems(f));
-  EXPECT_NE(msg.find("loop.max_probs: in variant 'b': unknown key; did you mean 'max_probes'?"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("loop.max_probs: in variant 'b': unknown key; did you mean 'max_probes'?"),
+            std::string::npos)
+      << msg;
 }
 
 TEST(Config, ClosestMatch) {
@@ -178,7 +189,8 @@ TEST(Config, PluginDirsOutsideTrustedAreRefused) {
     pluginDirsFor(tree, f, PluginPolicy{});
     FAIL() << "expected a refusal";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("outside the trusted plugin directories"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("outside the trusted plugin directories"),
+              std::string::npos);
   }
   // Allowed when the user trusts it on the command line.
   const auto dirs = pluginDirsFor(tree, f, PluginPolicy{{"/tmp/elsewhere"}, false});

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
 #include "pretouch/config/params.hpp"
-#include "pretouch/core/error.hpp"
 #include "pretouch/core/depth_frame.hpp"
+#include "pretouch/core/error.hpp"
 #include "pretouch/core/gripper.hpp"
 #include "pretouch/core/pose.hpp"
 
@@ -41,7 +41,8 @@ TEST(DepthFrame, CountsAndTransformsValidPoints) {
 }
 
 TEST(Params, TypedAccessChecksTypes) {
-  ParamSet p = ParamSet::defaults({realParam("a_m", 0.5, "m", 0, 1, "a"), intParam("n", 3, 0, 9, "n")});
+  ParamSet p =
+      ParamSet::defaults({realParam("a_m", 0.5, "m", 0, 1, "a"), intParam("n", 3, 0, 9, "n")});
   EXPECT_DOUBLE_EQ(p.real("a_m"), 0.5);
   EXPECT_DOUBLE_EQ(p.real("n"), 3.0);  // integers read as reals
   EXPECT_THROW(p.integer("a_m"), Error);

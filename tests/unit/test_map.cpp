@@ -46,7 +46,8 @@ TEST(OccupancyMap, PriorSetFollowsThePaperAndKeepsStrongerEvidence) {
                 sensed_occ = keyAt(m, Vec3(0.1, 0, 0));
   m.applyScan(CellKeySet{sensed_free}, CellKeySet{sensed_occ});
   // The same cell twice in one batch: the larger inferred p is taken.
-  std::vector<std::pair<CellKey, double>> prior{{unknown, 0.6}, {unknown, 0.8}, {sensed_free, 0.55}, {sensed_occ, 0.6}};
+  std::vector<std::pair<CellKey, double>> prior{
+      {unknown, 0.6}, {unknown, 0.8}, {sensed_free, 0.55}, {sensed_occ, 0.6}};
   EXPECT_EQ(m.applyPrior(prior, PriorRule::set), 1u);
   EXPECT_NEAR(m.probability(unknown), 0.8, 1e-6);
   EXPECT_NEAR(m.probability(sensed_free), 0.4, 1e-6);  // evidence |logit 0.4| > |logit 0.55|

@@ -10,7 +10,9 @@ using namespace pretouch;
 
 namespace {
 const std::string kDir = PRETOUCH_TEST_PLUGIN_DIR;
-std::string lib(const std::string& name) { return kDir + "/lib" + name + ".so"; }
+std::string lib(const std::string& name) {
+  return kDir + "/lib" + name + ".so";
+}
 
 std::string inspectError(const std::string& path) {
   try {
@@ -21,7 +23,9 @@ std::string inspectError(const std::string& path) {
   return "";
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 bool libraryLoaded(const std::string& path) {
   void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_NOLOAD);
@@ -56,7 +60,9 @@ TEST(Registry, MissingSymbol) {
 
 TEST(Registry, AbiMismatch) {
   const auto msg = inspectError(lib("pretouch_test_bad_abi"));
-  EXPECT_TRUE(contains(msg, "libpretouch_test_bad_abi.so: built for plugin ABI 999, this host speaks ABI 1")) << msg;
+  EXPECT_TRUE(contains(
+      msg, "libpretouch_test_bad_abi.so: built for plugin ABI 999, this host speaks ABI 1"))
+      << msg;
 }
 
 TEST(Registry, FingerprintMismatchNamesTheField) {
@@ -81,7 +87,8 @@ TEST(Registry, CreateThatThrowsNamesThePlugin) {
     FAIL();
   } catch (const PluginError& e) {
     EXPECT_EQ(e.plugin(), "test_throwing_create");
-    EXPECT_STREQ(e.what(), "plugin 'test_throwing_create': create failed: cannot open calibration file");
+    EXPECT_STREQ(e.what(),
+                 "plugin 'test_throwing_create': create failed: cannot open calibration file");
   }
 }
 
@@ -104,7 +111,8 @@ TEST(Registry, WrongInterfaceIsRefused) {
   PluginRegistry r({kDir});
   const auto* info = r.find(PluginKind::stability_metric, "test_echo");
   ASSERT_NE(info, nullptr);
-  EXPECT_THROW(r.create<GraspPlanner>(PluginKind::stability_metric, "test_echo", ParamSet::defaults(info->schema)),
+  EXPECT_THROW(r.create<GraspPlanner>(PluginKind::stability_metric, "test_echo",
+                                      ParamSet::defaults(info->schema)),
                PluginError);
 }
 
@@ -132,7 +140,8 @@ TEST(Lifetime, LoadUnloadRepeated) {
     PluginRegistry r({kDir});
     const auto* info = r.find(PluginKind::stability_metric, "test_echo");
     ASSERT_NE(info, nullptr);
-    auto m = r.create<StabilityMetric>(PluginKind::stability_metric, "test_echo", ParamSet::defaults(info->schema));
+    auto m = r.create<StabilityMetric>(PluginKind::stability_metric, "test_echo",
+                                       ParamSet::defaults(info->schema));
     EXPECT_DOUBLE_EQ(m->evaluate({}, {}, {}).finger[1].s, 0.5);
   }
   EXPECT_FALSE(libraryLoaded(lib("pretouch_test_echo")));

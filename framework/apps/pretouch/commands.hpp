@@ -11,8 +11,8 @@ namespace pretouch::cli {
 
 /// Exit codes of the command.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;     ///< Ran, but the work failed (a fault, a bad file).
-inline constexpr int kExitBadConfig = 2;   ///< The config or the arguments are invalid.
+inline constexpr int kExitFailure = 1;    ///< Ran, but the work failed (a fault, a bad file).
+inline constexpr int kExitBadConfig = 2;  ///< The config or the arguments are invalid.
 
 /// Options every subcommand that loads plugins shares.
 struct PluginOptions {
@@ -23,9 +23,19 @@ struct PluginOptions {
   std::vector<std::string> directories() const;
 };
 
+/// Options of commands that run trials: the scene and key=value overrides of the config.
+struct TrialOverrides {
+  std::string scene;
+  std::vector<std::string> sets;
+  void add(CLI::App& app);
+  /// Loads `path`, applies the overrides, scans plugins and validates.
+  LoadedConfig load(const std::string& path, const PluginPolicy& policy) const;
+};
+
 /// Each subcommand registers itself; `run` holds its exit code once CLI11 has parsed.
 void addPluginsCommand(CLI::App& app, int& exit_code);
 void addValidateCommand(CLI::App& app, int& exit_code);
+void addRunCommand(CLI::App& app, int& exit_code);
 
 /// Prints every diagnostic of a ConfigError, one per line, to stderr.
 void printDiagnostics(const ConfigError& e);

@@ -24,12 +24,12 @@ std::string rangeOf(const ParamSpec& s) {
 
 void printText(const std::vector<PluginInfo>& plugins, std::ostream& os) {
   for (const auto& p : plugins) {
-    os << toString(p.kind) << "  " << p.name << "  " << p.version << "\n    " << p.summary << "\n    "
-       << p.library_path << "\n";
+    os << toString(p.kind) << "  " << p.name << "  " << p.version << "\n    " << p.summary
+       << "\n    " << p.library_path << "\n";
     for (const auto& s : p.schema) {
       os << "    - " << std::left << std::setw(24) << s.name << std::setw(10) << toString(s.type)
-         << std::setw(6) << (s.unit.empty() ? "-" : s.unit) << std::setw(22) << rangeOf(s) << "default "
-         << formatValue(s.default_value) << "\n        " << s.doc << "\n";
+         << std::setw(6) << (s.unit.empty() ? "-" : s.unit) << std::setw(22) << rangeOf(s)
+         << "default " << formatValue(s.default_value) << "\n        " << s.doc << "\n";
     }
     if (p.schema.empty()) os << "    (no parameters)\n";
   }
@@ -55,11 +55,12 @@ void printMarkdown(const std::vector<PluginInfo>& plugins, std::ostream& os) {
         os << "No parameters.\n";
         continue;
       }
-      os << "| parameter | type | unit | range | default | description |\n|---|---|---|---|---|---|\n";
+      os << "| parameter | type | unit | range | default | description "
+            "|\n|---|---|---|---|---|---|\n";
       for (const auto& s : p->schema)
-        os << "| `" << s.name << "` | " << toString(s.type) << " | " << (s.unit.empty() ? "" : s.unit) << " | "
-           << escapePipes(rangeOf(s)) << " | `" << formatValue(s.default_value) << "` | " << escapePipes(s.doc)
-           << " |\n";
+        os << "| `" << s.name << "` | " << toString(s.type) << " | "
+           << (s.unit.empty() ? "" : s.unit) << " | " << escapePipes(rangeOf(s)) << " | `"
+           << formatValue(s.default_value) << "` | " << escapePipes(s.doc) << " |\n";
     }
   }
 }
@@ -72,8 +73,9 @@ void addPluginsCommand(CLI::App& app, int& exit_code) {
   auto kind = std::make_shared<std::string>();
   auto markdown = std::make_shared<bool>(false);
   opts->add(*cmd);
-  cmd->add_option("--kind", *kind, "Only this kind (shape_prior, grasp_planner, stability_metric, "
-                                   "depth_sensor, pretouch_sensor, hardware, motion_checker)");
+  cmd->add_option("--kind", *kind,
+                  "Only this kind (shape_prior, grasp_planner, stability_metric, "
+                  "depth_sensor, pretouch_sensor, hardware, motion_checker)");
   cmd->add_flag("--markdown", *markdown, "Print the configuration reference as Markdown");
   cmd->callback([opts, kind, markdown, &exit_code] {
     PluginKind filter{};
@@ -87,10 +89,13 @@ void addPluginsCommand(CLI::App& app, int& exit_code) {
     for (const auto& p : registry.plugins())
       if (kind->empty() || p.kind == filter) shown.push_back(p);
     std::sort(shown.begin(), shown.end(), [](const PluginInfo& a, const PluginInfo& b) {
-      return std::make_pair(std::string(toString(a.kind)), a.name) < std::make_pair(std::string(toString(b.kind)), b.name);
+      return std::make_pair(std::string(toString(a.kind)), a.name) <
+             std::make_pair(std::string(toString(b.kind)), b.name);
     });
-    if (*markdown) printMarkdown(shown, std::cout);
-    else printText(shown, std::cout);
+    if (*markdown)
+      printMarkdown(shown, std::cout);
+    else
+      printText(shown, std::cout);
     for (const auto& problem : registry.problems()) std::cerr << "warning: " << problem << "\n";
     exit_code = kExitOk;
   });

@@ -6,7 +6,8 @@
 namespace pretouch::cli {
 
 void addValidateCommand(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("validate", "Check a config against the plugins' schemas; exit 2 on errors");
+  auto* cmd = app.add_subcommand("validate",
+                                 "Check a config against the plugins' schemas; exit 2 on errors");
   auto opts = std::make_shared<PluginOptions>();
   auto path = std::make_shared<std::string>();
   opts->add(*cmd);

@@ -27,14 +27,17 @@ void printDiagnostics(const ConfigError& e) {
 
 int main(int argc, char** argv) {
   using namespace pretouch::cli;
-  CLI::App app{"pretouch: grasp unknown and transparent objects by probing uncertain contacts with a "
-               "pretouch sensor before grasping"};
+  CLI::App app{
+      "pretouch: grasp unknown and transparent objects by probing uncertain contacts with a "
+      "pretouch sensor before grasping"};
   app.set_version_flag("--version", std::string("pretouch ") + PRETOUCH_FRAMEWORK_VERSION +
-                                        " (plugin ABI " + std::to_string(pretouch::kPluginAbiVersion) + ")");
+                                        " (plugin ABI " +
+                                        std::to_string(pretouch::kPluginAbiVersion) + ")");
   app.require_subcommand(1);
   int exit_code = kExitOk;
   addPluginsCommand(app, exit_code);
   addValidateCommand(app, exit_code);
+  addRunCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -25,13 +25,20 @@ std::string joinNames(const std::vector<std::string>& names) {
 
 std::string kindPhrase(PluginKind k) {
   switch (k) {
-    case PluginKind::shape_prior: return "shape prior";
-    case PluginKind::grasp_planner: return "grasp planner";
-    case PluginKind::stability_metric: return "stability metric";
-    case PluginKind::depth_sensor: return "depth sensor model";
-    case PluginKind::pretouch_sensor: return "pretouch sensor model";
-    case PluginKind::hardware: return "hardware plugin";
-    case PluginKind::motion_checker: return "motion checker";
+    case PluginKind::shape_prior:
+      return "shape prior";
+    case PluginKind::grasp_planner:
+      return "grasp planner";
+    case PluginKind::stability_metric:
+      return "stability metric";
+    case PluginKind::depth_sensor:
+      return "depth sensor model";
+    case PluginKind::pretouch_sensor:
+      return "pretouch sensor model";
+    case PluginKind::hardware:
+      return "hardware plugin";
+    case PluginKind::motion_checker:
+      return "motion checker";
   }
   return "plugin";
 }
@@ -94,7 +101,11 @@ bool convertValue(const ConfigNode& v, const ParamSpec& spec, const std::string&
     case ParamType::real: {
       double x;
       if (!v.isScalar() || !parseReal(v.scalar, &x))
-        return fail("expected a real number" + unit + ", got " + (v.isScalar() ? "'" + v.scalar + "'" : "a " + std::string(v.isMap() ? "map" : v.isSequence() ? "list" : "null")));
+        return fail("expected a real number" + unit + ", got " +
+                    (v.isScalar() ? "'" + v.scalar + "'"
+                                  : "a " + std::string(v.isMap()        ? "map"
+                                                       : v.isSequence() ? "list"
+                                                                        : "null")));
       if (!checkRange(x)) return false;
       *out = x;
       return true;
@@ -102,7 +113,8 @@ bool convertValue(const ConfigNode& v, const ParamSpec& spec, const std::string&
     case ParamType::integer: {
       std::int64_t x;
       if (!v.isScalar() || !parseInt(v.scalar, &x))
-        return fail("expected an integer, got " + (v.isScalar() ? "'" + v.scalar + "'" : std::string("a non-scalar")));
+        return fail("expected an integer, got " +
+                    (v.isScalar() ? "'" + v.scalar + "'" : std::string("a non-scalar")));
       if (!checkRange(static_cast<double>(x))) return false;
       *out = x;
       return true;
@@ -110,7 +122,8 @@ bool convertValue(const ConfigNode& v, const ParamSpec& spec, const std::string&
     case ParamType::boolean: {
       bool x;
       if (!v.isScalar() || !parseBool(v.scalar, &x))
-        return fail("expected true or false, got " + (v.isScalar() ? "'" + v.scalar + "'" : std::string("a non-scalar")));
+        return fail("expected true or false, got " +
+                    (v.isScalar() ? "'" + v.scalar + "'" : std::string("a non-scalar")));
       *out = x;
       return true;
     }
@@ -150,7 +163,8 @@ bool convertValue(const ConfigNode& v, const ParamSpec& spec, const std::string&
 /// Reads the fixed keys of a framework section and reports unknown ones.
 class SectionReader {
  public:
-  SectionReader(const ConfigNode* node, std::string path, Diags& d) : node_(node), path_(std::move(path)), d_(d) {
+  SectionReader(const ConfigNode* node, std::string path, Diags& d)
+      : node_(node), path_(std::move(path)), d_(d) {
     if (node_ && !node_->isMap() && !node_->isNull()) {
       d_.push_back({node_->mark, path_, "expected a map of keys"});
       node_ = nullptr;
@@ -160,31 +174,37 @@ class SectionReader {
   void real(const char* key, T& out, double min, double max, const char* unit = "") {
     ParamSpec s = realParam(key, 0.0, unit, min, max, "");
     ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) out = static_cast<T>(std::get<double>(v));
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
+      out = static_cast<T>(std::get<double>(v));
   }
   template <class T>
   void integer(const char* key, T& out, double min, double max) {
     ParamSpec s = intParam(key, 0, min, max, "");
     ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) out = static_cast<T>(std::get<std::int64_t>(v));
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
+      out = static_cast<T>(std::get<std::int64_t>(v));
   }
   void boolean(const char* key, bool& out) {
     ParamSpec s = boolParam(key, false, "");
     ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) out = std::get<bool>(v);
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
+      out = std::get<bool>(v);
   }
   void text(const char* key, std::string& out, std::vector<std::string> choices = {}) {
     ParamSpec s = stringParam(key, "", std::move(choices), "");
     ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) out = std::get<std::string>(v);
+    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
+      out = std::get<std::string>(v);
   }
   void vec3(const char* key, Vec3& out, const char* unit) {
     ParamSpec s = realListParam(key, {}, unit, "");
     ParamValue v;
     if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) {
       const auto& xs = std::get<std::vector<double>>(v);
-      if (xs.size() != 3) d_.push_back({n->mark, sub(key), "expected 3 numbers [x, y, z]"});
-      else out = Vec3(xs[0], xs[1], xs[2]);
+      if (xs.size() != 3)
+        d_.push_back({n->mark, sub(key), "expected 3 numbers [x, y, z]"});
+      else
+        out = Vec3(xs[0], xs[1], xs[2]);
     }
   }
   /// A key handled elsewhere; marks it known and returns it.
@@ -201,7 +221,8 @@ class SectionReader {
       const std::string near = closestMatch(key, known_);
       d_.push_back({value.key_mark, sub(key),
                     std::string(path_.empty() ? "unknown section" : "unknown key") +
-                        (near.empty() ? "; known: " + joinNames(known_) : "; did you mean '" + near + "'?")});
+                        (near.empty() ? "; known: " + joinNames(known_)
+                                      : "; did you mean '" + near + "'?")});
     }
   }
 
@@ -234,8 +255,9 @@ PluginConfig readPlugin(const ConfigNode* node, PluginKind kind, const std::stri
   if (!node->isMap()) return pc;
   const ConfigNode* name_node = node->find("name");
   if (!name_node) {
-    d.push_back({node->key_mark, path + ".name", "missing; name the " + kindPhrase(kind) + " to use (available: " +
-                                                     joinNames(registry.names(kind)) + ")"});
+    d.push_back({node->key_mark, path + ".name",
+                 "missing; name the " + kindPhrase(kind) +
+                     " to use (available: " + joinNames(registry.names(kind)) + ")"});
     return pc;
   }
   const PluginInfo* info = registry.find(kind, pc.name);
@@ -307,8 +329,10 @@ std::vector<std::string> readPathList(const ConfigNode* node, const std::string&
     return out;
   }
   for (const auto& item : node->items) {
-    if (!item.isScalar()) d.push_back({item.mark, path, "expected a path"});
-    else out.push_back(resolvePath(item.scalar, item));
+    if (!item.isScalar())
+      d.push_back({item.mark, path, "expected a path"});
+    else
+      out.push_back(resolvePath(item.scalar, item));
   }
   return out;
 }
@@ -324,7 +348,8 @@ void readExperiment(const ConfigNode* node, const ConfigNode& tree, const std::s
   const ConfigNode* variants = r.take("variants");
   r.finish();
   for (const auto& s : e.scenes)
-    if (!fs::exists(s)) d.push_back({node->key_mark, "experiment.scenes", "scene file '" + s + "' does not exist"});
+    if (!fs::exists(s))
+      d.push_back({node->key_mark, "experiment.scenes", "scene file '" + s + "' does not exist"});
   if (!variants) return;
   if (!variants->isSequence()) {
     d.push_back({variants->mark, "experiment.variants", "expected a list of {name, overrides}"});
@@ -338,7 +363,8 @@ void readExperiment(const ConfigNode* node, const ConfigNode& tree, const std::s
     vr.text("name", ev.name);
     const ConfigNode* overrides = vr.take("overrides");
     vr.finish();
-    if (ev.name.empty()) d.push_back({v.mark, vpath + ".name", "missing; give every variant a name"});
+    if (ev.name.empty())
+      d.push_back({v.mark, vpath + ".name", "missing; give every variant a name"});
     if (overrides) {
       if (!overrides->isMap()) {
         d.push_back({overrides->mark, vpath + ".overrides", "expected a map of config sections"});
@@ -387,7 +413,8 @@ ParamSet validateParams(const ConfigNode* params, const ParamSchema& schema,
       const std::string near = closestMatch(key, names);
       d.push_back({value.key_mark, path,
                    "unknown parameter of " + plugin_name +
-                       (near.empty() ? "; its parameters: " + joinNames(names) : "; did you mean '" + near + "'?")});
+                       (near.empty() ? "; its parameters: " + joinNames(names)
+                                     : "; did you mean '" + near + "'?")});
       continue;
     }
     ParamValue v;
@@ -396,7 +423,8 @@ ParamSet validateParams(const ConfigNode* params, const ParamSchema& schema,
   return set;
 }
 
-Config buildConfig(const ConfigNode& tree, const std::string& file, const PluginRegistry& registry) {
+Config buildConfig(const ConfigNode& tree, const std::string& file,
+                   const PluginRegistry& registry) {
   Diags d;
   Config c;
   c.file = file;
@@ -416,11 +444,13 @@ Config buildConfig(const ConfigNode& tree, const std::string& file, const Plugin
   }
   readGripper(top.take("gripper"), c.gripper, d);
   c.hardware = readPlugin(top.take("hardware"), PluginKind::hardware, "hardware", registry, d);
-  c.depth_sensor = readPlugin(top.take("depth_sensor"), PluginKind::depth_sensor, "depth_sensor", registry, d);
+  c.depth_sensor =
+      readPlugin(top.take("depth_sensor"), PluginKind::depth_sensor, "depth_sensor", registry, d);
   c.planner = readPlugin(top.take("planner"), PluginKind::grasp_planner, "planner", registry, d);
-  c.stability = readPlugin(top.take("stability"), PluginKind::stability_metric, "stability", registry, d);
-  c.pretouch_sensor =
-      readPlugin(top.take("pretouch_sensor"), PluginKind::pretouch_sensor, "pretouch_sensor", registry, d);
+  c.stability =
+      readPlugin(top.take("stability"), PluginKind::stability_metric, "stability", registry, d);
+  c.pretouch_sensor = readPlugin(top.take("pretouch_sensor"), PluginKind::pretouch_sensor,
+                                 "pretouch_sensor", registry, d);
   c.motion = readPlugin(top.take("motion"), PluginKind::motion_checker, "motion", registry, d);
   if (const ConfigNode* priors = top.take("priors"); priors && !priors->isNull()) {
     if (!priors->isSequence()) {

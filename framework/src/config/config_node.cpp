@@ -37,22 +37,70 @@ SourceMark markOf(const YAML::Mark& m, const std::string& file, const SourceMark
   return SourceMark{file, m.line + 1, m.column + 1};
 }
 
+// Limits that keep hostile or broken input from exhausting the stack or memory: yaml-cpp's
+// parser recurses once per nesting level, and aliases can expand a small text exponentially.
+constexpr std::size_t kMaxConfigBytes = 1 << 20;
+constexpr int kMaxNesting = 64;
+constexpr std::size_t kMaxNodes = 200000;
+
+// Deepest nesting of flow collections and of block indentation, without parsing.
+int nestingDepth(const std::string& text) {
+  int flow = 0, deepest = 0;
+  char quote = 0;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      line_start = i + 1;
+      quote = 0;  // a quote left open is a syntax error the parser reports
+      continue;
+    }
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '"' || c == '\'')
+      quote = c;
+    else if (c == '#')
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+    else if (c == '[' || c == '{')
+      deepest = std::max(deepest, ++flow);
+    else if (c == ']' || c == '}')
+      flow = std::max(0, flow - 1);
+    else if (c != ' ' && c != '-' && i > line_start &&
+             (i - line_start) / 2 > static_cast<std::size_t>(deepest) &&
+             text.find_first_not_of(" -", line_start) == i)
+      deepest = static_cast<int>((i - line_start) / 2);
+  }
+  return deepest;
+}
+
 // Converts yaml-cpp's tree into ours, keeping marks and rejecting duplicate keys.
 ConfigNode convert(const YAML::Node& n, const std::string& file, const SourceMark& fallback,
-                   std::vector<Diagnostic>& errors) {
+                   std::vector<Diagnostic>& errors, std::size_t& budget) {
+  if (budget == 0) {
+    if (errors.empty() || errors.back().message.rfind("too many", 0) != 0)
+      errors.push_back({fallback, "",
+                        "too many values (aliases expanded past " + std::to_string(kMaxNodes) +
+                            " nodes); a config file this large is not supported"});
+    return {};
+  }
+  --budget;
   ConfigNode out;
   out.mark = markOf(n.Mark(), file, fallback);
   out.key_mark = out.mark;
   switch (n.Type()) {
     case YAML::NodeType::Undefined:
-    case YAML::NodeType::Null: out.kind = ConfigNode::Kind::null; break;
+    case YAML::NodeType::Null:
+      out.kind = ConfigNode::Kind::null;
+      break;
     case YAML::NodeType::Scalar:
       out.kind = ConfigNode::Kind::scalar;
       out.scalar = n.Scalar();
       break;
     case YAML::NodeType::Sequence:
       out.kind = ConfigNode::Kind::sequence;
-      for (const auto& item : n) out.items.push_back(convert(item, file, out.mark, errors));
+      for (const auto& item : n) out.items.push_back(convert(item, file, out.mark, errors, budget));
       break;
     case YAML::NodeType::Map: {
       out.kind = ConfigNode::Kind::map;
@@ -68,7 +116,7 @@ ConfigNode convert(const YAML::Node& n, const std::string& file, const SourceMar
           errors.push_back({key_mark, key, "duplicate key; each key may appear once in a map"});
           continue;
         }
-        ConfigNode value = convert(kv.second, file, key_mark, errors);
+        ConfigNode value = convert(kv.second, file, key_mark, errors, budget);
         value.key_mark = key_mark;
         out.entries.emplace_back(key, std::move(value));
       }
@@ -86,8 +134,10 @@ std::vector<std::string> includeList(const ConfigNode& doc, std::vector<Diagnost
     out.push_back(inc->scalar);
   } else if (inc->isSequence()) {
     for (const auto& i : inc->items) {
-      if (i.isScalar()) out.push_back(i.scalar);
-      else errors.push_back({i.mark, "include", "expected a file path"});
+      if (i.isScalar())
+        out.push_back(i.scalar);
+      else
+        errors.push_back({i.mark, "include", "expected a file path"});
     }
   } else {
     errors.push_back({inc->mark, "include", "expected a file path or a list of file paths"});
@@ -103,13 +153,15 @@ ConfigNode loadRecursive(const std::string& path, std::vector<std::string>& stac
     std::string chain;
     for (const auto& s : stack) chain += fs::path(s).filename().string() + " -> ";
     chain += fs::path(canonical).filename().string();
-    throw ConfigError({{included_from, "include", "include loop: " + chain + "; remove one of them"}});
+    throw ConfigError(
+        {{included_from, "include", "include loop: " + chain + "; remove one of them"}});
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw ConfigError(
         {{included_from.file.empty() ? SourceMark{path, 0, 0} : included_from, "",
-          "cannot read config file '" + path + "'; check the path (relative paths are relative to the including file)"}});
+          "cannot read config file '" + path +
+              "'; check the path (relative paths are relative to the including file)"}});
   }
   std::stringstream ss;
   ss << in.rdbuf();
@@ -167,15 +219,25 @@ std::string ConfigNode::directory() const {
 }
 
 ConfigNode parseYaml(const std::string& text, const std::string& file) {
+  if (text.size() > kMaxConfigBytes)
+    throw ConfigError(
+        {{SourceMark{file, 0, 0}, "", "file is larger than 1 MiB; is this really a config?"}});
+  if (nestingDepth(text) > kMaxNesting)
+    throw ConfigError(
+        {{SourceMark{file, 0, 0}, "",
+          "nesting deeper than " + std::to_string(kMaxNesting) + " levels; flatten the document"}});
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    SourceMark m{file, e.mark.is_null() ? 0 : e.mark.line + 1, e.mark.is_null() ? 0 : e.mark.column + 1};
-    throw ConfigError({{m, "", "YAML syntax error: " + e.msg + "; check indentation, colons and quotes"}});
+    SourceMark m{file, e.mark.is_null() ? 0 : e.mark.line + 1,
+                 e.mark.is_null() ? 0 : e.mark.column + 1};
+    throw ConfigError(
+        {{m, "", "YAML syntax error: " + e.msg + "; check indentation, colons and quotes"}});
   }
   std::vector<Diagnostic> errors;
-  ConfigNode n = convert(root, file, SourceMark{file, 1, 1}, errors);
+  std::size_t budget = kMaxNodes;
+  ConfigNode n = convert(root, file, SourceMark{file, 1, 1}, errors, budget);
   if (!errors.empty()) throw ConfigError(errors);
   return n;
 }
@@ -193,9 +255,45 @@ void mergeInto(ConfigNode& base, const ConfigNode& over) {
     return;
   }
   for (const auto& [key, value] : over.entries) {
-    if (ConfigNode* existing = base.find(key)) mergeInto(*existing, value);
-    else base.entries.emplace_back(key, value);
+    if (ConfigNode* existing = base.find(key))
+      mergeInto(*existing, value);
+    else
+      base.entries.emplace_back(key, value);
   }
+}
+
+void setByPath(ConfigNode& tree, const std::string& key_path, const std::string& yaml_value,
+               const std::string& origin, const std::string& directory) {
+  // The mark's file decides where relative paths resolve: a file name inside `directory`.
+  const std::string pseudo_file = (fs::path(directory.empty() ? "." : directory) / origin).string();
+  ConfigNode value = parseYaml(yaml_value, pseudo_file);
+  ConfigNode* node = &tree;
+  std::stringstream ss(key_path);
+  std::string key, walked;
+  std::vector<std::string> keys;
+  while (std::getline(ss, key, '.')) keys.push_back(key);
+  if (keys.empty() || std::find(keys.begin(), keys.end(), "") != keys.end())
+    throw ConfigError(
+        {{SourceMark{origin, 0, 0}, key_path, "expected a key path like hardware.params.scene"}});
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    walked += (i ? "." : "") + keys[i];
+    if (node->isNull()) {
+      node->kind = ConfigNode::Kind::map;
+      node->mark = SourceMark{pseudo_file, 0, 0};
+    }
+    if (!node->isMap())
+      throw ConfigError({{node->mark, walked, "is not a map; cannot set " + key_path}});
+    ConfigNode* child = node->find(keys[i]);
+    if (!child) {
+      node->entries.emplace_back(keys[i], ConfigNode{});
+      child = &node->entries.back().second;
+      child->mark = child->key_mark = SourceMark{pseudo_file, 0, 0};
+    }
+    node = child;
+  }
+  const SourceMark key_mark = node->key_mark;
+  *node = value;
+  node->key_mark = key_mark;
 }
 
 std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates) {

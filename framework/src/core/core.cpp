@@ -16,9 +16,10 @@ PluginError::~PluginError() = default;
 
 Pose makePose(const Vec3& position_m, double roll_rad, double pitch_rad, double yaw_rad) {
   Pose p = Pose::Identity();
-  p.linear() = (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_rad, Vec3::UnitY()) *
-                Eigen::AngleAxisd(roll_rad, Vec3::UnitX()))
-                   .toRotationMatrix();
+  p.linear() =
+      (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_rad, Vec3::UnitY()) *
+       Eigen::AngleAxisd(roll_rad, Vec3::UnitX()))
+          .toRotationMatrix();
   p.translation() = position_m;
   return p;
 }

@@ -9,12 +9,18 @@ namespace pretouch {
 
 const char* toString(ParamType t) {
   switch (t) {
-    case ParamType::boolean: return "bool";
-    case ParamType::integer: return "int";
-    case ParamType::real: return "real";
-    case ParamType::string: return "string";
-    case ParamType::path: return "path";
-    case ParamType::real_list: return "real list";
+    case ParamType::boolean:
+      return "bool";
+    case ParamType::integer:
+      return "int";
+    case ParamType::real:
+      return "real";
+    case ParamType::string:
+      return "string";
+    case ParamType::path:
+      return "path";
+    case ParamType::real_list:
+      return "real list";
   }
   return "?";
 }
@@ -69,7 +75,8 @@ ParamSpec pathParam(std::string name, std::string def, std::string doc) {
   return s;
 }
 
-ParamSpec realListParam(std::string name, std::vector<double> def, std::string unit, std::string doc) {
+ParamSpec realListParam(std::string name, std::vector<double> def, std::string unit,
+                        std::string doc) {
   ParamSpec s;
   s.name = std::move(name);
   s.type = ParamType::real_list;
@@ -106,7 +113,9 @@ double ParamSet::real(const std::string& name) const {
 std::int64_t ParamSet::integer(const std::string& name) const {
   return getAs<std::int64_t>(values_, name, "int");
 }
-bool ParamSet::boolean(const std::string& name) const { return getAs<bool>(values_, name, "bool"); }
+bool ParamSet::boolean(const std::string& name) const {
+  return getAs<bool>(values_, name, "bool");
+}
 const std::string& ParamSet::string(const std::string& name) const {
   return getAs<std::string>(values_, name, "string");
 }

@@ -43,8 +43,8 @@ std::vector<std::string> pluginDirsFor(const ConfigNode& tree, const std::string
     for (const auto& t : trusted) ok = ok || inside(dir, t);
     if (!ok) {
       d.push_back({item.mark, "plugin_dirs",
-                   "'" + dir + "' is outside the trusted plugin directories; pass --plugin-dir " + dir +
-                       " (or --allow-plugin-dirs) to load plugins from it"});
+                   "'" + dir + "' is outside the trusted plugin directories; pass --plugin-dir " +
+                       dir + " (or --allow-plugin-dirs) to load plugins from it"});
       continue;
     }
     dirs.push_back(dir);

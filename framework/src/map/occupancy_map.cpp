@@ -1,6 +1,5 @@
 #include "pretouch/map/occupancy_map.hpp"
 
-
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -10,7 +9,9 @@
 
 namespace pretouch {
 
-const char* toString(PriorRule r) { return r == PriorRule::set ? "set" : "add_log_odds"; }
+const char* toString(PriorRule r) {
+  return r == PriorRule::set ? "set" : "add_log_odds";
+}
 
 namespace {
 void configure(octomap::OcTree& t, const OccupancyMapParams& p) {
@@ -21,7 +22,8 @@ void configure(octomap::OcTree& t, const OccupancyMapParams& p) {
   t.setOccupancyThres(0.5);
 }
 bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 }  // namespace
 
@@ -76,13 +78,15 @@ std::unordered_map<CellKey, double, CellKey::KeyHash> collapse(
 }  // namespace
 
 std::size_t OccupancyMap::applyProbabilities(const std::vector<std::pair<CellKey, double>>& cells) {
-  const auto unique = collapse(cells, [](double a, double b) { return std::abs(a - 0.5) > std::abs(b - 0.5); });
+  const auto unique =
+      collapse(cells, [](double a, double b) { return std::abs(a - 0.5) > std::abs(b - 0.5); });
   for (const auto& [k, p] : unique) tree_->updateNode(k, static_cast<float>(logit(p)), true);
   tree_->updateInnerOccupancy();
   return unique.size();
 }
 
-std::size_t OccupancyMap::applyPrior(const std::vector<std::pair<CellKey, double>>& cells, PriorRule rule) {
+std::size_t OccupancyMap::applyPrior(const std::vector<std::pair<CellKey, double>>& cells,
+                                     PriorRule rule) {
   const auto unique = collapse(cells, [](double a, double b) { return a > b; });
   const float lmin = static_cast<float>(logit(params_.clamp_min));
   const float lmax = static_cast<float>(logit(params_.clamp_max));
@@ -114,7 +118,9 @@ double OccupancyMap::probability(const CellKey& key) const {
   return n ? n->getOccupancy() : 0.5;
 }
 
-bool OccupancyMap::known(const CellKey& key) const { return tree_->search(key) != nullptr; }
+bool OccupancyMap::known(const CellKey& key) const {
+  return tree_->search(key) != nullptr;
+}
 
 std::size_t OccupancyMap::knownCells() const {
   std::size_t n = 0;
@@ -125,7 +131,9 @@ std::size_t OccupancyMap::knownCells() const {
   return n;
 }
 
-std::size_t OccupancyMap::cellsAbove(double min_p) const { return probabilisticCloud(min_p).size(); }
+std::size_t OccupancyMap::cellsAbove(double min_p) const {
+  return probabilisticCloud(min_p).size();
+}
 
 ProbabilisticCloud OccupancyMap::probabilisticCloud(double min_p) const {
   ProbabilisticCloud cloud;
@@ -141,7 +149,8 @@ ProbabilisticCloud OccupancyMap::probabilisticCloud(double min_p) const {
     // A pruned inner leaf stands for a block of equal cells: emit each one.
     const double res = params_.resolution_m, half = 0.5 * it.getSize();
     const int side = static_cast<int>(std::lround(it.getSize() / res));
-    const Vec3 lo(it.getX() - half + 0.5 * res, it.getY() - half + 0.5 * res, it.getZ() - half + 0.5 * res);
+    const Vec3 lo(it.getX() - half + 0.5 * res, it.getY() - half + 0.5 * res,
+                  it.getZ() - half + 0.5 * res);
     for (int i = 0; i < side; ++i)
       for (int j = 0; j < side; ++j)
         for (int k = 0; k < side; ++k) cloud.points.push_back({lo + res * Vec3(i, j, k), p});
@@ -158,7 +167,8 @@ void OccupancyMap::save(const std::string& path) const {
   } else {
     throw Error(path + ": unknown map format; use .bt (binary) or .ot (full probabilities)");
   }
-  if (!ok) throw Error(path + ": cannot write the map; check that the directory exists and is writable");
+  if (!ok)
+    throw Error(path + ": cannot write the map; check that the directory exists and is writable");
 }
 
 OccupancyMap OccupancyMap::load(const std::string& path, const OccupancyMapParams& params) {
@@ -184,7 +194,8 @@ OccupancyMap OccupancyMap::load(const std::string& path, const OccupancyMapParam
 
 void savePcd(const ProbabilisticCloud& cloud, const std::string& path) {
   std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot write the cloud; check that the directory exists and is writable");
+  if (!out)
+    throw Error(path + ": cannot write the cloud; check that the directory exists and is writable");
   out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity\n"
       << "SIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH " << cloud.size() << "\nHEIGHT 1\n"
       << "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << cloud.size() << "\nDATA ascii\n";

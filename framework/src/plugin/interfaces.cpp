@@ -24,10 +24,14 @@ MotionChecker::~MotionChecker() = default;
 
 const char* toString(HardwareStatus s) {
   switch (s) {
-    case HardwareStatus::ok: return "ok";
-    case HardwareStatus::not_ready: return "not_ready";
-    case HardwareStatus::unreachable: return "unreachable";
-    case HardwareStatus::fault: return "fault";
+    case HardwareStatus::ok:
+      return "ok";
+    case HardwareStatus::not_ready:
+      return "not_ready";
+    case HardwareStatus::unreachable:
+      return "unreachable";
+    case HardwareStatus::fault:
+      return "fault";
   }
   return "unknown";
 }

@@ -15,13 +15,20 @@ namespace pretouch {
 
 const char* toString(PluginKind k) {
   switch (k) {
-    case PluginKind::shape_prior: return "shape_prior";
-    case PluginKind::grasp_planner: return "grasp_planner";
-    case PluginKind::stability_metric: return "stability_metric";
-    case PluginKind::depth_sensor: return "depth_sensor";
-    case PluginKind::pretouch_sensor: return "pretouch_sensor";
-    case PluginKind::hardware: return "hardware";
-    case PluginKind::motion_checker: return "motion_checker";
+    case PluginKind::shape_prior:
+      return "shape_prior";
+    case PluginKind::grasp_planner:
+      return "grasp_planner";
+    case PluginKind::stability_metric:
+      return "stability_metric";
+    case PluginKind::depth_sensor:
+      return "depth_sensor";
+    case PluginKind::pretouch_sensor:
+      return "pretouch_sensor";
+    case PluginKind::hardware:
+      return "hardware";
+    case PluginKind::motion_checker:
+      return "motion_checker";
   }
   return "unknown";
 }
@@ -79,8 +86,9 @@ std::shared_ptr<PluginRegistry::Loaded> openLibrary(const std::string& path) {
   }
   const auto& d = loaded->library->get_alias<const PluginDescriptor>(kAlias);
   if (d.abi_version != kPluginAbiVersion) {
-    throw Error(path + ": built for plugin ABI " + std::to_string(d.abi_version) + ", this host speaks ABI " +
-                std::to_string(kPluginAbiVersion) + "; rebuild the plugin against this framework");
+    throw Error(path + ": built for plugin ABI " + std::to_string(d.abi_version) +
+                ", this host speaks ABI " + std::to_string(kPluginAbiVersion) +
+                "; rebuild the plugin against this framework");
   }
   const std::string host_fp = PRETOUCH_BUILD_FINGERPRINT;
   if (!d.fingerprint || host_fp != d.fingerprint) {
@@ -116,7 +124,8 @@ bool looksLikeLibrary(const fs::path& p) {
 
 }  // namespace
 
-PluginRegistry::PluginRegistry(const std::vector<std::string>& directories) : directories_(directories) {
+PluginRegistry::PluginRegistry(const std::vector<std::string>& directories)
+    : directories_(directories) {
   for (const auto& dir : directories_) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) {
@@ -132,7 +141,8 @@ PluginRegistry::PluginRegistry(const std::vector<std::string>& directories) : di
         auto loaded = openLibrary(f.string());
         PluginInfo info = infoOf(*loaded, f.string());
         if (find(info.kind, info.name)) {
-          problems_.push_back(f.string() + ": a " + std::string(toString(info.kind)) + " named '" + info.name +
+          problems_.push_back(f.string() + ": a " + std::string(toString(info.kind)) + " named '" +
+                              info.name +
                               "' was already loaded from another library; this one is ignored");
           continue;
         }
@@ -149,7 +159,9 @@ PluginRegistry::~PluginRegistry() = default;
 
 std::string PluginRegistry::defaultPluginDir() {
   const fs::path exe = boost::dll::program_location();
-  return (exe.parent_path().parent_path() / "lib" / "pretouch" / "plugins").lexically_normal().string();
+  return (exe.parent_path().parent_path() / "lib" / "pretouch" / "plugins")
+      .lexically_normal()
+      .string();
 }
 
 std::vector<std::string> PluginRegistry::trustedDirs() {
@@ -167,7 +179,9 @@ PluginInfo PluginRegistry::inspect(const std::string& library_path) {
   return infoOf(*openLibrary(library_path), library_path);
 }
 
-const std::vector<PluginInfo>& PluginRegistry::plugins() const { return infos_; }
+const std::vector<PluginInfo>& PluginRegistry::plugins() const {
+  return infos_;
+}
 
 const PluginInfo* PluginRegistry::find(PluginKind kind, const std::string& name) const {
   for (const auto& i : infos_)
@@ -183,7 +197,8 @@ std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
   return out;
 }
 
-std::unique_ptr<Plugin, PluginDeleter> PluginRegistry::createRaw(PluginKind kind, const std::string& name,
+std::unique_ptr<Plugin, PluginDeleter> PluginRegistry::createRaw(PluginKind kind,
+                                                                 const std::string& name,
                                                                  const ParamSet& params) const {
   for (std::size_t i = 0; i < infos_.size(); ++i) {
     if (infos_[i].kind != kind || infos_[i].name != name) continue;
@@ -201,8 +216,8 @@ std::unique_ptr<Plugin, PluginDeleter> PluginRegistry::createRaw(PluginKind kind
   }
   std::string available;
   for (const auto& n : names(kind)) available += (available.empty() ? "" : ", ") + n;
-  throw Error(std::string("no ") + toString(kind) + " plugin '" + name + "'; available: " +
-              (available.empty() ? "(none)" : available));
+  throw Error(std::string("no ") + toString(kind) + " plugin '" + name +
+              "'; available: " + (available.empty() ? "(none)" : available));
 }
 
 }  // namespace pretouch

@@ -10,11 +10,13 @@ namespace pretouch::plugins {
 ParamSchema KnnMeanStability::schema() {
   return {
       intParam("k", 40, 1, 10000, "Nearest points per finger (the paper's k = 40)"),
-      realParam("max_distance_m", std::numeric_limits<double>::infinity(), "m", 0.0,
-                std::numeric_limits<double>::infinity(),
-                "Neighbours farther than this count as unsupported (p = 0); .inf follows the paper"),
-      stringParam("query", "contact", {"contact", "pad_centre"},
-                  "Query point: the planned contact point, or the pad centre at the planned opening"),
+      realParam(
+          "max_distance_m", std::numeric_limits<double>::infinity(), "m", 0.0,
+          std::numeric_limits<double>::infinity(),
+          "Neighbours farther than this count as unsupported (p = 0); .inf follows the paper"),
+      stringParam(
+          "query", "contact", {"contact", "pad_centre"},
+          "Query point: the planned contact point, or the pad centre at the planned opening"),
   };
 }
 
@@ -23,7 +25,8 @@ KnnMeanStability::KnnMeanStability(const ParamSet& params)
       max_distance_m_(params.real("max_distance_m")),
       use_pad_centre_(params.string("query") == "pad_centre") {}
 
-FingerStability KnnMeanStability::evaluateAt(const Vec3& query_m, const ProbabilisticCloud& cloud) const {
+FingerStability KnnMeanStability::evaluateAt(const Vec3& query_m,
+                                             const ProbabilisticCloud& cloud) const {
   FingerStability out;
   out.contact_centroid_m = query_m;
   if (cloud.empty() || !query_m.allFinite()) return out;

@@ -32,7 +32,8 @@ TEST(KnnMean, SensedContactsAreStableHypothesisedAreNot) {
   ProbabilisticCloud cloud;
   addBlock(cloud, Vec3(0, 0.04, 0), 0.97);   // left contact on Kinect-sensed cells
   addBlock(cloud, Vec3(0, -0.04, 0), 0.55);  // right contact on prior-inferred cells
-  const auto r = metric().evaluate(graspWithContacts(Vec3(0, 0.04, 0), Vec3(0, -0.04, 0)), GripperModel{}, cloud);
+  const auto r = metric().evaluate(graspWithContacts(Vec3(0, 0.04, 0), Vec3(0, -0.04, 0)),
+                                   GripperModel{}, cloud);
   EXPECT_GE(r[Finger::left].s, 0.7);
   EXPECT_NEAR(r[Finger::left].s, 0.97, 1e-9);
   EXPECT_LT(r[Finger::right].s, 0.7);
@@ -44,15 +45,16 @@ TEST(KnnMean, SensedContactsAreStableHypothesisedAreNot) {
 
 TEST(KnnMean, UsesOnlyTheKNearest) {
   ProbabilisticCloud cloud;
-  addBlock(cloud, Vec3(0, 0, 0), 0.9);        // 125 points near the query
-  addBlock(cloud, Vec3(0.2, 0, 0), 0.51);     // far away, must not count
+  addBlock(cloud, Vec3(0, 0, 0), 0.9);     // 125 points near the query
+  addBlock(cloud, Vec3(0.2, 0, 0), 0.51);  // far away, must not count
   const auto f = metric(40).evaluateAt(Vec3::Zero(), cloud);
   EXPECT_NEAR(f.s, 0.9, 1e-9);
 }
 
 TEST(KnnMean, EmptyCloudGivesZero) {
   ProbabilisticCloud cloud;
-  const auto r = metric().evaluate(graspWithContacts(Vec3(0, 0.04, 0), Vec3(0, -0.04, 0)), GripperModel{}, cloud);
+  const auto r = metric().evaluate(graspWithContacts(Vec3(0, 0.04, 0), Vec3(0, -0.04, 0)),
+                                   GripperModel{}, cloud);
   EXPECT_EQ(r[Finger::left].s, 0.0);
   EXPECT_EQ(r[Finger::right].s, 0.0);
 }

@@ -17,10 +17,10 @@ class PluginRegistry;
 /// One plugin as a config names it: `{name: weighted_pca, params: {...}}`.
 struct PluginConfig {
   PluginKind kind = PluginKind::shape_prior;
-  std::string name;        ///< Empty if the section is absent (the plugin is not used).
-  ParamSet params;         ///< Validated against the plugin's schema, defaults filled in.
-  SourceMark mark;         ///< Where the section starts.
-  std::string key_path;    ///< "planner", "priors[1]", ...
+  std::string name;      ///< Empty if the section is absent (the plugin is not used).
+  ParamSet params;       ///< Validated against the plugin's schema, defaults filled in.
+  SourceMark mark;       ///< Where the section starts.
+  std::string key_path;  ///< "planner", "priors[1]", ...
   bool enabled() const { return !name.empty(); }
 };
 
@@ -54,18 +54,18 @@ struct ExperimentConfig {
 
 /// A whole validated configuration. Copyable value.
 struct Config {
-  std::string file;                   ///< The top-level file it came from.
+  std::string file;                      ///< The top-level file it came from.
   std::vector<std::string> plugin_dirs;  ///< Resolved; only trusted ones are used (see docs).
   OccupancyMapParams map;
-  Box workspace;                      ///< World frame; min == max means no crop.
+  Box workspace;  ///< World frame; min == max means no crop.
   GripperModel gripper;
   PluginConfig hardware, depth_sensor, planner, stability, pretouch_sensor, motion;
-  std::vector<PluginConfig> priors;   ///< Applied in this order.
+  std::vector<PluginConfig> priors;  ///< Applied in this order.
   PriorRule prior_rule = PriorRule::set;
   LoopConfig loop;
   ExperimentConfig experiment;
   std::uint64_t seed = 1;
-  ConfigNode tree;                    ///< The merged document, for experiments and records.
+  ConfigNode tree;  ///< The merged document, for experiments and records.
 };
 
 /// Reads, merges and validates a config against the plugins `registry` knows. Collects every

@@ -43,9 +43,9 @@ struct ConfigNode {
   enum class Kind { null, scalar, sequence, map };
   Kind kind = Kind::null;
   std::string scalar;
-  std::vector<ConfigNode> items;                          ///< kind == sequence
+  std::vector<ConfigNode> items;                            ///< kind == sequence
   std::vector<std::pair<std::string, ConfigNode>> entries;  ///< kind == map, in file order
-  SourceMark mark;      ///< Where the value starts.
+  SourceMark mark;                                          ///< Where the value starts.
   SourceMark key_mark;  ///< Where its key starts, for map entries (else == mark).
 
   bool isMap() const { return kind == Kind::map; }
@@ -71,8 +71,17 @@ PRETOUCH_API ConfigNode loadYamlFile(const std::string& path);
 /// Merges `over` into `base` (maps key by key, everything else replaces).
 PRETOUCH_API void mergeInto(ConfigNode& base, const ConfigNode& over);
 
+/// Sets `key.path` (dots between map keys) in `tree` to the YAML value `yaml_value`, creating maps
+/// on the way; the new node's mark names `origin` (e.g. "--set") so errors point at the command
+/// line. Relative paths in it resolve against `directory`. Throws ConfigError if a key on the way
+/// is not a map.
+PRETOUCH_API void setByPath(ConfigNode& tree, const std::string& key_path,
+                            const std::string& yaml_value, const std::string& origin,
+                            const std::string& directory);
+
 /// The closest of `candidates` to `word` by edit distance, or "" if none is close enough to be
 /// a plausible typo.
-PRETOUCH_API std::string closestMatch(const std::string& word, const std::vector<std::string>& candidates);
+PRETOUCH_API std::string closestMatch(const std::string& word,
+                                      const std::vector<std::string>& candidates);
 
 }  // namespace pretouch

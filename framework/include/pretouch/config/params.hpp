@@ -21,25 +21,26 @@ using ParamValue = std::variant<bool, std::int64_t, double, std::string, std::ve
 /// One declared parameter, as a plugin publishes it (in the spirit of OMPL's declareParam):
 /// the host checks a config against these before anything is created.
 struct ParamSpec {
-  std::string name;   ///< snake_case, with the unit as suffix where it has one (`range_m`).
+  std::string name;  ///< snake_case, with the unit as suffix where it has one (`range_m`).
   ParamType type = ParamType::real;
   ParamValue default_value;
-  std::string unit;   ///< "m", "1/m", "Hz", "" for none.
+  std::string unit;                                       ///< "m", "1/m", "Hz", "" for none.
   double min = -std::numeric_limits<double>::infinity();  ///< Inclusive; numbers only.
   double max = std::numeric_limits<double>::infinity();   ///< Inclusive; numbers only.
-  std::vector<std::string> choices;  ///< Allowed strings (empty: any).
-  std::string doc;    ///< One line.
+  std::vector<std::string> choices;                       ///< Allowed strings (empty: any).
+  std::string doc;                                        ///< One line.
 };
 
 using ParamSchema = std::vector<ParamSpec>;
 
 /// Helpers to write schemas compactly.
-PRETOUCH_API ParamSpec realParam(std::string name, double def, std::string unit, double min, double max,
-                                 std::string doc);
-PRETOUCH_API ParamSpec intParam(std::string name, std::int64_t def, double min, double max, std::string doc);
+PRETOUCH_API ParamSpec realParam(std::string name, double def, std::string unit, double min,
+                                 double max, std::string doc);
+PRETOUCH_API ParamSpec intParam(std::string name, std::int64_t def, double min, double max,
+                                std::string doc);
 PRETOUCH_API ParamSpec boolParam(std::string name, bool def, std::string doc);
-PRETOUCH_API ParamSpec stringParam(std::string name, std::string def, std::vector<std::string> choices,
-                                   std::string doc);
+PRETOUCH_API ParamSpec stringParam(std::string name, std::string def,
+                                   std::vector<std::string> choices, std::string doc);
 PRETOUCH_API ParamSpec pathParam(std::string name, std::string def, std::string doc);
 PRETOUCH_API ParamSpec realListParam(std::string name, std::vector<double> def, std::string unit,
                                      std::string doc);

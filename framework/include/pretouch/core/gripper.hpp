@@ -7,7 +7,9 @@
 namespace pretouch {
 
 enum class Finger { left = 0, right = 1 };
-inline const char* toString(Finger f) { return f == Finger::left ? "left" : "right"; }
+inline const char* toString(Finger f) {
+  return f == Finger::left ? "left" : "right";
+}
 
 /// An axis-aligned box in some frame (the frame is stated where a box is used).
 struct Box {
@@ -25,17 +27,17 @@ struct Box {
 /// cluster planner of Hsiao et al. models it. Copyable value.
 struct GripperModel {
   Box palm{Vec3(0.040, -0.0755, -0.026), Vec3(0.138, 0.0755, 0.026)};
-  double finger_start_x_m = 0.138;     ///< Where the fingers leave the palm.
-  double finger_end_x_m = 0.185;       ///< Fingertip.
-  double finger_thickness_m = 0.033;   ///< Along y, outward from the inner (pad) face.
-  double finger_height_m = 0.023;      ///< Along z.
-  double pad_centre_x_m = 0.1615;      ///< Pad centre along the finger (the k-NN query point).
-  double pad_length_m = 0.028;         ///< Pad size along x.
-  double pad_height_m = 0.017;         ///< Pad size along z.
+  double finger_start_x_m = 0.138;    ///< Where the fingers leave the palm.
+  double finger_end_x_m = 0.185;      ///< Fingertip.
+  double finger_thickness_m = 0.033;  ///< Along y, outward from the inner (pad) face.
+  double finger_height_m = 0.023;     ///< Along z.
+  double pad_centre_x_m = 0.1615;     ///< Pad centre along the finger (the k-NN query point).
+  double pad_length_m = 0.028;        ///< Pad size along x.
+  double pad_height_m = 0.017;        ///< Pad size along z.
   double min_opening_m = 0.0;
-  double max_opening_m = 0.09;         ///< PR2 gap joint range 0 - 0.09 m.
-  double tool_point_x_m = 0.18;        ///< The grasp point (tool frame origin of the fingers).
-  double pregrasp_backoff_m = 0.10;    ///< Pregrasp stands this far back along the approach.
+  double max_opening_m = 0.09;       ///< PR2 gap joint range 0 - 0.09 m.
+  double tool_point_x_m = 0.18;      ///< The grasp point (tool frame origin of the fingers).
+  double pregrasp_backoff_m = 0.10;  ///< Pregrasp stands this far back along the approach.
 
   static GripperModel pr2() { return GripperModel{}; }
 
@@ -48,7 +50,8 @@ struct GripperModel {
   Box fingerBox(Finger f, double opening_m) const {
     const double inner = 0.5 * opening_m, outer = inner + finger_thickness_m;
     const double h = 0.5 * finger_height_m;
-    if (f == Finger::left) return Box{Vec3(finger_start_x_m, inner, -h), Vec3(finger_end_x_m, outer, h)};
+    if (f == Finger::left)
+      return Box{Vec3(finger_start_x_m, inner, -h), Vec3(finger_end_x_m, outer, h)};
     return Box{Vec3(finger_start_x_m, -outer, -h), Vec3(finger_end_x_m, -inner, h)};
   }
   /// The free space between the fingers at a given opening, tool frame.

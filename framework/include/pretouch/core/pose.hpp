@@ -20,7 +20,8 @@ using Vec3f = Eigen::Vector3f;
 using Pose = Eigen::Isometry3d;
 
 /// A pose from a position and a rotation given as roll, pitch, yaw in radians (ZYX order).
-Pose makePose(const Vec3& position_m, double roll_rad = 0, double pitch_rad = 0, double yaw_rad = 0);
+Pose makePose(const Vec3& position_m, double roll_rad = 0, double pitch_rad = 0,
+              double yaw_rad = 0);
 
 /// A rotation whose z axis is `z_axis` and whose x axis is as close as possible to `x_hint`.
 Eigen::Matrix3d frameFromZ(const Vec3& z_axis, const Vec3& x_hint = Vec3::UnitX());

@@ -15,8 +15,8 @@ struct ProbeMotion {
   Pose world_T_sensor_start = Pose::Identity();
   Vec3 direction = Vec3::UnitZ();
   double travel_m = 0.0;
-  double speed_m_per_s = 0.0047;   ///< About 0.2 mm per sensor update at 23 Hz.
-  Vec3 target_m = Vec3::Zero();    ///< The contact area the probe aims at.
+  double speed_m_per_s = 0.0047;  ///< About 0.2 mm per sensor update at 23 Hz.
+  Vec3 target_m = Vec3::Zero();   ///< The contact area the probe aims at.
 };
 
 /// One raw reading as hardware hands it over: the modality's own bytes (for the seashell sensor a
@@ -36,19 +36,19 @@ struct PretouchMeasurement {
     no_signal,   ///< Input well-formed but carries no usable signal (all zero, clipped, ...).
   };
   Status status = Status::warming_up;
-  bool detected = false;            ///< A surface within the detection range.
-  double distance_m = 0.0;          ///< Estimated distance to the surface along the sensor z.
-  double signal = 0.0;              ///< The modality's raw figure (Hz for seashell), for logs.
+  bool detected = false;    ///< A surface within the detection range.
+  double distance_m = 0.0;  ///< Estimated distance to the surface along the sensor z.
+  double signal = 0.0;      ///< The modality's raw figure (Hz for seashell), for logs.
   Pose world_T_sensor = Pose::Identity();
   double stamp_s = 0.0;
-  std::string detail;               ///< Why, for statuses other than ok.
+  std::string detail;  ///< Why, for statuses other than ok.
 };
 
 /// What a probe motion ended with.
 struct ProbeResult {
-  bool completed = false;        ///< The motion ran (to detection or to the end of travel).
-  bool detected = false;         ///< The sensor reported a surface.
-  bool disturbed = false;        ///< The fingertip touched the object (must never happen).
+  bool completed = false;  ///< The motion ran (to detection or to the end of travel).
+  bool detected = false;   ///< The sensor reported a surface.
+  bool disturbed = false;  ///< The fingertip touched the object (must never happen).
   double travelled_m = 0.0;
   Vec3 detection_point_m = Vec3::Zero();  ///< Sensor opening at detection, world frame.
   int readings = 0;

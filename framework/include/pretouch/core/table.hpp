@@ -11,9 +11,9 @@ namespace pretouch {
 struct TablePlane {
   Vec3 normal = Vec3::UnitZ();
   double offset_m = 0.0;
-  Vec3 centre_m = Vec3::Zero();    ///< A point on the plane near the middle of the table top.
-  double extent_x_m = 0.0;         ///< Size of the table top along world x (0 if unknown).
-  double extent_y_m = 0.0;         ///< Size of the table top along world y (0 if unknown).
+  Vec3 centre_m = Vec3::Zero();  ///< A point on the plane near the middle of the table top.
+  double extent_x_m = 0.0;       ///< Size of the table top along world x (0 if unknown).
+  double extent_y_m = 0.0;       ///< Size of the table top along world y (0 if unknown).
 
   /// Signed height of `x` above the plane in metres (negative below).
   double height(const Vec3& x) const { return normal.dot(x) + offset_m; }
@@ -30,8 +30,8 @@ struct TablePlane {
 struct TabletopSegmentation {
   TablePlane table;
   bool table_found = false;
-  std::vector<int> table_pixels;                 ///< Indices into DepthFrame::points_camera.
-  std::vector<std::vector<int>> object_pixels;   ///< One list per object cluster.
+  std::vector<int> table_pixels;                ///< Indices into DepthFrame::points_camera.
+  std::vector<std::vector<int>> object_pixels;  ///< One list per object cluster.
 };
 
 }  // namespace pretouch

@@ -59,6 +59,7 @@ struct LoadedConfig {
   std::unique_ptr<PluginRegistry> registry;
   Config config;
 };
-PRETOUCH_API LoadedConfig loadConfigWithPlugins(const std::string& path, const PluginPolicy& policy);
+PRETOUCH_API LoadedConfig loadConfigWithPlugins(const std::string& path,
+                                                const PluginPolicy& policy);
 
 }  // namespace pretouch

@@ -102,11 +102,12 @@ class PRETOUCH_API PluginRegistry {
     static_assert(std::is_base_of<Plugin, T>::value, "T must be a plugin interface");
     auto object = createRaw(kind, name, params);
     T* typed = dynamic_cast<T*>(object.get());
-    if (!typed) throw PluginError(name, "created object does not implement the interface of its kind");
+    if (!typed)
+      throw PluginError(name, "created object does not implement the interface of its kind");
     return PluginInstance<T>(std::move(object), typed, name);
   }
 
- /// Implementation detail: one opened library.
+  /// Implementation detail: one opened library.
   struct Loaded;
 
  private:

@@ -39,7 +39,8 @@ enum class PriorRule {
 PRETOUCH_API const char* toString(PriorRule r);
 
 using CellKey = octomap::OcTreeKey;
-/// A set of cells (std::unordered_set: OctoMap's own KeySet is a tr1 set without initializer lists).
+/// A set of cells (std::unordered_set: OctoMap's own KeySet is a tr1 set without initializer
+/// lists).
 using CellKeySet = std::unordered_set<octomap::OcTreeKey, octomap::OcTreeKey::KeyHash>;
 
 /// The probabilistic occupancy grid of the scene over `octomap::OcTree`. Cells nobody has written
@@ -107,7 +108,11 @@ class PRETOUCH_API OccupancyMap {
 PRETOUCH_API void savePcd(const ProbabilisticCloud& cloud, const std::string& path);
 
 /// log(p / (1 - p)).
-inline double logit(double p) { return std::log(p / (1.0 - p)); }
-inline double sigmoid(double l) { return 1.0 / (1.0 + std::exp(-l)); }
+inline double logit(double p) {
+  return std::log(p / (1.0 - p));
+}
+inline double sigmoid(double l) {
+  return 1.0 / (1.0 + std::exp(-l));
+}
 
 }  // namespace pretouch

@@ -23,9 +23,9 @@ inline constexpr std::uint32_t kPluginAbiVersion = 1;
 /// What must match between host and plugin beyond the ABI number: the compiler, the C++ library
 /// ABI, Eigen's alignment (Debian's PCL needs 16) and the framework version. Computed in the
 /// translation unit that includes it, so host and plugin each embed their own.
-#define PRETOUCH_BUILD_FINGERPRINT                                                    \
-  "compiler=" __VERSION__ ";cxx11_abi=" PRETOUCH_STRINGIFY(_GLIBCXX_USE_CXX11_ABI) \
-  ";framework=" PRETOUCH_FRAMEWORK_VERSION
+#define PRETOUCH_BUILD_FINGERPRINT                          \
+  "compiler=" __VERSION__ ";cxx11_abi=" PRETOUCH_STRINGIFY( \
+      _GLIBCXX_USE_CXX11_ABI) ";framework=" PRETOUCH_FRAMEWORK_VERSION
 
 /// Kinds of plugin, one interface each (see the headers beside this one).
 enum class PluginKind : std::uint32_t {
@@ -47,12 +47,12 @@ class Plugin;
 /// before it touches anything whose layout could differ.
 struct PluginDescriptor {
   std::uint32_t abi_version;
-  const char* fingerprint;   ///< PRETOUCH_BUILD_FINGERPRINT of the plugin's build.
+  const char* fingerprint;  ///< PRETOUCH_BUILD_FINGERPRINT of the plugin's build.
   PluginKind kind;
-  const char* name;          ///< Unique within its kind; what configs name.
-  const char* version;       ///< The plugin's own version.
-  const char* summary;       ///< One line for `pretouch plugins`.
-  ParamSchema (*schema)();   ///< The parameters it accepts.
+  const char* name;         ///< Unique within its kind; what configs name.
+  const char* version;      ///< The plugin's own version.
+  const char* summary;      ///< One line for `pretouch plugins`.
+  ParamSchema (*schema)();  ///< The parameters it accepts.
   /// Makes one instance from validated parameters. Ownership passes to the caller; the host
   /// deletes it through the virtual destructor while the library is still loaded.
   Plugin* (*create)(const ParamSet& params);

@@ -10,8 +10,8 @@ namespace pretouch {
 /// Surface material as far as the sensors care.
 struct Material {
   std::string name = "default";
-  bool transparent = false;   ///< Depth cameras see through it (no return); sound reflects off it.
-  bool conductive = false;    ///< Couples strongly to electric-field sensors.
+  bool transparent = false;  ///< Depth cameras see through it (no return); sound reflects off it.
+  bool conductive = false;   ///< Couples strongly to electric-field sensors.
   double relative_permittivity = 3.0;  ///< Dielectric constant (glass about 5-7, plastic 2-3).
 };
 
@@ -19,9 +19,9 @@ struct RayHit {
   bool hit = false;
   double distance_m = 0.0;
   Vec3 point_m = Vec3::Zero();
-  Vec3 normal = Vec3::UnitZ();   ///< Unit, facing the ray's origin.
+  Vec3 normal = Vec3::UnitZ();  ///< Unit, facing the ray's origin.
   Material material;
-  int object_id = -1;            ///< -1 for the table, else the scene object's index.
+  int object_id = -1;  ///< -1 for the table, else the scene object's index.
 };
 
 /// The true world, as only a simulator knows it. Sensor forward models read it to produce raw

@@ -12,9 +12,9 @@ namespace pretouch {
 
 struct MotionPlan {
   bool found = false;
-  std::vector<Pose> waypoints;   ///< Tool poses, world frame, from start to goal.
+  std::vector<Pose> waypoints;  ///< Tool poses, world frame, from start to goal.
   double planning_time_s = 0.0;
-  std::string reason;            ///< Why not, when !found.
+  std::string reason;  ///< Why not, when !found.
 };
 
 /// Checks and plans free gripper motions against the current map and table.

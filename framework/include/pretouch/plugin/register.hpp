@@ -11,14 +11,19 @@
 ///   PRETOUCH_PLUGIN(MyPlanner, pretouch::PluginKind::grasp_planner, "my_planner", "1.0.0",
 ///                   "what it does", &MyPlanner::schema)
 /// where `MyPlanner` has a constructor taking `const pretouch::ParamSet&`.
-#define PRETOUCH_PLUGIN(Class, Kind, Name, Version, Summary, SchemaFn)                          \
-  namespace {                                                                                   \
-  ::pretouch::Plugin* pretouch_create_instance(const ::pretouch::ParamSet& p) {                 \
-    return new Class(p);                                                                        \
-  }                                                                                             \
-  }                                                                                             \
-  extern "C" __attribute__((visibility("default")))                                            \
-  const ::pretouch::PluginDescriptor pretouch_plugin_descriptor = {                             \
-      ::pretouch::kPluginAbiVersion, PRETOUCH_BUILD_FINGERPRINT, Kind, Name, Version, Summary,   \
-      SchemaFn, &pretouch_create_instance};                                                     \
+#define PRETOUCH_PLUGIN(Class, Kind, Name, Version, Summary, SchemaFn)                            \
+  namespace {                                                                                     \
+  ::pretouch::Plugin* pretouch_create_instance(const ::pretouch::ParamSet& p) {                   \
+    return new Class(p);                                                                          \
+  }                                                                                               \
+  }                                                                                               \
+  extern "C" __attribute__((visibility("default")))                                               \
+  const ::pretouch::PluginDescriptor pretouch_plugin_descriptor = {::pretouch::kPluginAbiVersion, \
+                                                                   PRETOUCH_BUILD_FINGERPRINT,    \
+                                                                   Kind,                          \
+                                                                   Name,                          \
+                                                                   Version,                       \
+                                                                   Summary,                       \
+                                                                   SchemaFn,                      \
+                                                                   &pretouch_create_instance};    \
   BOOST_DLL_ALIAS(pretouch_plugin_descriptor, pretouch_plugin)

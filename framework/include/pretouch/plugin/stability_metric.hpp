@@ -10,9 +10,9 @@ namespace pretouch {
 
 /// How well one finger's contact stands on evidence.
 struct FingerStability {
-  double s = 0.0;                        ///< In [0, 1]; >= the loop's threshold means "stable".
+  double s = 0.0;                          ///< In [0, 1]; >= the loop's threshold means "stable".
   Vec3 contact_centroid_m = Vec3::Zero();  ///< Where to probe if unstable (world frame).
-  std::size_t support_points = 0;        ///< Points that contributed.
+  std::size_t support_points = 0;          ///< Points that contributed.
 };
 
 struct StabilityResult {

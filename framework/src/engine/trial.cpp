@@ -1,0 +1,507 @@
+#include "pretouch/engine/trial.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdarg>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace pretouch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Seeds for the parts of one trial, derived so that each stream is independent and the whole
+// trial repeats exactly for the same trial seed (splitmix64).
+std::uint64_t deriveSeed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+std::string fmt(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string fmt(const char* format, ...) {
+  char buf[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  return buf;
+}
+
+std::string mm(const Vec3& x) {
+  return fmt("(%.0f, %.0f, %.0f) mm", 1e3 * x.x(), 1e3 * x.y(), 1e3 * x.z());
+}
+
+/// Runs one trial; the state of Algorithm 1 lives here.
+class TrialRunner {
+ public:
+  TrialRunner(Engine& engine, const TrialOptions& options)
+      : e_(engine), c_(engine.config()), o_(options), map_(c_.map) {}
+
+  TrialResult run() {
+    const auto t0 = Clock::now();
+    r_.seed = o_.seed;
+    try {
+      setUp();
+      loop(t0);
+    } catch (const std::exception& ex) {
+      finish(TrialOutcome::fault, ex.what());
+    }
+    r_.disturbances = e_.hardware ? e_.hardware->disturbances() : 0;
+    if (r_.disturbances > 0 && r_.outcome == TrialOutcome::grasped) {
+      // A grasp that succeeded after the object was knocked does not count as clean.
+      r_.outcome = TrialOutcome::object_disturbed;
+      r_.reason = "the object was touched before the fingers closed";
+    }
+    r_.elapsed_s = since(t0);
+    log(fmt("outcome: %s (%s); %d probe%s, %.2f s", toString(r_.outcome), r_.reason.c_str(),
+            r_.probes, r_.probes == 1 ? "" : "s", r_.elapsed_s));
+    if (!o_.record_dir.empty())
+      writeTrialJson(r_, (fs::path(o_.record_dir) / "trial.json").string());
+    return r_;
+  }
+
+ private:
+  void log(const std::string& line) const {
+    if (o_.log) o_.log(line);
+  }
+
+  void finish(TrialOutcome outcome, std::string reason) {
+    r_.outcome = outcome;
+    r_.reason = std::move(reason);
+    done_ = true;
+  }
+
+  void setUp() {
+    if (!e_.hardware)
+      throw Error("the config names no hardware; add a `hardware:` section (e.g. name: sim)");
+    if (!e_.depth_sensor)
+      throw Error("the config names no depth sensor; add `depth_sensor: {name: kinect}`");
+    if (!e_.planner)
+      throw Error("the config names no grasp planner; add `planner: {name: weighted_pca}`");
+    if (!e_.stability)
+      throw Error("the config names no stability metric; add `stability: {name: knn_mean}`");
+    if (!o_.record_dir.empty()) fs::create_directories(o_.record_dir);
+
+    auto& hw = e_.hardware;
+    HardwareContext ctx;
+    ctx.depth = &e_.depth_sensor.get();
+    ctx.pretouch = e_.pretouch_sensor ? &e_.pretouch_sensor.get() : nullptr;
+    ctx.gripper = c_.gripper;
+    ctx.seed = deriveSeed(o_.seed, 0);
+    expectOk(hw.call([&](Hardware& h) { return h.configure(ctx); }), "configure");
+    expectOk(hw.call([&](Hardware& h) { return h.activate(); }), "activate");
+    expectOk(hw.call([&](Hardware& h) { return h.beginTrial(o_.seed); }), "beginTrial");
+
+    auto t = Clock::now();
+    const DepthFrame frame = hw.call([&](Hardware& h) { return h.captureDepth(); });
+    r_.setup_times.capture_s = since(t);
+    r_.frame_returns = frame.validCount();
+
+    t = Clock::now();
+    const ScanStats scan = e_.depth_sensor.call(
+        [&](DepthSensor& d) { return d.integrate(frame, c_.workspace, map_); });
+    r_.setup_times.integrate_s = since(t);
+    r_.cells_after_depth = map_.cellsAbove(0.5 + 1e-9);
+
+    t = Clock::now();
+    if (!o_.segmenter) throw Error("no tabletop segmentation available in this build");
+    seg_ = o_.segmenter(frame);
+    r_.setup_times.segment_s = since(t);
+    if (!seg_.table_found)
+      throw Error("no table found in the depth frame; is the camera looking at the table?");
+
+    t = Clock::now();
+    for (auto& prior : e_.priors)
+      prior.call([&](ShapePrior& p) { return p.apply(frame, seg_, map_); });
+    r_.setup_times.priors_s = since(t);
+    r_.cells_after_priors = map_.cellsAbove(0.5 + 1e-9);
+    log(
+        fmt("depth: %zu returns, %zu points used, %zu cells updated; table at z = %.3f m, %zu "
+            "object(s); "
+            "cells p>0.5: %zu after depth, %zu after priors (capture %.0f ms, integrate %.0f ms, "
+            "segment %.0f ms, "
+            "priors %.0f ms)",
+            r_.frame_returns, scan.points_used, scan.cells_updated,
+            -seg_.table.offset_m / seg_.table.normal.z(), seg_.object_pixels.size(),
+            r_.cells_after_depth, r_.cells_after_priors, 1e3 * r_.setup_times.capture_s,
+            1e3 * r_.setup_times.integrate_s, 1e3 * r_.setup_times.segment_s,
+            1e3 * r_.setup_times.priors_s));
+  }
+
+  void expectOk(HardwareStatus s, const char* what) {
+    if (s != HardwareStatus::ok)
+      throw Error(std::string("hardware ") + what + " returned " + toString(s) + ": " +
+                  e_.hardware->lastError());
+  }
+
+  // A home pose above the pregrasp, from which every approach starts.
+  static Pose homeFor(const GraspCandidate& g) {
+    Pose home = g.world_T_pregrasp;
+    home.translation() += Vec3(0, 0, 0.15);
+    return home;
+  }
+
+  /// Whether the gripper can go home -> pregrasp -> grasp; `why` when not.
+  bool graspReachable(const GraspCandidate& g, std::string* why, StageTimes& times) {
+    if (!e_.motion) return true;
+    const auto t = Clock::now();
+    bool ok = e_.motion.call([&](MotionChecker& m) {
+      const MotionPlan plan = m.planPath(homeFor(g), g.world_T_pregrasp, g.opening_m);
+      if (!plan.found) {
+        *why = "no free path to the pregrasp: " + plan.reason;
+        return false;
+      }
+      std::string seg;
+      if (!m.segmentFree(g.world_T_pregrasp, g.world_T_tool, g.opening_m, &seg)) {
+        *why = "approach blocked: " + seg;
+        return false;
+      }
+      return true;
+    });
+    times.motion_s += since(t);
+    return ok;
+  }
+
+  /// The probe of one finger toward its contact area, or why it cannot be run.
+  bool planProbe(const GraspCandidate& g, Finger f, const FingerStability& fs, ProbeMotion* motion,
+                 std::string* why, StageTimes& times) {
+    const Eigen::Matrix3d R = g.world_T_tool.linear();
+    const Vec3 dir = (R * GripperModel::closingDirection(f)).normalized();
+    const Vec3 pad = g.padCentreWorld(c_.gripper, f);
+    const Vec3 target = fs.contact_centroid_m;
+    // The gripper straddles the object at the grasp pose and moves along the closing axis, so the
+    // probing finger cannot start farther out than where its pad already is.
+    const double available = (target - pad).dot(dir);
+    const double start_dist = std::max(0.0, std::min(c_.loop.probe_backoff_m, available));
+    motion->finger = f;
+    motion->direction = dir;
+    motion->target_m = target;
+    motion->travel_m = start_dist + c_.loop.probe_overshoot_m;
+    motion->speed_m_per_s = c_.loop.probe_speed_m_per_s;
+    motion->world_T_sensor_start = Pose::Identity();
+    motion->world_T_sensor_start.linear() = frameFromZ(dir, g.approach_dir);
+    // The sensor rides on the pad: its line of travel passes through the target.
+    motion->world_T_sensor_start.translation() = target - start_dist * dir;
+    if (!e_.motion) return true;
+    Pose tool_start = g.world_T_tool;
+    tool_start.translation() += motion->world_T_sensor_start.translation() - pad;
+    Pose tool_end = tool_start;
+    tool_end.translation() += motion->travel_m * dir;
+    const auto t = Clock::now();
+    bool ok = e_.motion.call([&](MotionChecker& m) {
+      std::string seg;
+      if (!m.segmentFree(g.world_T_tool, tool_start, g.opening_m, &seg)) {
+        *why = "cannot reach the probe start: " + seg;
+        return false;
+      }
+      // The probing pad is meant to come close to the (possibly occupied) contact area: check the
+      // travel only up to the start of the contact area, where the sensor takes over.
+      Pose tool_near = tool_start;
+      tool_near.translation() += std::max(0.0, start_dist - 2.0 * c_.map.resolution_m) * dir;
+      if (!m.segmentFree(tool_start, tool_near, g.opening_m, &seg)) {
+        *why = "probe travel blocked: " + seg;
+        return false;
+      }
+      return true;
+    });
+    times.motion_s += since(t);
+    return ok;
+  }
+
+  ProbeRecord probe(const ProbeMotion& motion) {
+    ProbeRecord rec;
+    rec.finger = motion.finger;
+    rec.motion = motion;
+    auto decoder = e_.pretouch_sensor->makeDecoder();
+    rec.result = e_.hardware.call([&](Hardware& h) {
+      return h.probe(motion, [&](const RawReading& reading) {
+        const PretouchMeasurement m = decoder->push(reading);
+        if (m.status != PretouchMeasurement::Status::ok) return false;
+        ++rec.measurements;
+        rec.cells_updated +=
+            e_.pretouch_sensor.call([&](PretouchSensor& s) { return s.integrate(m, map_); });
+        return m.detected;
+      });
+    });
+    return rec;
+  }
+
+  void execute(const GraspCandidate& g, IterationRecord& it) {
+    const auto t = Clock::now();
+    r_.grasp = e_.hardware.call([&](Hardware& h) { return h.executeGrasp(g); });
+    it.times.grasp_s = since(t);
+    r_.grasp_executed = true;
+    if (r_.grasp.disturbed)
+      finish(TrialOutcome::object_disturbed, r_.grasp.reason);
+    else if (r_.grasp.success)
+      finish(TrialOutcome::grasped, r_.grasp.reason);
+    else
+      finish(TrialOutcome::failed_grasp, r_.grasp.reason);
+  }
+
+  void record(const IterationRecord& it, const ProbabilisticCloud& cloud) const {
+    if (o_.record_dir.empty()) return;
+    const std::string base = (fs::path(o_.record_dir) / fmt("iter_%02d", it.index)).string();
+    map_.save(base + "_map.bt");
+    map_.save(base + "_map.ot");
+    savePcd(cloud, base + "_cloud.pcd");
+  }
+
+  void loop(Clock::time_point t0) {
+    const double s_t = c_.loop.stability_threshold;
+    for (int i = 0; i < c_.loop.max_iterations && !done_; ++i) {
+      if (since(t0) > c_.loop.time_budget_s) {
+        finish(TrialOutcome::no_stable_grasp,
+               fmt("time budget of %.0f s used up", c_.loop.time_budget_s));
+        break;
+      }
+      IterationRecord it;
+      it.index = i + 1;
+      auto t = Clock::now();
+      const ProbabilisticCloud cloud = objectCloud(map_, seg_.table, c_.workspace);
+      it.cloud_points = cloud.size();
+      it.cloud_mass = cloud.mass();
+      const GraspCandidates cands =
+          e_.planner.call([&](GraspPlanner& p) { return p.plan(cloud, c_.gripper, seg_.table); });
+      it.times.plan_s = since(t);
+      it.candidates = cands.size();
+      if (e_.motion)
+        e_.motion.call([&](MotionChecker& m) {
+          m.setEnvironment(map_, seg_.table, c_.gripper);
+          return 0;
+        });
+
+      bool acted = false, unprobeable = false;
+      const std::size_t tries =
+          std::min<std::size_t>(cands.size(), static_cast<std::size_t>(c_.loop.max_candidates));
+      for (std::size_t k = 0; k < tries && !acted; ++k) {
+        const GraspCandidate& g = cands[k];
+        std::string why;
+        if (!graspReachable(g, &why, it.times)) {
+          it.rejected.push_back(fmt("#%zu %s: ", k + 1, g.family.c_str()) + why);
+          continue;
+        }
+        t = Clock::now();
+        const StabilityResult st =
+            e_.stability.call([&](StabilityMetric& m) { return m.evaluate(g, c_.gripper, cloud); });
+        it.times.stability_s += since(t);
+        it.has_candidate = true;
+        it.candidate = g;
+        it.stability = st;
+        std::vector<Finger> weak;
+        for (Finger f : {Finger::left, Finger::right})
+          if (st[f].s < s_t) weak.push_back(f);
+        if (weak.empty()) {
+          log(
+              fmt("iteration %d: candidate #%zu %s (score %.3f), s_left %.2f s_right %.2f >= %.2f: "
+                  "grasp",
+                  it.index, k + 1, g.family.c_str(), g.score, st[Finger::left].s,
+                  st[Finger::right].s, s_t));
+          execute(g, it);
+          acted = true;
+          break;
+        }
+        if (!e_.pretouch_sensor || r_.probes >= c_.loop.max_probes) {
+          const std::string bound = !e_.pretouch_sensor
+                                        ? "no pretouch sensor configured"
+                                        : fmt("max_probes %d reached", c_.loop.max_probes);
+          if (c_.loop.best_effort_grasp) {
+            log(
+                fmt("iteration %d: %s; best-effort grasp of candidate #%zu %s (s_left %.2f s_right "
+                    "%.2f)",
+                    it.index, bound.c_str(), k + 1, g.family.c_str(), st[Finger::left].s,
+                    st[Finger::right].s));
+            execute(g, it);
+          } else {
+            finish(TrialOutcome::no_stable_grasp,
+                   bound + fmt(" with s_left %.2f s_right %.2f below %.2f", st[Finger::left].s,
+                               st[Finger::right].s, s_t));
+          }
+          acted = true;
+          break;
+        }
+        // Probe every weak finger this round that can be reached.
+        std::vector<ProbeRecord> probes;
+        for (Finger f : weak) {
+          if (r_.probes >= c_.loop.max_probes) break;
+          ProbeMotion motion;
+          std::string pwhy;
+          if (!planProbe(g, f, st[f], &motion, &pwhy, it.times)) {
+            ProbeRecord skipped;
+            skipped.finger = f;
+            skipped.motion = motion;
+            skipped.skipped = pwhy;
+            probes.push_back(skipped);
+            continue;
+          }
+          t = Clock::now();
+          ProbeRecord rec = probe(motion);
+          it.times.probe_s += since(t);
+          ++r_.probes;
+          log(
+              fmt("iteration %d: candidate #%zu %s, s_%s %.2f < %.2f: probe toward %s: %s after "
+                  "%.1f mm, %d estimates, "
+                  "%zu cells updated",
+                  it.index, k + 1, g.family.c_str(), toString(f), st[f].s, s_t,
+                  mm(motion.target_m).c_str(),
+                  rec.result.detected ? ("surface at " + mm(rec.result.detection_point_m)).c_str()
+                                      : "nothing",
+                  1e3 * rec.result.travelled_m, rec.measurements, rec.cells_updated));
+          if (rec.result.disturbed) {
+            probes.push_back(rec);
+            it.probes = probes;
+            finish(TrialOutcome::object_disturbed,
+                   "a probe touched the object: " + rec.result.detail);
+            acted = true;
+            break;
+          }
+          probes.push_back(rec);
+        }
+        if (done_) break;
+        const bool any_run = std::any_of(probes.begin(), probes.end(),
+                                         [](const ProbeRecord& p) { return p.skipped.empty(); });
+        if (!any_run) {
+          unprobeable = true;
+          for (const auto& p : probes)
+            it.rejected.push_back(
+                fmt("#%zu %s: %s probe: ", k + 1, g.family.c_str(), toString(p.finger)) +
+                p.skipped);
+          continue;  // try the next candidate
+        }
+        it.probes = probes;
+        acted = true;
+      }
+      log(
+          fmt("iteration %d: %zu cloud points (mass %.0f), %zu candidates, %zu rejected; plan %.1f "
+              "ms, stability %.2f ms, "
+              "motion %.1f ms, probes %.0f ms",
+              it.index, it.cloud_points, it.cloud_mass, it.candidates, it.rejected.size(),
+              1e3 * it.times.plan_s, 1e3 * it.times.stability_s, 1e3 * it.times.motion_s,
+              1e3 * it.times.probe_s));
+      for (const auto& rej : it.rejected) log("  passed over " + rej);
+      r_.iterations.push_back(it);
+      record(it, cloud);
+      if (!acted && !done_) {
+        if (cands.empty())
+          finish(TrialOutcome::no_stable_grasp, "the planner found no candidate");
+        else if (unprobeable)
+          finish(TrialOutcome::no_reachable_probe, "no candidate's weak contact could be probed");
+        else
+          finish(TrialOutcome::no_stable_grasp, "no candidate was reachable");
+      }
+    }
+    if (!done_)
+      finish(TrialOutcome::no_stable_grasp,
+             fmt("max_iterations %d reached", c_.loop.max_iterations));
+  }
+
+  Engine& e_;
+  const Config& c_;
+  const TrialOptions& o_;
+  OccupancyMap map_;
+  TabletopSegmentation seg_;
+  TrialResult r_;
+  bool done_ = false;
+};
+
+nlohmann::json toJson(const Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+nlohmann::json toJson(const Pose& p) {
+  const Eigen::Quaterniond q(p.linear());
+  return {{"position_m", toJson(p.translation())},
+          {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
+}
+nlohmann::json toJson(const StageTimes& t) {
+  return {
+      {"capture_s", t.capture_s}, {"integrate_s", t.integrate_s}, {"segment_s", t.segment_s},
+      {"priors_s", t.priors_s},   {"plan_s", t.plan_s},           {"stability_s", t.stability_s},
+      {"motion_s", t.motion_s},   {"probe_s", t.probe_s},         {"grasp_s", t.grasp_s}};
+}
+
+}  // namespace
+
+ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
+                               const Box& workspace) {
+  ProbabilisticCloud all = map.probabilisticCloud(0.5 + 1e-9), out;
+  out.resolution_m = all.resolution_m;
+  const bool crop = !(workspace.min_m == workspace.max_m);
+  // Cells whose centre lies within about a cell of the table belong to the table itself.
+  const double min_height = 1.5 * map.resolution();
+  for (const auto& p : all.points) {
+    if (crop && !workspace.contains(p.position_m)) continue;
+    if (table.height(p.position_m) < min_height) continue;
+    out.points.push_back(p);
+  }
+  return out;
+}
+
+TrialResult runTrial(Engine& engine, const TrialOptions& options) {
+  return TrialRunner(engine, options).run();
+}
+
+void writeTrialJson(const TrialResult& r, const std::string& path) {
+  nlohmann::json j;
+  j["seed"] = r.seed;
+  j["outcome"] = toString(r.outcome);
+  j["reason"] = r.reason;
+  j["probes"] = r.probes;
+  j["grasp_executed"] = r.grasp_executed;
+  j["grasp"] = {
+      {"success", r.grasp.success}, {"disturbed", r.grasp.disturbed}, {"reason", r.grasp.reason}};
+  j["disturbances"] = r.disturbances;
+  j["frame_returns"] = r.frame_returns;
+  j["cells_after_depth"] = r.cells_after_depth;
+  j["cells_after_priors"] = r.cells_after_priors;
+  j["setup_times"] = toJson(r.setup_times);
+  j["elapsed_s"] = r.elapsed_s;
+  j["iterations"] = nlohmann::json::array();
+  for (const auto& it : r.iterations) {
+    nlohmann::json ji{{"index", it.index},           {"cloud_points", it.cloud_points},
+                      {"cloud_mass", it.cloud_mass}, {"candidates", it.candidates},
+                      {"rejected", it.rejected},     {"times", toJson(it.times)}};
+    if (it.has_candidate) {
+      const auto& g = it.candidate;
+      ji["candidate"] = {
+          {"family", g.family},
+          {"score", g.score},
+          {"opening_m", g.opening_m},
+          {"grasp", toJson(g.world_T_tool)},
+          {"pregrasp", toJson(g.world_T_pregrasp)},
+          {"contacts_m", {toJson(g.contacts_world[0]), toJson(g.contacts_world[1])}}};
+      ji["stability"] = {{"left", it.stability.finger[0].s}, {"right", it.stability.finger[1].s}};
+    }
+    ji["probes"] = nlohmann::json::array();
+    for (const auto& p : it.probes) {
+      ji["probes"].push_back({{"finger", toString(p.finger)},
+                              {"target_m", toJson(p.motion.target_m)},
+                              {"start", toJson(p.motion.world_T_sensor_start)},
+                              {"travel_m", p.motion.travel_m},
+                              {"skipped", p.skipped},
+                              {"detected", p.result.detected},
+                              {"detection_m", toJson(p.result.detection_point_m)},
+                              {"travelled_m", p.result.travelled_m},
+                              {"disturbed", p.result.disturbed},
+                              {"measurements", p.measurements},
+                              {"cells_updated", p.cells_updated}});
+    }
+    j["iterations"].push_back(ji);
+  }
+  std::ofstream out(path);
+  if (!out) throw Error(path + ": cannot write the trial record");
+  out << j.dump(2) << "\n";
+}
+
+}  // namespace pretouch

@@ -1,0 +1,104 @@
+// Algorithm 1 end to end on the simulated world with the shipped plugins.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "pretouch/engine/trial.hpp"
+
+using namespace pretouch;
+
+namespace {
+
+const std::string kSource = PRETOUCH_SOURCE_DIR;
+
+struct Run {
+  std::unique_ptr<PluginRegistry> registry;
+  std::unique_ptr<Engine> engine;
+  TrialResult result;
+  std::vector<std::string> lines;
+};
+
+Run runScene(const std::string& scene, std::uint64_t seed, const std::vector<std::string>& sets = {}) {
+  ConfigNode tree = loadYamlFile(kSource + "/configs/default.yaml");
+  setByPath(tree, "hardware.params.scene", "\"" + kSource + "/configs/scenes/" + scene + "\"", "test", kSource);
+  for (const auto& s : sets) {
+    const auto eq = s.find('=');
+    setByPath(tree, s.substr(0, eq), s.substr(eq + 1), "test", kSource);
+  }
+  Run run;
+  run.registry = std::make_unique<PluginRegistry>(
+      std::vector<std::string>{PluginRegistry::defaultPluginDir(), PRETOUCH_TEST_PLUGIN_DIR});
+  run.engine = std::make_unique<Engine>(buildConfig(tree, "default.yaml", *run.registry), *run.registry);
+  TrialOptions options;
+  options.seed = seed;
+  options.log = [&](const std::string& l) { run.lines.push_back(l); };
+  run.result = runTrial(*run.engine, options);
+  for (const auto& l : run.lines) std::cout << "  | " << l << "\n";
+  return run;
+}
+
+}  // namespace
+
+TEST(Trial, CoffeePressIsProbedThenGrasped) {
+  const Run run = runScene("coffee_press.yaml", 1);
+  const TrialResult& r = run.result;
+  EXPECT_GE(r.probes, 1) << "the glass jug's contacts stand on guesses: the loop must probe";
+  EXPECT_EQ(r.outcome, TrialOutcome::grasped) << r.reason;
+  EXPECT_EQ(r.disturbances, 0);
+  EXPECT_GT(r.cells_after_priors, r.cells_after_depth) << "the priors add hypothesised cells";
+}
+
+TEST(Trial, OpaqueBoxIsGraspedWithoutProbing) {
+  const Run run = runScene("box.yaml", 1);
+  EXPECT_EQ(run.result.outcome, TrialOutcome::grasped) << run.result.reason;
+  EXPECT_EQ(run.result.probes, 0);
+  EXPECT_EQ(run.result.disturbances, 0);
+}
+
+TEST(Trial, DeafSensorEndsWithoutAGrasp) {
+  const Run run = runScene("coffee_press.yaml", 1, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
+  const TrialResult& r = run.result;
+  EXPECT_EQ(r.outcome, TrialOutcome::no_stable_grasp) << r.reason;
+  EXPECT_FALSE(r.grasp_executed);
+  EXPECT_LE(r.probes, 4);
+  EXPECT_LE(static_cast<int>(r.iterations.size()), run.engine->config().loop.max_iterations);
+  EXPECT_EQ(r.disturbances, 0);
+}
+
+TEST(Trial, SameSeedSameTrial) {
+  const Run a = runScene("coffee_press.yaml", 7), b = runScene("coffee_press.yaml", 7);
+  ASSERT_EQ(a.result.iterations.size(), b.result.iterations.size());
+  EXPECT_EQ(a.result.outcome, b.result.outcome);
+  EXPECT_EQ(a.result.probes, b.result.probes);
+  for (std::size_t i = 0; i < a.result.iterations.size(); ++i) {
+    const auto &x = a.result.iterations[i], &y = b.result.iterations[i];
+    EXPECT_EQ(x.cloud_points, y.cloud_points);
+    EXPECT_EQ(x.candidate.family, y.candidate.family);
+    EXPECT_TRUE(x.candidate.world_T_tool.isApprox(y.candidate.world_T_tool, 1e-12));
+    EXPECT_EQ(x.stability.finger[0].s, y.stability.finger[0].s);
+    ASSERT_EQ(x.probes.size(), y.probes.size());
+    for (std::size_t k = 0; k < x.probes.size(); ++k)
+      EXPECT_EQ(x.probes[k].result.travelled_m, y.probes[k].result.travelled_m);
+  }
+}
+
+TEST(Trial, RecordWritesTrialAndMaps) {
+  const auto dir = std::filesystem::temp_directory_path() / ("pretouch_record_" + std::to_string(::getpid()));
+  ConfigNode tree = loadYamlFile(kSource + "/configs/default.yaml");
+  setByPath(tree, "hardware.params.scene", "\"" + kSource + "/configs/scenes/box.yaml\"", "test", kSource);
+  PluginRegistry registry({PluginRegistry::defaultPluginDir()});
+  Engine engine(buildConfig(tree, "default.yaml", registry), registry);
+  TrialOptions options;
+  options.record_dir = dir.string();
+  const TrialResult r = runTrial(engine, options);
+  ASSERT_NE(r.outcome, TrialOutcome::fault) << r.reason;
+  EXPECT_TRUE(std::filesystem::exists(dir / "trial.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "iter_01_map.bt"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "iter_01_cloud.pcd"));
+  std::ifstream in(dir / "trial.json");
+  std::string json((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_NE(json.find("\"outcome\": \"" + std::string(toString(r.outcome)) + "\""), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
