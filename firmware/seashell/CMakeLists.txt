@@ -2,6 +2,9 @@
 # host compiler; the ELF is built with avr-gcc through custom commands (not the host toolchain),
 # its worst-case interrupt cycles are counted from the disassembly and its flash/RAM use printed
 # at build time, and a simavr harness runs the ELF as the gripper would.
+if(POLICY CMP0116)
+  cmake_policy(SET CMP0116 NEW)  # depfiles of custom commands, as Ninja expects them
+endif()
 set(SEASHELL_FW_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(SEASHELL_PROTOCOL_INCLUDE ${PROJECT_SOURCE_DIR}/sensors/seashell/include)
 

@@ -34,8 +34,8 @@ std::string hex(unsigned v) {
 struct Insn {
   unsigned addr = 0;
   unsigned words = 1;
-  std::string op;    // mnemonic
-  std::string args;  // operands, without the comment
+  std::string op;                  // mnemonic
+  std::string args;                // operands, without the comment
   std::optional<unsigned> target;  // branch/jump/call target
 };
 
@@ -44,7 +44,8 @@ using Function = std::map<unsigned, Insn>;
 std::map<std::string, Function> parse(std::istream& in) {
   std::map<std::string, Function> fns;
   const std::regex header(R"(^([0-9a-f]+) <([^>]+)>:\s*$)");
-  const std::regex line(R"(^\s*([0-9a-f]+):\t([0-9a-f ]+)\t([a-z]+)\s*([^;]*)(;\s*(0x([0-9a-f]+))?.*)?$)");
+  const std::regex line(
+      R"(^\s*([0-9a-f]+):\t([0-9a-f ]+)\t([a-z]+)\s*([^;]*)(;\s*(0x([0-9a-f]+))?.*)?$)");
   std::string text;
   Function* cur = nullptr;
   std::smatch m;
@@ -87,11 +88,11 @@ bool isBranch(const std::string& op) {
 // Cycles when the instruction falls through (for branches: not taken; for skips: no skip).
 unsigned baseCycles(const Insn& i) {
   static const std::map<std::string, unsigned> table = {
-      {"adiw", 2}, {"sbiw", 2}, {"mul", 2}, {"muls", 2}, {"mulsu", 2}, {"fmul", 2},
-      {"fmuls", 2}, {"fmulsu", 2}, {"rjmp", 2}, {"ijmp", 2}, {"jmp", 3}, {"rcall", 3},
-      {"icall", 3}, {"call", 4}, {"ret", 4}, {"reti", 4}, {"ld", 2}, {"ldd", 2}, {"lds", 2},
-      {"st", 2}, {"std", 2}, {"sts", 2}, {"push", 2}, {"pop", 2}, {"sbi", 2}, {"cbi", 2},
-      {"lpm", 3}, {"elpm", 3}, {"spm", 4}};
+      {"adiw", 2},  {"sbiw", 2},   {"mul", 2},  {"muls", 2}, {"mulsu", 2}, {"fmul", 2},
+      {"fmuls", 2}, {"fmulsu", 2}, {"rjmp", 2}, {"ijmp", 2}, {"jmp", 3},   {"rcall", 3},
+      {"icall", 3}, {"call", 4},   {"ret", 4},  {"reti", 4}, {"ld", 2},    {"ldd", 2},
+      {"lds", 2},   {"st", 2},     {"std", 2},  {"sts", 2},  {"push", 2},  {"pop", 2},
+      {"sbi", 2},   {"cbi", 2},    {"lpm", 3},  {"elpm", 3}, {"spm", 4}};
   auto it = table.find(i.op);
   return it == table.end() ? 1u : it->second;
 }
@@ -119,7 +120,8 @@ struct Analyzer {
     const Function& f = fn(name);
     std::map<unsigned, std::optional<unsigned>> memo;
     std::map<unsigned, bool> onPath;
-    std::function<std::optional<unsigned>(unsigned)> walk = [&](unsigned a) -> std::optional<unsigned> {
+    std::function<std::optional<unsigned>(unsigned)> walk =
+        [&](unsigned a) -> std::optional<unsigned> {
       auto it = f.find(a);
       if (it == f.end()) throw std::runtime_error(name + ": path leaves the function at " + hex(a));
       if (auto m = memo.find(a); m != memo.end()) return m->second;
@@ -217,12 +219,13 @@ int main(int argc, char** argv) {
     const Analyzer an{fns};
 
     // Firmware facts (ATmega168 at 16 MHz; see README.md).
-    const unsigned slot = 224;              // 14 us slot
-    const unsigned transfer = 41;           // 8 bits at 3.125 MHz = 40.96 cycles
-    const unsigned edgeToStart = 2 + 3 + 4; // INT0 edge detector, ADC trigger sync, ADC clock phase
-    const unsigned conversion = 54;         // auto-triggered: 13.5 ADC clocks of 4 cycles
-    const unsigned response = 4 + 3;        // push PC + jump to vector, then the vector's jmp
-    const unsigned multicycle = 3;          // rest of a 4-cycle instruction under way
+    const unsigned slot = 224;     // 14 us slot
+    const unsigned transfer = 41;  // 8 bits at 3.125 MHz = 40.96 cycles
+    const unsigned edgeToStart =
+        2 + 3 + 4;                    // INT0 edge detector, ADC trigger sync, ADC clock phase
+    const unsigned conversion = 54;   // auto-triggered: 13.5 ADC clocks of 4 cycles
+    const unsigned response = 4 + 3;  // push PC + jump to vector, then the vector's jmp
+    const unsigned multicycle = 3;    // rest of a 4-cycle instruction under way
 
     const unsigned int0 = an.whole("__vector_1");
     const unsigned adc = an.whole("__vector_21");
@@ -246,13 +249,17 @@ int main(int argc, char** argv) {
         loopEnd = a2;
         break;
       }
-    const unsigned pollPass =
-        an.longest("main", pollFirst, backToPoll, [&](const Insn& i) { return i.addr > loopEnd; })
+    const unsigned pollPass = an.longest("main", pollFirst, backToPoll, [&](const Insn& i) {
+                                  return i.addr > loopEnd;
+                                }).value_or(0);
+    const unsigned toReply =
+        an.longest(
+              "main", pollFirst,
+              [](const Insn& i) { return i.op == "out" && i.args.rfind("0x2e", 0) == 0; },
+              backToPoll)
             .value_or(0);
-    const unsigned toReply = an.longest("main", pollFirst, [](const Insn& i) {
-                               return i.op == "out" && i.args.rfind("0x2e", 0) == 0;
-                             }, backToPoll).value_or(0);
-    if (!pollPass || !toReply) throw std::runtime_error("main: SPSR poll loop or reply store not found");
+    if (!pollPass || !toReply)
+      throw std::runtime_error("main: SPSR poll loop or reply store not found");
     const unsigned mainReply = pollPass + toReply;
     // The reply must be in SPDR before a status slot's transfer can start (`ready` after that
     // slot's start), and a transfer stays inside its slot.
@@ -261,10 +268,11 @@ int main(int argc, char** argv) {
     std::ostringstream r;
     r << "seashell firmware worst-case cycles (16 MHz, slot " << slot << " cycles = 14 us)\n"
       << "  INT0 handler          " << int0 << " (+" << response << " entry)\n"
-      << "  ADC handler           " << adc << " (+" << response << " entry), SPDR written after " << adcToSpdr << "\n"
+      << "  ADC handler           " << adc << " (+" << response << " entry), SPDR written after "
+      << adcToSpdr << "\n"
       << "  main, interrupts off  " << mainOff << " (longest cli section)\n"
-      << "  main, SPIF to reply   " << mainReply << " (poll pass " << pollPass << ", path " << toReply
-      << ")\n"
+      << "  main, SPIF to reply   " << mainReply << " (poll pass " << pollPass << ", path "
+      << toReply << ")\n"
       << "  interrupt latency     " << latency << "\n"
       << "  CPU in interrupts     " << cpuPerSlot << " of " << slot << " per slot ("
       << (100 * cpuPerSlot + slot / 2) / slot << " %)\n"
@@ -287,7 +295,8 @@ int main(int argc, char** argv) {
     // The header promises the master a window; the code must keep it, with a fifth of the slot
     // left for main.
     const unsigned perUs = 16;
-    if (ready > SEASHELL_SAMPLE_READY_US * perUs || deadline < SEASHELL_TRANSFER_DEADLINE_US * perUs ||
+    if (ready > SEASHELL_SAMPLE_READY_US * perUs ||
+        deadline < SEASHELL_TRANSFER_DEADLINE_US * perUs ||
         slot != SEASHELL_SLOT_PERIOD_US * perUs || cpuPerSlot * 5 > slot * 4) {
       std::cerr << "seashell firmware: the interrupt path does not keep wire_protocol.h's window ("
                 << SEASHELL_SAMPLE_READY_US << " us to " << SEASHELL_TRANSFER_DEADLINE_US
