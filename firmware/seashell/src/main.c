@@ -9,9 +9,10 @@
  *                                         reply into SPDR unless a sample already sits there
  * The SPI transfer is polled rather than interrupt-driven: an SPI handler's entry and exit alone
  * would cost about 40 cycles a slot. Worst-case cycles, counted from the disassembly by
- * tools/avr_cycles.cpp at every build (seashell_cycles.txt): INT0 + ADC handlers, entry
- * included, take 117 of the 224 cycles of a slot; the sample is in SPDR at most 102 cycles
- * (6.4 us) after the edge; main keeps interrupts off for at most 13 cycles at a time.
+ * tools/avr_cycles.cpp at every build (seashell_cycles.txt): INT0 46 + ADC 74, with their
+ * entries 134 of the 224 cycles of a slot (60 %); the sample is in SPDR at most 104 cycles
+ * (6.5 us) after the edge, 24 cycles inside the 8 us wire_protocol.h promises; main keeps
+ * interrupts off for at most 13 cycles at a time.
  */
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -34,8 +35,8 @@ AVR_MCU(F_CPU, "atmega168");
 /* Only while the ADC is idle and its result has been read: the mux is latched at the start of a
  * conversion, but a change before ADCH is read would be harmless on silicon and wrong in
  * simulators that sample the mux at the read. The ADC interrupt applies channel_next anyway. */
-#define SEASHELL_SELECT_CHANNEL(channel)                             \
-  do {                                                               \
+#define SEASHELL_SELECT_CHANNEL(channel)                                     \
+  do {                                                                       \
     if (!(ADCSRA & (_BV(ADSC) | _BV(ADIF)))) ADMUX = ADMUX_BASE | (channel); \
   } while (0)
 
@@ -45,29 +46,31 @@ static SEASHELL_SHARED seashell_state_t g_state;
 
 /* The conversion is already running (auto trigger); this only keeps the books. Executing this
  * vector also clears INTF0, which re-arms the trigger for the next edge. */
-ISR(INT0_vect) { seashell_isr_trigger(&g_state); }
+ISR(INT0_vect) {
+  seashell_isr_trigger(&g_state);
+}
 
 ISR(ADC_vect) {
-  SPDR = ADCH; /* first: this store is what the master waits for */
+  SPDR = ADCH;                               /* first: this store is what the master waits for */
   const uint8_t collided = SPSR & _BV(WCOL); /* cleared by the next SPDR read */
   ADMUX = ADMUX_BASE | seashell_isr_sample(&g_state, collided);
 }
 
 static void hardware_init(void) {
-  DDRB = _BV(DDB4);                     /* MISO out; SS (PB2), MOSI, SCK in */
-  PORTD = _BV(PORTD2);                  /* pull-up on the trigger line: no false edges when open */
-  DIDR0 = _BV(ADC0D) | _BV(ADC1D);      /* analogue inputs: digital buffers off */
+  DDRB = _BV(DDB4);                /* MISO out; SS (PB2), MOSI, SCK in */
+  PORTD = _BV(PORTD2);             /* pull-up on the trigger line: no false edges when open */
+  DIDR0 = _BV(ADC0D) | _BV(ADC1D); /* analogue inputs: digital buffers off */
   ADMUX = ADMUX_BASE | SEASHELL_CHANNEL_SENSING;
   /* The first conversion after enabling takes 25 ADC clocks; do it now, so every triggered one
    * takes 13. */
   ADCSRA = _BV(ADEN) | _BV(ADPS1) | _BV(ADSC);
   while (ADCSRA & _BV(ADSC)) {
   }
-  ADCSRB = _BV(ADTS1);                  /* auto trigger source: external interrupt request 0 */
-  ADCSRA = ADCSRA_RUN | _BV(ADIF);      /* writing 1 clears the stale flag */
-  SPCR = _BV(SPE);                      /* slave, mode 0, MSB first; completion polled */
+  ADCSRB = _BV(ADTS1);             /* auto trigger source: external interrupt request 0 */
+  ADCSRA = ADCSRA_RUN | _BV(ADIF); /* writing 1 clears the stale flag */
+  SPCR = _BV(SPE);                 /* slave, mode 0, MSB first; completion polled */
   SPDR = SEASHELL_REPLY_ACK;
-  EICRA = _BV(ISC01);                   /* INT0 on the falling edge */
+  EICRA = _BV(ISC01); /* INT0 on the falling edge */
   EIFR = _BV(INTF0);
   EIMSK = _BV(INT0);
 }

@@ -32,15 +32,15 @@
 #define SEASHELL_SHARED volatile
 
 typedef struct seashell_state {
-  uint8_t channel_next;    /* channel the next trigger converts (ISR-owned; RESYNC via atomic) */
-  uint8_t converting;      /* a triggered conversion has not completed yet */
-  uint8_t pending;         /* a sample sits in SPDR and has not been clocked out yet */
-  uint16_t overrun;        /* saturating */
-  uint16_t conversions;    /* wrapping */
-  uint8_t missed;          /* saturating */
-  uint8_t bad_command;     /* saturating (main only) */
-  uint8_t latch;           /* high byte latched by a *_LO read (main only) */
-  uint8_t reset_cause;     /* written once before interrupts are enabled */
+  uint8_t channel_next; /* channel the next trigger converts (ISR-owned; RESYNC via atomic) */
+  uint8_t converting;   /* a triggered conversion has not completed yet */
+  uint8_t pending;      /* a sample sits in SPDR and has not been clocked out yet */
+  uint16_t overrun;     /* saturating */
+  uint16_t conversions; /* wrapping */
+  uint8_t missed;       /* saturating */
+  uint8_t bad_command;  /* saturating (main only) */
+  uint8_t latch;        /* high byte latched by a *_LO read (main only) */
+  uint8_t reset_cause;  /* written once before interrupts are enabled */
 } seashell_state_t;
 
 static inline void seashell_init(SEASHELL_SHARED seashell_state_t* s, uint8_t reset_cause) {
@@ -55,7 +55,9 @@ static inline void seashell_init(SEASHELL_SHARED seashell_state_t* s, uint8_t re
   s->reset_cause = reset_cause;
 }
 
-static inline uint8_t seashell_saturating_inc8(uint8_t v) { return v == 0xFFu ? v : (uint8_t)(v + 1u); }
+static inline uint8_t seashell_saturating_inc8(uint8_t v) {
+  return v == 0xFFu ? v : (uint8_t)(v + 1u);
+}
 
 /*
  * INT0 (falling edge). The edge itself started a conversion unless one was still running (the
@@ -104,10 +106,14 @@ static inline uint8_t seashell_read_register(SEASHELL_SHARED seashell_state_t* s
   uint16_t wide = 0;
   uint8_t v = 0;
   switch (reg) {
-    case SEASHELL_REG_ID0: return SEASHELL_ID0;
-    case SEASHELL_REG_ID1: return SEASHELL_ID1;
-    case SEASHELL_REG_VERSION_MAJOR: return SEASHELL_VERSION_MAJOR;
-    case SEASHELL_REG_VERSION_MINOR: return SEASHELL_VERSION_MINOR;
+    case SEASHELL_REG_ID0:
+      return SEASHELL_ID0;
+    case SEASHELL_REG_ID1:
+      return SEASHELL_ID1;
+    case SEASHELL_REG_VERSION_MAJOR:
+      return SEASHELL_VERSION_MAJOR;
+    case SEASHELL_REG_VERSION_MINOR:
+      return SEASHELL_VERSION_MINOR;
     case SEASHELL_REG_FLAGS:
       SEASHELL_ATOMIC {
         v = (uint8_t)((s->channel_next ? SEASHELL_FLAG_NEXT_REFERENCE : 0u) |
@@ -115,26 +121,37 @@ static inline uint8_t seashell_read_register(SEASHELL_SHARED seashell_state_t* s
       }
       return v;
     case SEASHELL_REG_OVERRUN_LO:
-      SEASHELL_ATOMIC { wide = s->overrun; }
+      SEASHELL_ATOMIC {
+        wide = s->overrun;
+      }
       s->latch = (uint8_t)(wide >> 8);
       return (uint8_t)wide;
     case SEASHELL_REG_CONVERSIONS_LO:
-      SEASHELL_ATOMIC { wide = s->conversions; }
+      SEASHELL_ATOMIC {
+        wide = s->conversions;
+      }
       s->latch = (uint8_t)(wide >> 8);
       return (uint8_t)wide;
     case SEASHELL_REG_OVERRUN_HI:
-    case SEASHELL_REG_CONVERSIONS_HI: return s->latch;
-    case SEASHELL_REG_MISSED: return s->missed; /* single byte: a load is atomic */
-    case SEASHELL_REG_BAD_COMMAND: return s->bad_command;
-    case SEASHELL_REG_RESET_CAUSE: return s->reset_cause;
-    default: s->bad_command = seashell_saturating_inc8(s->bad_command); return SEASHELL_REPLY_NAK;
+    case SEASHELL_REG_CONVERSIONS_HI:
+      return s->latch;
+    case SEASHELL_REG_MISSED:
+      return s->missed; /* single byte: a load is atomic */
+    case SEASHELL_REG_BAD_COMMAND:
+      return s->bad_command;
+    case SEASHELL_REG_RESET_CAUSE:
+      return s->reset_cause;
+    default:
+      s->bad_command = seashell_saturating_inc8(s->bad_command);
+      return SEASHELL_REPLY_NAK;
   }
 }
 
 /* main: carry out one command and return the byte a following status slot clocks out. */
 static inline uint8_t seashell_command_reply(SEASHELL_SHARED seashell_state_t* s, uint8_t command) {
   if (command == SEASHELL_CMD_NOP || command == SEASHELL_CMD_NOP_IDLE) return SEASHELL_REPLY_ACK;
-  if (command & SEASHELL_CMD_READ) return seashell_read_register(s, command & SEASHELL_CMD_READ_MASK);
+  if (command & SEASHELL_CMD_READ)
+    return seashell_read_register(s, command & SEASHELL_CMD_READ_MASK);
   if (command == SEASHELL_CMD_RESYNC) {
     SEASHELL_ATOMIC {
       s->channel_next = SEASHELL_CHANNEL_SENSING;
