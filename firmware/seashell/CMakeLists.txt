@@ -49,7 +49,8 @@ set(SEASHELL_FW_FLAGS -mmcu=${SEASHELL_FW_MCU} -DF_CPU=16000000UL -Os -std=gnu99
 # as is; the section is not loaded into flash (the .hex leaves it out).
 find_path(SEASHELL_SIMAVR_MCU_SECTION avr/avr_mcu_section.h PATHS /usr/include/simavr NO_DEFAULT_PATH)
 if(SEASHELL_SIMAVR_MCU_SECTION)
-  list(APPEND SEASHELL_FW_FLAGS -DSEASHELL_EMBED_MCU_SECTION -idirafter ${SEASHELL_SIMAVR_MCU_SECTION})
+  list(APPEND SEASHELL_FW_FLAGS -DSEASHELL_EMBED_MCU_SECTION -idirafter ${SEASHELL_SIMAVR_MCU_SECTION}
+       -Wl,--undefined=_mmcu,--section-start=.mmcu=0x910000)  # keep it past --gc-sections
 endif()
 
 add_custom_command(

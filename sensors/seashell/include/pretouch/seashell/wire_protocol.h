@@ -72,7 +72,7 @@
 #define SEASHELL_REG_BAD_COMMAND 8u            /* unknown commands or registers (saturates) */
 #define SEASHELL_REG_CONVERSIONS_LO 9u         /* conversions since reset, wraps at 0x10000 */
 #define SEASHELL_REG_CONVERSIONS_HI 10u
-#define SEASHELL_REG_RESET_CAUSE 11u           /* MCUSR at start: 1 power-on, 2 external, 8 watchdog */
+#define SEASHELL_REG_RESET_CAUSE 11u           /* MCUSR at start: 1 power-on, 2 external, 4 brown-out, 8 watchdog */
 #define SEASHELL_REG_COUNT 12u
 
 #define SEASHELL_ID0 0x53u                     /* 'S' */
