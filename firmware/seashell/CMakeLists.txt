@@ -110,10 +110,8 @@ if(PRETOUCH_BUILD_TESTS)
   target_compile_definitions(test_seashell_firmware_simavr PRIVATE
                              SEASHELL_FW_ELF_PATH="${SEASHELL_FW_ELF}")
   add_dependencies(test_seashell_firmware_simavr seashell_firmware)
-  # Firmware-in-the-loop through the sensor's own decoder, once that library exists.
-  if(TARGET pretouch_seashell_core)
-    target_link_libraries(test_seashell_firmware_simavr PRIVATE pretouch_seashell_core)
-    target_compile_definitions(test_seashell_firmware_simavr PRIVATE SEASHELL_HAVE_DECODER=1)
-  endif()
+  # The stream test packs the captured bytes as the gripper's buffers (packBuffers) and decodes
+  # them with the test's own Welch estimate; once pretouch_seashell_core exists, link it here and
+  # pass the same buffers to its decoder.
   gtest_discover_tests(test_seashell_firmware_simavr DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "firmware")
 endif()
