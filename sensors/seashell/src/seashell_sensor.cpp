@@ -1,5 +1,6 @@
 #include "pretouch/seashell/seashell_sensor.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -171,15 +172,23 @@ std::size_t SeashellSensor::integrate(const PretouchMeasurement& m, OccupancyMap
   const Vec3 z = axes.col(2).normalized();
   if (!origin.allFinite() || !z.allFinite()) return 0;
   const Vec3 u = z.unitOrthogonal(), v = z.cross(u);
-  // Sample the footprint finer than a cell so that every cell it overlaps is found.
-  const double step = 0.5 * map.resolution();
-  std::vector<Vec3> disc;
-  const int n = aperture_radius_m_ > 0 ? static_cast<int>(std::ceil(aperture_radius_m_ / step)) : 0;
-  for (int i = -n; i <= n; ++i)
-    for (int j = -n; j <= n; ++j) {
-      const double a = n ? i * aperture_radius_m_ / n : 0.0, b = n ? j * aperture_radius_m_ / n : 0.0;
-      if (a * a + b * b <= aperture_radius_m_ * aperture_radius_m_ + 1e-15) disc.push_back(a * u + b * v);
+  // Sample the footprint (a grid a quarter cell apart plus its rim) finer than a cell, so every
+  // cell it overlaps is found; the key set then touches each cell once.
+  const double step = 0.25 * map.resolution(), r = aperture_radius_m_;
+  std::vector<Vec3> disc{Vec3::Zero()};
+  if (r > 0) {
+    const int n = static_cast<int>(std::ceil(r / step));
+    for (int i = -n; i <= n; ++i)
+      for (int j = -n; j <= n; ++j) {
+        const double a = i * r / n, b = j * r / n;
+        if (a * a + b * b <= r * r * (1 + 1e-12)) disc.push_back(a * u + b * v);
+      }
+    const int rim = std::max(16, static_cast<int>(std::ceil(2 * M_PI * r / step)));
+    for (int k = 0; k < rim; ++k) {
+      const double phi = 2 * M_PI * k / rim;
+      disc.push_back(r * (std::cos(phi) * u + std::sin(phi) * v));
     }
+  }
   CellKeySet keys;
   auto addLayer = [&](double depth_m) {
     for (const Vec3& d : disc) {
@@ -192,7 +201,7 @@ std::size_t SeashellSensor::integrate(const PretouchMeasurement& m, OccupancyMap
     addLayer(std::clamp(m.distance_m, 0.0, range_m_));
     p = p_hit_;
   } else {
-    const int layers = static_cast<int>(std::ceil(range_m_ / step));
+    const int layers = std::max(1, static_cast<int>(std::ceil(range_m_ / step)));
     for (int l = 0; l <= layers; ++l) addLayer(range_m_ * l / layers);
     p = p_miss_;
   }
