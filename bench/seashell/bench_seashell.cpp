@@ -47,6 +47,8 @@ void BM_DecoderUpdate(benchmark::State& state) {
   // Real-time factor: seconds of audio per second of processor time.
   state.counters["us_per_update"] = 1e6 * cpu_s / static_cast<double>(state.iterations());
   state.counters["realtime_factor"] = kUpdateAudio_s * static_cast<double>(state.iterations()) / cpu_s;
+  // The budget: one update within 1 ms keeps up with the 23 Hz sensor by a factor above 40.
+  if (cpu_s / static_cast<double>(state.iterations()) > 1e-3) state.SkipWithError("an update took more than 1 ms");
 }
 BENCHMARK(BM_DecoderUpdate)->Unit(benchmark::kMicrosecond);
 
