@@ -29,3 +29,6 @@ loop:
   best_effort_grasp: false
   probe_backoff_m: 0.05
   probe_overshoot_m: 0.02
+
+pretouch_sensor:
+  name: seashell

@@ -43,12 +43,15 @@ void BM_DecoderUpdate(benchmark::State& state) {
     }
   }
   const double cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  if (estimates != static_cast<std::size_t>(state.iterations())) state.SkipWithError("not every 6th buffer gave an estimate");
+  if (estimates != static_cast<std::size_t>(state.iterations()))
+    state.SkipWithError("not every 6th buffer gave an estimate");
   // Real-time factor: seconds of audio per second of processor time.
   state.counters["us_per_update"] = 1e6 * cpu_s / static_cast<double>(state.iterations());
-  state.counters["realtime_factor"] = kUpdateAudio_s * static_cast<double>(state.iterations()) / cpu_s;
+  state.counters["realtime_factor"] =
+      kUpdateAudio_s * static_cast<double>(state.iterations()) / cpu_s;
   // The budget: one update within 1 ms keeps up with the 23 Hz sensor by a factor above 40.
-  if (cpu_s / static_cast<double>(state.iterations()) > 1e-3) state.SkipWithError("an update took more than 1 ms");
+  if (cpu_s / static_cast<double>(state.iterations()) > 1e-3)
+    state.SkipWithError("an update took more than 1 ms");
 }
 BENCHMARK(BM_DecoderUpdate)->Unit(benchmark::kMicrosecond);
 
@@ -66,7 +69,8 @@ void BM_SynthesiseUpdate(benchmark::State& state) {
     benchmark::DoNotOptimize(out.data());
   }
   const double cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  state.counters["realtime_factor"] = kUpdateAudio_s * static_cast<double>(state.iterations()) / cpu_s;
+  state.counters["realtime_factor"] =
+      kUpdateAudio_s * static_cast<double>(state.iterations()) / cpu_s;
 }
 BENCHMARK(BM_SynthesiseUpdate)->Unit(benchmark::kMicrosecond);
 

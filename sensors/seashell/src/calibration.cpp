@@ -16,11 +16,13 @@ constexpr double kSearchHighHz = 12200.0;
 Calibration::Calibration(double open_pipe_distance_mm, const Coefficients& coefficients)
     : c_(coefficients), open_mm_(open_pipe_distance_mm) {
   if (!(open_mm_ > 0.5) || !std::isfinite(open_mm_))
-    throw Error("seashell calibration: open_pipe_distance_mm must be a finite distance above 0.5 mm, got " +
-                std::to_string(open_mm_));
+    throw Error(
+        "seashell calibration: open_pipe_distance_mm must be a finite distance above 0.5 mm, got " +
+        std::to_string(open_mm_));
   if (!(polynomialMm(kSearchLowHz) < 0.0) || !(polynomialMm(kSearchHighHz) > open_mm_))
-    throw Error("seashell calibration: the polynomial does not span 0 .. " + std::to_string(open_mm_) +
-                " mm between " + std::to_string(kSearchLowHz) + " and " + std::to_string(kSearchHighHz) +
+    throw Error("seashell calibration: the polynomial does not span 0 .. " +
+                std::to_string(open_mm_) + " mm between " + std::to_string(kSearchLowHz) + " and " +
+                std::to_string(kSearchHighHz) +
                 " Hz; lower open_pipe_distance_mm or check the coefficients");
   contact_hz_ = solve(0.0);
   open_hz_ = solve(open_mm_);

@@ -47,14 +47,16 @@ void validate(const DecoderConfig& c) {
   require(c.buffers_per_update >= 1 && c.buffers_per_update <= 1000 &&
               c.buffers_per_update * static_cast<int>(SEASHELL_SAMPLES_PER_BUFFER) >= c.nfft,
           "buffers_per_update x " + std::to_string(SEASHELL_SAMPLES_PER_BUFFER) +
-              " samples must cover at least one nfft segment (" + std::to_string(c.nfft) + "), got " +
-              std::to_string(c.buffers_per_update) + " buffers");
-  require(c.overlap >= 0.0 && c.overlap <= 0.95, "overlap must lie in [0, 0.95], got " + num(c.overlap));
+              " samples must cover at least one nfft segment (" + std::to_string(c.nfft) +
+              "), got " + std::to_string(c.buffers_per_update) + " buffers");
+  require(c.overlap >= 0.0 && c.overlap <= 0.95,
+          "overlap must lie in [0, 0.95], got " + num(c.overlap));
   require(c.smoothing_bins >= 1 && c.smoothing_bins % 2 == 1 && c.smoothing_bins < c.nfft / 2,
-          "smoothing_bins must be odd, at least 1 and below nfft / 2, got " + std::to_string(c.smoothing_bins));
+          "smoothing_bins must be odd, at least 1 and below nfft / 2, got " +
+              std::to_string(c.smoothing_bins));
   require(c.peak_min_hz > 0 && c.peak_min_hz < c.peak_max_hz && c.peak_max_hz < nyquist,
-          "the peak band must satisfy 0 < peak_min_hz < peak_max_hz < " + num(nyquist) + " Hz, got " +
-              num(c.peak_min_hz) + " .. " + num(c.peak_max_hz));
+          "the peak band must satisfy 0 < peak_min_hz < peak_max_hz < " + num(nyquist) +
+              " Hz, got " + num(c.peak_min_hz) + " .. " + num(c.peak_max_hz));
   require(c.process_variance_hz2 > 0 && c.measurement_variance_hz2 > 0,
           "the Kalman variances must be positive, got process " + num(c.process_variance_hz2) +
               " Hz^2, measurement " + num(c.measurement_variance_hz2) + " Hz^2");
@@ -64,16 +66,17 @@ void validate(const DecoderConfig& c) {
           "max_clipped_fraction must lie in [0, 1], got " + num(c.max_clipped_fraction));
   require(c.min_reference_rms_lsb >= 0 && c.min_reference_rms_lsb < 128,
           "min_reference_rms_lsb must lie in [0, 128), got " + num(c.min_reference_rms_lsb));
-  require(c.min_prominence_db >= 0, "min_prominence_db must not be negative, got " + num(c.min_prominence_db));
+  require(c.min_prominence_db >= 0,
+          "min_prominence_db must not be negative, got " + num(c.min_prominence_db));
 }
 
 struct Decoder::Impl {
   DecoderConfig config;
   Calibration calibration;
-  int step = 0;                 // Welch hop, samples
+  int step = 0;  // Welch hop, samples
   double bin_hz = 0.0;
   std::vector<double> window;
-  double window_power = 0.0;    // sum of w^2
+  double window_power = 0.0;  // sum of w^2
   double* in = nullptr;
   fftw_complex* out = nullptr;
   fftw_plan plan = nullptr;
@@ -95,7 +98,8 @@ struct Decoder::Impl {
     bin_hz = kSampleRateHz / n;
     window.resize(n);
     for (int i = 0; i < n; ++i) {
-      window[i] = 0.5 - 0.5 * std::cos(2 * kPi * i / n);  // periodic Hann, as spectral estimators use
+      window[i] =
+          0.5 - 0.5 * std::cos(2 * kPi * i / n);  // periodic Hann, as spectral estimators use
       window_power += window[i] * window[i];
     }
     std::lock_guard<std::mutex> lock(plannerMutex());
@@ -103,8 +107,10 @@ struct Decoder::Impl {
     out = fftw_alloc_complex(n / 2 + 1);
     if (!in || !out) throw Error("seashell decoder: cannot allocate FFT buffers");
     plan = fftw_plan_dft_r2c_1d(n, in, out, FFTW_ESTIMATE);
-    if (!plan) throw Error("seashell decoder: FFTW could not plan a " + std::to_string(n) + "-point FFT");
-    const std::size_t total = static_cast<std::size_t>(config.buffers_per_update) * SEASHELL_SAMPLES_PER_BUFFER;
+    if (!plan)
+      throw Error("seashell decoder: FFTW could not plan a " + std::to_string(n) + "-point FFT");
+    const std::size_t total =
+        static_cast<std::size_t>(config.buffers_per_update) * SEASHELL_SAMPLES_PER_BUFFER;
     sensing.reserve(total);
     reference.reserve(total);
     psd_s.assign(n / 2 + 1, 0.0);
@@ -176,8 +182,9 @@ struct Decoder::Impl {
     o.peak_prominence_db = b - band[band.size() / 2];
     if (reference_rms < config.min_reference_rms_lsb) {
       o.status = DecoderOutput::Status::no_signal;
-      o.detail = "too quiet: the reference microphone hears " + num(reference_rms) + " LSB RMS (needs " +
-                 num(config.min_reference_rms_lsb) + "); the seashell effect needs ambient sound";
+      o.detail = "too quiet: the reference microphone hears " + num(reference_rms) +
+                 " LSB RMS (needs " + num(config.min_reference_rms_lsb) +
+                 "); the seashell effect needs ambient sound";
       o.filtered_hz = x_hz;
       return o;
     }
@@ -212,10 +219,18 @@ Decoder::~Decoder() = default;
 Decoder::Decoder(Decoder&&) noexcept = default;
 Decoder& Decoder::operator=(Decoder&&) noexcept = default;
 
-const std::vector<double>& Decoder::differenceSpectrumDb() const { return impl_->smoothed; }
-double Decoder::binWidthHz() const { return impl_->bin_hz; }
-const DecoderConfig& Decoder::config() const { return impl_->config; }
-const Calibration& Decoder::calibration() const { return impl_->calibration; }
+const std::vector<double>& Decoder::differenceSpectrumDb() const {
+  return impl_->smoothed;
+}
+double Decoder::binWidthHz() const {
+  return impl_->bin_hz;
+}
+const DecoderConfig& Decoder::config() const {
+  return impl_->config;
+}
+const Calibration& Decoder::calibration() const {
+  return impl_->calibration;
+}
 
 void Decoder::reset() {
   impl_->sensing.clear();
@@ -234,7 +249,8 @@ DecoderOutput Decoder::push(const std::uint8_t* bytes, std::size_t size) {
     o.status = DecoderOutput::Status::malformed;
     o.detail = "seashell buffer of " + std::to_string(size) + " bytes; expected " +
                std::to_string(SEASHELL_BUFFER_BYTES) + " (4-byte timestamp + " +
-               std::to_string(SEASHELL_SAMPLES_PER_BUFFER) + " sample pairs): a truncated or foreign message";
+               std::to_string(SEASHELL_SAMPLES_PER_BUFFER) +
+               " sample pairs): a truncated or foreign message";
     return o;
   }
   const std::uint32_t ts = bufferTimestampUs(bytes);
@@ -246,7 +262,8 @@ DecoderOutput Decoder::push(const std::uint8_t* bytes, std::size_t size) {
       o.status = DecoderOutput::Status::malformed;
       o.detail = delta == 0 ? "repeated seashell buffer timestamp " + std::to_string(ts) +
                                   " us: the same buffer delivered twice; dropped"
-                            : "seashell buffer timestamp " + std::to_string(ts) + " us is not after the previous " +
+                            : "seashell buffer timestamp " + std::to_string(ts) +
+                                  " us is not after the previous " +
                                   std::to_string(s.last_timestamp) + " us: out of order; dropped";
       return o;
     }
@@ -268,10 +285,13 @@ DecoderOutput Decoder::push(const std::uint8_t* bytes, std::size_t size) {
     }
     std::string why;
     if (zeros == SEASHELL_SAMPLES_PER_BUFFER)
-      why = std::string("every ") + names[ch] + " sample is zero: the fingertip is unpowered or not answering";
+      why = std::string("every ") + names[ch] +
+            " sample is zero: the fingertip is unpowered or not answering";
     else if (rails > s.config.max_clipped_fraction * SEASHELL_SAMPLES_PER_BUFFER)
-      why = std::to_string(rails) + " of " + std::to_string(SEASHELL_SAMPLES_PER_BUFFER) + " " + names[ch] +
-            " samples at the rails (0 or 255): the amplifier clips (too loud, or amplifier gain too high)";
+      why = std::to_string(rails) + " of " + std::to_string(SEASHELL_SAMPLES_PER_BUFFER) + " " +
+            names[ch] +
+            " samples at the rails (0 or 255): the amplifier clips (too loud, or amplifier gain "
+            "too high)";
     else if (constant)
       why = std::string("the ") + names[ch] + " channel is stuck at " + std::to_string(first) +
             ": microphone or converter dead";
@@ -287,12 +307,13 @@ DecoderOutput Decoder::push(const std::uint8_t* bytes, std::size_t size) {
   }
   for (unsigned i = 0; i < SEASHELL_SAMPLES_PER_BUFFER; ++i) {
     s.sensing.push_back(static_cast<double>(p[SEASHELL_CHANNELS * i + SEASHELL_CHANNEL_SENSING]));
-    s.reference.push_back(static_cast<double>(p[SEASHELL_CHANNELS * i + SEASHELL_CHANNEL_REFERENCE]));
+    s.reference.push_back(
+        static_cast<double>(p[SEASHELL_CHANNELS * i + SEASHELL_CHANNEL_REFERENCE]));
   }
   if (++s.buffers < s.config.buffers_per_update) {
     o.status = DecoderOutput::Status::warming_up;
-    o.detail = "buffer " + std::to_string(s.buffers) + " of " + std::to_string(s.config.buffers_per_update) +
-               " for the next estimate";
+    o.detail = "buffer " + std::to_string(s.buffers) + " of " +
+               std::to_string(s.config.buffers_per_update) + " for the next estimate";
     return o;
   }
   return s.update(o);

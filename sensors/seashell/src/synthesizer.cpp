@@ -54,17 +54,21 @@ double Biquad::magnitude(double f, double fs) const {
 void validate(const SynthesizerConfig& c) {
   const double nyquist = 0.5 * kSampleRateHz;
   require(c.ambient_rms_lsb >= 0 && c.ambient_rms_lsb <= 100,
-          "ambient_rms_lsb must lie in [0, 100] LSB (128 is full scale), got " + std::to_string(c.ambient_rms_lsb));
+          "ambient_rms_lsb must lie in [0, 100] LSB (128 is full scale), got " +
+              std::to_string(c.ambient_rms_lsb));
   require(c.electronic_noise_lsb >= 0 && c.electronic_noise_lsb <= 50,
-          "electronic_noise_lsb must lie in [0, 50] LSB, got " + std::to_string(c.electronic_noise_lsb));
-  require(c.ambient_low_hz > 100 && c.ambient_low_hz < c.ambient_high_hz && c.ambient_high_hz < 0.95 * nyquist,
+          "electronic_noise_lsb must lie in [0, 50] LSB, got " +
+              std::to_string(c.electronic_noise_lsb));
+  require(c.ambient_low_hz > 100 && c.ambient_low_hz < c.ambient_high_hz &&
+              c.ambient_high_hz < 0.95 * nyquist,
           "the ambient band must satisfy 100 Hz < ambient_low_hz < ambient_high_hz < " +
-              std::to_string(0.95 * nyquist) + " Hz, got " + std::to_string(c.ambient_low_hz) + " .. " +
-              std::to_string(c.ambient_high_hz));
+              std::to_string(0.95 * nyquist) + " Hz, got " + std::to_string(c.ambient_low_hz) +
+              " .. " + std::to_string(c.ambient_high_hz));
   require(c.resonance_q >= 0.5 && c.resonance_q <= 100,
           "resonance_q must lie in [0.5, 100], got " + std::to_string(c.resonance_q));
   require(c.smoothing_half_width_hz >= 0 && c.smoothing_half_width_hz < 0.25 * kSampleRateHz,
-          "smoothing_half_width_hz must lie in [0, fs / 4), got " + std::to_string(c.smoothing_half_width_hz));
+          "smoothing_half_width_hz must lie in [0, fs / 4), got " +
+              std::to_string(c.smoothing_half_width_hz));
   require(c.resonance_gain_db >= 0 && c.resonance_gain_db <= 40,
           "resonance_gain_db must lie in [0, 40] dB, got " + std::to_string(c.resonance_gain_db));
 }
@@ -84,7 +88,8 @@ Synthesizer::Synthesizer(const SynthesizerConfig& config, std::uint64_t seed)
     energy += y * y;
   }
   ambient_scale_ = config_.ambient_rms_lsb / std::sqrt(energy);
-  resonator_ = Biquad::peaking(9000.0, config_.resonance_q, config_.resonance_gain_db, kSampleRateHz);
+  resonator_ =
+      Biquad::peaking(9000.0, config_.resonance_q, config_.resonance_gain_db, kSampleRateHz);
   // Run the filters in so the first buffer is already stationary noise.
   for (int n = 0; n < 2048; ++n) {
     double a = ambient_scale_ * normal_(rng_);
@@ -101,7 +106,8 @@ double Synthesizer::resonatorCentreHz(double f) const {
   const double nyquist = 0.5 * kSampleRateHz;
   if (f - w <= 0 || f + w >= nyquist) return f;
   auto imbalance = [&](double centre) {
-    const Biquad h = Biquad::peaking(centre, config_.resonance_q, config_.resonance_gain_db, kSampleRateHz);
+    const Biquad h =
+        Biquad::peaking(centre, config_.resonance_q, config_.resonance_gain_db, kSampleRateHz);
     return h.magnitude(f + w, kSampleRateHz) - h.magnitude(f - w, kSampleRateHz);
   };
   double lo = std::max(1.0, f - w), hi = std::min(nyquist - 1.0, f + w);
@@ -122,14 +128,16 @@ std::vector<std::uint8_t> Synthesizer::buffer(double resonance_hz, std::uint32_t
 void Synthesizer::fill(double resonance_hz, std::uint32_t timestamp_us, std::uint8_t* out) {
   if (!std::isfinite(resonance_hz) || resonance_hz <= 0 || resonance_hz >= 0.5 * kSampleRateHz)
     throw Error("seashell synthesizer: resonance " + std::to_string(resonance_hz) +
-                " Hz is not between 0 and the Nyquist frequency " + std::to_string(0.5 * kSampleRateHz) + " Hz");
+                " Hz is not between 0 and the Nyquist frequency " +
+                std::to_string(0.5 * kSampleRateHz) + " Hz");
   if (resonance_hz != current_hz_) {
     resonator_.setCoefficients(Biquad::peaking(resonatorCentreHz(resonance_hz), config_.resonance_q,
                                                config_.resonance_gain_db, kSampleRateHz));
     current_hz_ = resonance_hz;
   }
   auto quantise = [](double v) {
-    return static_cast<std::uint8_t>(std::clamp(std::lround(SEASHELL_SAMPLE_MIDSCALE + v), 0L, 255L));
+    return static_cast<std::uint8_t>(
+        std::clamp(std::lround(SEASHELL_SAMPLE_MIDSCALE + v), 0L, 255L));
   };
   std::uint8_t sensing[SEASHELL_SAMPLES_PER_BUFFER], reference[SEASHELL_SAMPLES_PER_BUFFER];
   for (unsigned i = 0; i < SEASHELL_SAMPLES_PER_BUFFER; ++i) {
@@ -142,8 +150,10 @@ void Synthesizer::fill(double resonance_hz, std::uint32_t timestamp_us, std::uin
   packBuffer(timestamp_us, sensing, reference, out);
 }
 
-void packBuffer(std::uint32_t ts, const std::uint8_t* sensing, const std::uint8_t* reference, std::uint8_t* out) {
-  for (unsigned b = 0; b < SEASHELL_TIMESTAMP_BYTES; ++b) out[b] = static_cast<std::uint8_t>(ts >> (8 * b));
+void packBuffer(std::uint32_t ts, const std::uint8_t* sensing, const std::uint8_t* reference,
+                std::uint8_t* out) {
+  for (unsigned b = 0; b < SEASHELL_TIMESTAMP_BYTES; ++b)
+    out[b] = static_cast<std::uint8_t>(ts >> (8 * b));
   std::uint8_t* p = out + SEASHELL_TIMESTAMP_BYTES;
   for (unsigned i = 0; i < SEASHELL_SAMPLES_PER_BUFFER; ++i) {
     p[SEASHELL_CHANNELS * i + SEASHELL_CHANNEL_SENSING] = sensing[i];

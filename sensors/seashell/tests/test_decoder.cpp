@@ -46,14 +46,15 @@ TEST(SeashellDecoder, RecoversTheResonanceWithin50Hz) {
     for (std::uint64_t seed = 1; seed <= 10; ++seed) {
       const auto est = holdAt(d, seed, 15);
       ASSERT_EQ(est.size(), 15u);
-      for (const auto& e : est) sum_sq_raw += (e.raw_peak_hz - truth) * (e.raw_peak_hz - truth), ++raw_n;
+      for (const auto& e : est)
+        sum_sq_raw += (e.raw_peak_hz - truth) * (e.raw_peak_hz - truth), ++raw_n;
       const double err = std::abs(est.back().filtered_hz - truth);
       worst_filtered = std::max(worst_filtered, err);
       EXPECT_LT(err, 50.0) << "distance " << d << " mm, truth " << truth << " Hz, seed " << seed;
     }
   }
-  std::printf("resonance: worst filtered error %.1f Hz, raw per-update RMS error %.1f Hz\n", worst_filtered,
-              std::sqrt(sum_sq_raw / raw_n));
+  std::printf("resonance: worst filtered error %.1f Hz, raw per-update RMS error %.1f Hz\n",
+              worst_filtered, std::sqrt(sum_sq_raw / raw_n));
 }
 
 TEST(SeashellDecoder, DistanceWithinHalfAMillimetreFrom1To6mm) {
@@ -81,8 +82,9 @@ TEST(SeashellDecoder, DetectsNearSurfacesAndNotFarOnes) {
       for (const auto& e : holdAt(d, ++seed, 8)) far_total++, far_hits += e.detected;
   const double rate = static_cast<double>(near_hits) / near_total;
   const double false_rate = static_cast<double>(far_hits) / far_total;
-  std::printf("detection: %.2f %% of %d updates at <= 2 mm; false %.2f %% of %d updates at >= 8 mm\n",
-              100 * rate, near_total, 100 * false_rate, far_total);
+  std::printf(
+      "detection: %.2f %% of %d updates at <= 2 mm; false %.2f %% of %d updates at >= 8 mm\n",
+      100 * rate, near_total, 100 * false_rate, far_total);
   EXPECT_GE(rate, 0.99);
   EXPECT_LE(false_rate, 0.01);
 }
@@ -210,7 +212,8 @@ TEST(SeashellSynthesizer, IsDeterministicForASeedAndContinuous) {
     mean_r += buf[5 + 2 * i];
   }
   mean_s /= SEASHELL_SAMPLES_PER_BUFFER, mean_r /= SEASHELL_SAMPLES_PER_BUFFER;
-  for (unsigned i = 0; i < SEASHELL_SAMPLES_PER_BUFFER; ++i) var_r += std::pow(buf[5 + 2 * i] - mean_r, 2);
+  for (unsigned i = 0; i < SEASHELL_SAMPLES_PER_BUFFER; ++i)
+    var_r += std::pow(buf[5 + 2 * i] - mean_r, 2);
   EXPECT_NEAR(mean_s, 128.0, 6.0);
   EXPECT_NEAR(mean_r, 128.0, 6.0);
   // Reference RMS: ambient 12 LSB plus a little electronic noise, within the scatter of one buffer.
@@ -221,7 +224,8 @@ TEST(SeashellSynthesizer, ShapesOnlyTheSensingChannel) {
   // The difference spectrum peaks at the resonance and is flat far from it.
   Synthesizer synth({}, 11);
   Decoder decoder;
-  for (unsigned i = 0; i < SEASHELL_BUFFERS_PER_UPDATE * 4; ++i) decoder.push(synth.buffer(8000.0, 1 + i * kBufferUs));
+  for (unsigned i = 0; i < SEASHELL_BUFFERS_PER_UPDATE * 4; ++i)
+    decoder.push(synth.buffer(8000.0, 1 + i * kBufferUs));
   const auto& s = decoder.differenceSpectrumDb();
   const double df = decoder.binWidthHz();
   const double at_peak = s[static_cast<int>(8000 / df)];

@@ -11,23 +11,30 @@ using seashell::SeashellSensor;
 
 namespace {
 
-ParamSet defaults() { return ParamSet::defaults(SeashellSensor::schema()); }
+ParamSet defaults() {
+  return ParamSet::defaults(SeashellSensor::schema());
+}
 
 // A 10 x 10 x 10 cm box on a table at z = 0; its top face is at z = 0.1.
-test::BoxWorld boxWorld(bool glass) { return test::BoxWorld(0.0, Box{Vec3(0.5, -0.05, 0.0), Vec3(0.6, 0.05, 0.1)}, glass); }
+test::BoxWorld boxWorld(bool glass) {
+  return test::BoxWorld(0.0, Box{Vec3(0.5, -0.05, 0.0), Vec3(0.6, 0.05, 0.1)}, glass);
+}
 
 // The sensor above the box's top face, looking down (sensor z = world -z), `gap_m` away.
-Pose above(double gap_m) { return makePose(Vec3(0.55, 0.0, 0.1 + gap_m), M_PI, 0.0, 0.0); }
+Pose above(double gap_m) {
+  return makePose(Vec3(0.55, 0.0, 0.1 + gap_m), M_PI, 0.0, 0.0);
+}
 
-PretouchMeasurement holdAt(const SeashellSensor& s, const GroundTruth& world, const Pose& pose, std::uint64_t seed,
-                           int readings) {
+PretouchMeasurement holdAt(const SeashellSensor& s, const GroundTruth& world, const Pose& pose,
+                           std::uint64_t seed, int readings) {
   auto source = s.makeSource(seed);
   auto decoder = s.makeDecoder();
   PretouchMeasurement last;
   for (int i = 0; i < readings; ++i) {
     const auto m = decoder->push(source->read(world, pose, 0.5 + i * s.readingPeriod_s()));
     if (m.status == PretouchMeasurement::Status::ok) last = m;
-    EXPECT_TRUE(m.status == PretouchMeasurement::Status::ok || m.status == PretouchMeasurement::Status::warming_up)
+    EXPECT_TRUE(m.status == PretouchMeasurement::Status::ok ||
+                m.status == PretouchMeasurement::Status::warming_up)
         << m.detail;
   }
   return last;
@@ -145,7 +152,8 @@ TEST(SeashellSensor, InverseModelFollowsTheSensorsOrientation) {
   const SeashellSensor s(defaults());
   PretouchMeasurement m;
   m.status = PretouchMeasurement::Status::ok;
-  m.world_T_sensor = makePose(Vec3(0.0125, 0.0125, 0.0125), 0.0, M_PI / 2, 0.0);  // sensor z = world +x
+  m.world_T_sensor =
+      makePose(Vec3(0.0125, 0.0125, 0.0125), 0.0, M_PI / 2, 0.0);  // sensor z = world +x
   m.detected = true;
   m.distance_m = 0.003;
   OccupancyMap map;

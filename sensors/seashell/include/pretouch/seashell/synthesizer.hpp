@@ -39,13 +39,13 @@ struct SynthesizerConfig {
   /// RMS of the ambient sound at the reference microphone. The sensing channel is louder (about
   /// 3x with the default cavity), so 12 LSB keeps it clear of the 8-bit rails.
   double ambient_rms_lsb = 12.0;
-  double ambient_low_hz = 5500.0;      ///< Band of the ambient noise source.
+  double ambient_low_hz = 5500.0;  ///< Band of the ambient noise source.
   double ambient_high_hz = 12500.0;
   /// Independent white noise per channel (amplifier, converter), before rounding to 8 bits
   /// (which adds its own 0.29 LSB).
   double electronic_noise_lsb = 0.5;
-  double resonance_q = 5.0;            ///< Quality factor of the cavity.
-  double resonance_gain_db = 14.0;     ///< Amplification of the cavity at its resonance.
+  double resonance_q = 5.0;         ///< Quality factor of the cavity.
+  double resonance_gain_db = 14.0;  ///< Amplification of the cavity at its resonance.
   /// Half width of the host's flat smoothing of the difference spectrum ((61 / 2 + 0.5) bins of
   /// 34.9 Hz). The calibration maps distance to the frequency the host's pipeline reports, and
   /// that flat average moves the peak of a resonance whose shape is not symmetric in hertz; the
@@ -81,14 +81,14 @@ class Synthesizer {
   SynthesizerConfig config_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
-  Biquad band_[4];        ///< Ambient band-pass: two high-pass then two low-pass sections.
+  Biquad band_[4];  ///< Ambient band-pass: two high-pass then two low-pass sections.
   Biquad resonator_;
   double ambient_scale_;  ///< White-noise sigma that gives ambient_rms_lsb after the band-pass.
   double current_hz_ = -1.0;
 };
 
 /// Writes a little-endian timestamp and interleaved samples as the gripper packs them.
-void packBuffer(std::uint32_t timestamp_us, const std::uint8_t* sensing, const std::uint8_t* reference,
-                std::uint8_t* out);
+void packBuffer(std::uint32_t timestamp_us, const std::uint8_t* sensing,
+                const std::uint8_t* reference, std::uint8_t* out);
 
 }  // namespace pretouch::seashell
