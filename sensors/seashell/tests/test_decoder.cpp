@@ -70,23 +70,38 @@ TEST(SeashellDecoder, DistanceWithinHalfAMillimetreFrom1To6mm) {
   std::printf("distance: worst error over 1-6 mm %.3f mm\n", worst);
 }
 
-TEST(SeashellDecoder, DetectsNearSurfacesAndNotFarOnes) {
-  // Every update of many seeded runs counts, from the first estimate on.
+namespace {
+
+// Every update of many seeded runs counts, from the first estimate on.
+void expectDetectionRates(const SynthesizerConfig& sc, const char* label) {
   int near_total = 0, near_hits = 0, far_total = 0, far_hits = 0;
   std::uint64_t seed = 1000;
   for (double d : {0.5, 1.0, 1.5, 2.0})
     for (int run = 0; run < 40; ++run)
-      for (const auto& e : holdAt(d, ++seed, 8)) near_total++, near_hits += e.detected;
+      for (const auto& e : holdAt(d, ++seed, 8, sc)) near_total++, near_hits += e.detected;
   for (double d : {8.0, 9.0, 10.0, 12.0, std::numeric_limits<double>::infinity()})
     for (int run = 0; run < 32; ++run)
-      for (const auto& e : holdAt(d, ++seed, 8)) far_total++, far_hits += e.detected;
+      for (const auto& e : holdAt(d, ++seed, 8, sc)) far_total++, far_hits += e.detected;
   const double rate = static_cast<double>(near_hits) / near_total;
   const double false_rate = static_cast<double>(far_hits) / far_total;
   std::printf(
-      "detection: %.2f %% of %d updates at <= 2 mm; false %.2f %% of %d updates at >= 8 mm\n",
-      100 * rate, near_total, 100 * false_rate, far_total);
+      "detection (%s): %.2f %% of %d updates at <= 2 mm; false %.2f %% of %d updates at >= 8 mm\n",
+      label, 100 * rate, near_total, 100 * false_rate, far_total);
   EXPECT_GE(rate, 0.99);
   EXPECT_LE(false_rate, 0.01);
+}
+
+}  // namespace
+
+TEST(SeashellDecoder, DetectsNearSurfacesAndNotFarOnes) {
+  expectDetectionRates({}, "default noise");
+}
+
+TEST(SeashellDecoder, DetectionSurvivesMoreNoiseAndLessAmbientSound) {
+  SynthesizerConfig noisy;
+  noisy.electronic_noise_lsb = 1.5;
+  noisy.ambient_rms_lsb = 8.0;
+  expectDetectionRates(noisy, "3x electronic noise, 2/3 ambient");
 }
 
 TEST(SeashellDecoder, WarmsUpUntilSixBuffersThenEstimates) {
