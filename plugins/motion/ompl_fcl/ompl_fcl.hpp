@@ -1,0 +1,53 @@
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "collision_scene.hpp"
+#include "pretouch/config/params.hpp"
+#include "pretouch/plugin/motion_checker.hpp"
+
+namespace pretouch::plugins {
+
+/// Free gripper motions with OMPL (geometric planning in SE(3)) and FCL (the gripper's boxes
+/// against FCL's OcTree over the current map, plus the table as a box).
+///
+/// Determinism: OMPL draws the seed of every random generator it creates from one process-wide
+/// seed generator. The plugin sets that generator's seed (`ompl::RNG::setSeed`) at creation and
+/// again at the start of every planPath, and planPath creates all of OMPL's objects afresh, so the
+/// same seed, environment and query give the same path, whatever ran before. Limits: the seed
+/// generator is global to the process (another OMPL user in the same process is reseeded too);
+/// a planner stopped by its time limit (rrt_star, prm and others that optimise until the limit)
+/// depends on the machine's speed; seed 0 leaves OMPL's clock-based seed alone.
+/// Not thread-safe.
+class OmplFclMotionChecker final : public MotionChecker {
+ public:
+  static ParamSchema schema();
+  explicit OmplFclMotionChecker(const ParamSet& params);
+  ~OmplFclMotionChecker() override;
+
+  void setEnvironment(const OccupancyMap& map, const TablePlane& table,
+                      const GripperModel& gripper) override;
+  MotionPlan planPath(const Pose& world_T_start, const Pose& world_T_goal,
+                      double opening_m) override;
+  bool segmentFree(const Pose& world_T_from, const Pose& world_T_to, double opening_m,
+                   std::string* why) override;
+
+  /// The collision side, for tests and benchmarks.
+  CollisionScene& scene() { return scene_; }
+
+ private:
+  struct Settings {
+    std::string planner;
+    double time_limit_s;
+    double bounds_margin_m;
+    double rotation_weight_m;
+    bool simplify;
+    bool try_straight_first;
+    std::uint32_t seed;
+  };
+  Settings settings_;
+  CollisionScene scene_;
+};
+
+}  // namespace pretouch::plugins
