@@ -21,6 +21,9 @@ stability:
   params:
     k: 40
 
+motion:
+  name: ompl_fcl         # OMPL RRTConnect in SE(3), FCL against the map's octree and the table
+
 loop:
   max_iterations: 10
   max_probes: 10

@@ -169,10 +169,8 @@ ParamSchema OmplFclMotionChecker::schema() {
       boolParam("try_straight_first", true,
                 "Return the straight segment when it is free, without planning"),
       realParam("rotation_weight_m", 0.37, "m", 0.001, 10.0,
-                "Metres per radian of OMPL's SO(3) distance (half the rotation angle) in the SE(3) "
-                "distance; "
-                "0.37 = twice the PR2 fingertip's reach, so a turn counts as far as it moves the "
-                "fingertips"),
+                "Metres per radian of OMPL's SO(3) distance (half the turn) in SE(3); 0.37 = 2 x "
+                "fingertip reach"),
       realParam("step_m", 0.002, "m", 1e-5, 0.1,
                 "Translation between checked poses along a straight segment"),
       realParam("step_deg", 2.0, "deg", 0.01, 45.0,
