@@ -14,6 +14,12 @@ workspace:
   min_m: [0.30, -0.40, 0.60]
   max_m: [1.10, 0.40, 1.10]
 
+# The simulated tabletop (the built-in default world); see docs/simulation.md.
+hardware:
+  name: sim
+  params:
+    scene: scenes/coffee_press.yaml
+
 prior_rule: set          # the paper sets the inferred probability; add_log_odds is the authors' later code
 
 stability:

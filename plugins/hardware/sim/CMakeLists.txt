@@ -1,0 +1,30 @@
+# The simulated tabletop world and the `sim` hardware plugin. The logic is a static library so
+# the plugin's own tests link it directly; the module adds only the descriptor. CGAL and FCL are
+# each confined to one translation unit behind a plain interface.
+find_package(CGAL 5.5 REQUIRED)
+find_package(fcl 0.7 REQUIRED)
+
+add_library(pretouch_sim_core STATIC
+  mesh.cpp
+  yaml_reader.cpp
+  object_model.cpp
+  mesh_obj.cpp
+  mesh_soup_cgal.cpp
+  scene.cpp
+  triangle_index_cgal.cpp
+  box_collider_fcl.cpp
+  sim_world.cpp
+  grasp_judge.cpp
+  sim_hardware.cpp)
+set_target_properties(pretouch_sim_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden)
+target_include_directories(pretouch_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pretouch_sim_core PUBLIC pretouch::framework PRIVATE CGAL::CGAL fcl ${CMAKE_DL_LIBS})
+# Where the built-in scene lives in the source tree; an installed plugin falls back to
+# <prefix>/share/pretouch/configs.
+target_compile_definitions(pretouch_sim_core PRIVATE PRETOUCH_SIM_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs")
+
+pretouch_add_plugin(pretouch_sim KIND hardware SOURCES plugin.cpp LIBRARIES pretouch_sim_core)
+pretouch_add_plugin_test(test_sim
+  SOURCES test_world.cpp test_loaders.cpp test_judge.cpp
+  LIBRARIES pretouch_sim_core Threads::Threads)
+target_compile_definitions(test_sim PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PRETOUCH_CMAKE_COMMAND="${CMAKE_COMMAND}")

@@ -1,0 +1,82 @@
+#include "mesh.hpp"
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <utility>
+
+namespace pretouch::sim {
+
+int TriMesh::addMaterial(const Material& m) {
+  for (std::size_t i = 0; i < materials.size(); ++i)
+    if (materials[i].name == m.name) return static_cast<int>(i);
+  materials.push_back(m);
+  return static_cast<int>(materials.size() - 1);
+}
+
+void TriMesh::append(const TriMesh& other, const Pose& T) {
+  const int base = static_cast<int>(vertices.size());
+  for (const Vec3& v : other.vertices) vertices.push_back(T * v);
+  std::vector<int> remap(other.materials.size());
+  for (std::size_t i = 0; i < other.materials.size(); ++i) remap[i] = addMaterial(other.materials[i]);
+  for (std::size_t t = 0; t < other.triangles.size(); ++t) {
+    const auto& tri = other.triangles[t];
+    triangles.push_back({tri[0] + base, tri[1] + base, tri[2] + base});
+    triangle_material.push_back(remap.at(static_cast<std::size_t>(other.triangle_material[t])));
+  }
+}
+
+void TriMesh::transform(const Pose& T) {
+  for (Vec3& v : vertices) v = T * v;
+}
+
+Box TriMesh::bounds() const {
+  Box b{Vec3::Constant(std::numeric_limits<double>::infinity()),
+        Vec3::Constant(-std::numeric_limits<double>::infinity())};
+  for (const auto& tri : triangles)
+    for (int i : tri) {
+      b.min_m = b.min_m.cwiseMin(vertices[static_cast<std::size_t>(i)]);
+      b.max_m = b.max_m.cwiseMax(vertices[static_cast<std::size_t>(i)]);
+    }
+  return b;
+}
+
+bool TriMesh::closed() const {
+  if (triangles.empty()) return false;
+  // Vertices may be duplicated at seams (OBJ exporters split them per normal), so edges are
+  // compared by position, not by index.
+  std::map<std::array<double, 3>, int> canonical;
+  auto key = [&](int i) {
+    const Vec3& v = vertices[static_cast<std::size_t>(i)];
+    const std::array<double, 3> k{std::round(v.x() * 1e7), std::round(v.y() * 1e7), std::round(v.z() * 1e7)};
+    return canonical.emplace(k, static_cast<int>(canonical.size())).first->second;
+  };
+  std::map<std::pair<int, int>, int> edges;
+  for (const auto& tri : triangles) {
+    const int a = key(tri[0]), b = key(tri[1]), c = key(tri[2]);
+    for (auto e : {std::make_pair(a, b), std::make_pair(b, c), std::make_pair(c, a)}) {
+      if (e.first > e.second) std::swap(e.first, e.second);
+      ++edges[e];
+    }
+  }
+  for (const auto& [e, n] : edges)
+    if (n != 2) return false;
+  return true;
+}
+
+void TriMesh::removeDegenerate() {
+  std::size_t out = 0;
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const auto& tri = triangles[t];
+    const Vec3& a = vertices[static_cast<std::size_t>(tri[0])];
+    const Vec3 n = (vertices[static_cast<std::size_t>(tri[1])] - a).cross(vertices[static_cast<std::size_t>(tri[2])] - a);
+    if (n.norm() <= 1e-14) continue;
+    triangles[out] = tri;
+    triangle_material[out] = triangle_material[t];
+    ++out;
+  }
+  triangles.resize(out);
+  triangle_material.resize(out);
+}
+
+}  // namespace pretouch::sim

@@ -1,0 +1,181 @@
+#include "sim_hardware.hpp"
+
+#include <dlfcn.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "pretouch/core/error.hpp"
+
+namespace pretouch::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t x = a ^ (b + 0x9E3779B97F4A7C15ull + (a << 6) + (a >> 2));
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+}  // namespace
+
+std::string SimHardware::defaultScenePath() {
+  const fs::path rel = fs::path("scenes") / "coffee_press.yaml";
+  std::vector<fs::path> tried;
+#ifdef PRETOUCH_SIM_SOURCE_CONFIG_DIR
+  tried.push_back(fs::path(PRETOUCH_SIM_SOURCE_CONFIG_DIR) / rel);
+#endif
+  // Installed: <prefix>/lib[/<arch>]/pretouch/plugins/lib<name>.so and
+  // <prefix>/share/pretouch/configs/scenes.
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&SimHardware::defaultScenePath), &info) && info.dli_fname) {
+    fs::path dir = fs::absolute(info.dli_fname).parent_path();
+    for (int up = 0; up < 5 && !dir.empty(); ++up, dir = dir.parent_path())
+      tried.push_back(dir / "share" / "pretouch" / "configs" / rel);
+  }
+  for (const auto& p : tried)
+    if (fs::is_regular_file(p)) return p.string();
+  std::string list;
+  for (const auto& p : tried) list += "\n  " + p.string();
+  throw Error("the built-in scene scenes/coffee_press.yaml was not found; looked in:" + list +
+              "\nset the sim hardware's 'scene' parameter to a scene file");
+}
+
+ParamSchema SimHardware::schema() {
+  return {
+      pathParam("scene", "", "Scene file (configs/scenes/*.yaml); empty: the built-in coffee press scene"),
+      realParam("mu", 0.5, "", 0.0, 10.0, "Coulomb friction coefficient of the pads (friction cone half angle atan(mu))"),
+      realParam("approach_step_m", 0.002, "m", 1e-4, 0.05, "Step along the approach at which the gripper is checked for contact"),
+      realParam("close_step_m", 0.0005, "m", 1e-5, 0.01, "Step of each finger while closing"),
+      realParam("pad_tolerance_m", 0.002, "m", 0.0, 0.02, "How much farther than the finger's nearest contact the pad may be and still count as touching"),
+  };
+}
+
+SimHardware::SimHardware(const ParamSet& params) {
+  std::string path = params.has("scene") ? params.string("scene") : std::string();
+  if (path.empty()) path = defaultScenePath();
+  scene_ = loadScene(path);
+  judge_.mu = params.real("mu");
+  judge_.approach_step_m = params.real("approach_step_m");
+  judge_.close_step_m = params.real("close_step_m");
+  judge_.pad_tolerance_m = params.real("pad_tolerance_m");
+  poses_ = scene_.nominalPoses();
+  world_ = SimWorld::fromScene(scene_, poses_);
+}
+
+HardwareStatus SimHardware::refuse(const std::string& why) {
+  last_error_ = why;
+  return HardwareStatus::not_ready;
+}
+
+HardwareStatus SimHardware::configure(const HardwareContext& context) {
+  if (state_ == State::active) return refuse("configure() while active; call deactivate() first");
+  if (!(context.gripper.max_opening_m > context.gripper.min_opening_m) ||
+      !(context.gripper.finger_end_x_m > context.gripper.finger_start_x_m)) {
+    last_error_ = "the gripper model is inconsistent (opening range or finger length)";
+    return HardwareStatus::fault;
+  }
+  context_ = context;
+  state_ = State::configured;
+  last_error_.clear();
+  return HardwareStatus::ok;
+}
+
+HardwareStatus SimHardware::activate() {
+  if (state_ == State::created) return refuse("activate() before configure()");
+  state_ = State::active;
+  return HardwareStatus::ok;
+}
+
+void SimHardware::deactivate() {
+  if (state_ == State::active) state_ = State::configured;
+  in_trial_ = false;
+}
+
+HardwareStatus SimHardware::beginTrial(std::uint64_t seed) {
+  if (state_ != State::active) return refuse("beginTrial() before activate()");
+  trial_seed_ = seed;
+  captures_ = probes_ = 0;
+  disturbances_ = 0;
+  poses_ = scene_.samplePoses(seed);
+  world_ = SimWorld::fromScene(scene_, poses_);
+  in_trial_ = true;
+  return HardwareStatus::ok;
+}
+
+void SimHardware::requireTrial(const char* call) const {
+  if (state_ != State::active)
+    throw Error(std::string("sim hardware: ") + call + " before configure() and activate()");
+  if (!in_trial_) throw Error(std::string("sim hardware: ") + call + " before beginTrial()");
+}
+
+DepthFrame SimHardware::captureDepth() {
+  requireTrial("captureDepth()");
+  if (!context_.depth)
+    throw Error("sim hardware: captureDepth() needs a depth sensor model to render the camera, and none is "
+                "configured; add a 'depth_sensor:' section (e.g. {name: kinect}) to the config");
+  return context_.depth->render(*world_, scene_.world_T_camera, mix(mix(context_.seed, trial_seed_), captures_++));
+}
+
+ProbeResult SimHardware::probe(const ProbeMotion& motion, const std::function<bool(const RawReading&)>& on_reading) {
+  requireTrial("probe()");
+  if (!context_.pretouch)
+    throw Error("sim hardware: probe() needs a pretouch sensor model to produce readings, and none is configured; "
+                "add a 'pretouch_sensor:' section (e.g. {name: seashell}) to the config");
+  if (!(motion.direction.norm() > 1e-9) || !(motion.travel_m >= 0.0) || !(motion.speed_m_per_s > 0.0) ||
+      !std::isfinite(motion.travel_m))
+    throw Error("sim hardware: probe(): the motion needs a non-zero direction, a finite travel >= 0 and a speed > 0");
+  const double period = context_.pretouch->readingPeriod_s();
+  if (!(period > 0.0)) throw Error("sim hardware: probe(): the pretouch sensor's reading period must be positive");
+  const double step = motion.speed_m_per_s * period;
+  constexpr double kMaxReadings = 2e6;
+  if (motion.travel_m / step > kMaxReadings)
+    throw Error("sim hardware: probe(): " + std::to_string(motion.travel_m / step) +
+                " readings for one motion; shorten the travel or raise the speed");
+
+  auto source = context_.pretouch->makeSource(mix(mix(context_.seed, trial_seed_), 0x70726f6265ull + probes_++));
+  const Vec3 dir = motion.direction.normalized();
+  const Box tip = fingertipInSensorFrame(context_.gripper);
+  ProbeResult r;
+  for (long k = 0;; ++k) {
+    const double t = k * period;
+    const double s = std::min(motion.travel_m, motion.speed_m_per_s * t);
+    Pose pose = motion.world_T_sensor_start;
+    pose.translation() += s * dir;
+    r.travelled_m = s;
+    const int hit = world_->boxHitObject(pose, tip);
+    if (hit >= 0) {
+      // The fingertip has run into the object: a real probe would have pushed it.
+      r.disturbed = true;
+      ++disturbances_;
+      r.detail = "the " + std::string(toString(motion.finger)) + " fingertip touched " +
+                 world_->objects()[static_cast<std::size_t>(hit)].name + " after " +
+                 std::to_string(s * 1000.0) + " mm of travel";
+      break;
+    }
+    const RawReading reading = source->read(*world_, pose, t);
+    ++r.readings;
+    if (on_reading(reading)) {
+      r.detected = true;
+      r.detection_point_m = pose.translation();
+      r.detail = "surface reported after " + std::to_string(s * 1000.0) + " mm of travel";
+      break;
+    }
+    if (s >= motion.travel_m) {
+      r.detail = "end of travel without detection";
+      break;
+    }
+  }
+  r.completed = true;
+  return r;
+}
+
+GraspOutcome SimHardware::executeGrasp(const GraspCandidate& grasp) {
+  requireTrial("executeGrasp()");
+  last_judgement_ = judgeGrasp(*world_, context_.gripper, grasp, judge_);
+  if (last_judgement_.outcome.disturbed) ++disturbances_;
+  return last_judgement_.outcome;
+}
+
+}  // namespace pretouch::sim

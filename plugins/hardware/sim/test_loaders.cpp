@@ -1,0 +1,302 @@
+// Object and scene files: OBJ+MTL transparency, mesh import options, the shipped configs, and
+// clear errors (file and line) for malformed input. Also the real Sweet Home 3D meshes, extracted
+// from Debian's sweethome3d-furniture at test time when it is installed.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "object_model.hpp"
+#include "scene.hpp"
+#include "sim_world.hpp"
+#include "test_util.hpp"
+
+using namespace pretouch;
+using namespace pretouch::sim;
+using pretouch::sim::test::errorOf;
+using pretouch::sim::test::sourceConfig;
+using pretouch::sim::test::TempDir;
+
+namespace {
+
+// A unit quad of glass (d 0.25), a triangle of opaque plastic and one of frosted film given by
+// Tr only (opacity 1 - 0.8 = 0.2), Y up.
+const char* kMtl =
+    "# test library\n"
+    "newmtl glass\nKd 0.6 0.6 0.6\nd 0.25\n\n"
+    "newmtl plastic\nKd 0.1 0.1 0.1\nd 1.0\n\n"
+    "newmtl film\nTr 0.8\n";
+const char* kObj =
+    "# test\nmtllib parts.mtl\n"
+    "v 0 0 0\nv 1 0 0\nv 1 2 0\nv 0 2 0\nvt 0 0\nvn 0 0 1\n"
+    "o quad\nusemtl glass\nf 1/1/1 2/1/1 3/1/1 4/1/1\n"
+    "usemtl plastic\nf -4 -3 -1\n"
+    "g film\nusemtl film\nf 1//1 3//1 4//1\n";
+
+int countTransparent(const TriMesh& m) {
+  int n = 0;
+  for (int id : m.triangle_material) n += m.materials[static_cast<std::size_t>(id)].transparent;
+  return n;
+}
+
+}  // namespace
+
+TEST(ObjMtl, OpacityBelowTheThresholdMakesAPartTransparent) {
+  TempDir dir;
+  dir.write("parts.mtl", kMtl);
+  const std::string obj = dir.write("parts.obj", kObj);
+  MeshImportOptions o;
+  o.origin = "as_is";
+  const TriMesh m = importMesh(obj, o);
+  ASSERT_EQ(m.size(), 4u);  // the quad fans into two triangles
+  auto material = [&](std::size_t t) { return m.materials[static_cast<std::size_t>(m.triangle_material[t])]; };
+  EXPECT_EQ(material(0).name, "glass");
+  EXPECT_TRUE(material(0).transparent);
+  EXPECT_TRUE(material(1).transparent);
+  EXPECT_EQ(material(2).name, "plastic");
+  EXPECT_FALSE(material(2).transparent);
+  EXPECT_EQ(material(3).name, "film");
+  EXPECT_TRUE(material(3).transparent);  // from Tr
+  // A stricter threshold keeps the film (opacity 0.2) and drops glass (0.25) from transparent.
+  o.transparent_below_opacity = 0.22;
+  const TriMesh strict = importMesh(obj, o);
+  EXPECT_EQ(countTransparent(strict), 1);
+}
+
+TEST(ObjMtl, ScaleUpAxisAndOrigin) {
+  TempDir dir;
+  dir.write("parts.mtl", kMtl);
+  const std::string obj = dir.write("parts.obj", kObj);
+  MeshImportOptions o;
+  o.up_axis = "y";
+  o.scale[0] = o.scale[1] = o.scale[2] = 0.01;  // centimetres
+  o.origin = "bottom_centre";
+  const Box b = importMesh(obj, o).bounds();
+  // File y (0 .. 2 cm) becomes height; file x stays x; centred on the footprint, base at z = 0.
+  EXPECT_NEAR(b.min_m.z(), 0.0, 1e-12);
+  EXPECT_NEAR(b.max_m.z(), 0.02, 1e-12);
+  EXPECT_NEAR(b.min_m.x(), -0.005, 1e-12);
+  EXPECT_NEAR(b.max_m.x(), 0.005, 1e-12);
+  EXPECT_NEAR(b.size().y(), 0.0, 1e-12);
+}
+
+TEST(ObjMtl, ObjectFileWithAMeshPartMapsMaterials) {
+  TempDir dir;
+  dir.write("mesh/parts.mtl", kMtl);
+  dir.write("mesh/parts.obj", kObj);
+  const std::string yaml = dir.write("thing.yaml",
+                                     "name: thing\n"
+                                     "materials:\n  steel: {conductive: true, relative_permittivity: 1.0}\n"
+                                     "parts:\n  - type: mesh\n    file: mesh/parts.obj\n    up_axis: y\n"
+                                     "    materials: {plastic: steel}\n");
+  const ObjectModel m = loadObjectModel(yaml);
+  EXPECT_EQ(m.name, "thing");
+  EXPECT_FALSE(m.closed);  // a quad and two triangles enclose nothing
+  bool steel = false;
+  for (const auto& mat : m.mesh.materials) steel = steel || (mat.name == "plastic" && mat.conductive);
+  EXPECT_TRUE(steel);
+  EXPECT_EQ(countTransparent(m.mesh), 3);
+}
+
+TEST(MalformedMeshes, FailWithFileAndLine) {
+  TempDir dir;
+  dir.write("parts.mtl", kMtl);
+  MeshImportOptions o;
+  auto err = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir.write(name, text);
+    return errorOf([&] { importMesh(path, o); });
+  };
+  std::string e = err("bad_number.obj", "v 0 0 0\nv 1 0 0\nv 1 x 0\nf 1 2 3\n");
+  EXPECT_NE(e.find("bad_number.obj:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("'x'"), std::string::npos) << e;
+  e = err("bad_index.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\n\nf 1 2 7\n");
+  EXPECT_NE(e.find("bad_index.obj:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("vertex 7"), std::string::npos) << e;
+  e = err("short_face.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n");
+  EXPECT_NE(e.find("short_face.obj:3:"), std::string::npos) << e;
+  e = err("no_material.obj", "mtllib parts.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nusemtl rubber\nf 1 2 3\n");
+  EXPECT_NE(e.find("no_material.obj:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("rubber"), std::string::npos) << e;
+  e = err("no_mtl.obj", "mtllib missing.mtl\nv 0 0 0\n");
+  EXPECT_NE(e.find("no_mtl.obj:1:"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing.mtl"), std::string::npos) << e;
+  dir.write("bad.mtl", "newmtl a\nd 0.5\nnewmtl b\nd 1.7\n");
+  e = err("bad_mtl.obj", "mtllib bad.mtl\n");
+  EXPECT_NE(e.find("bad.mtl:4:"), std::string::npos) << e;
+  e = err("empty.obj", "# nothing\nv 0 0 0\n");
+  EXPECT_NE(e.find("no faces"), std::string::npos) << e;
+  e = err("unknown.dae", "<xml/>");
+  EXPECT_NE(e.find("unsupported extension"), std::string::npos) << e;
+  e = errorOf([&] { importMesh((dir.path / "absent.obj").string(), o); });
+  EXPECT_NE(e.find("absent.obj"), std::string::npos) << e;
+}
+
+TEST(PolygonSoup, StlAndOffLoadAndTruncatedFilesFail) {
+  TempDir dir;
+  const std::string off = dir.write("tet.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  MeshImportOptions o;
+  o.origin = "as_is";
+  const TriMesh tet = importMesh(off, o);
+  EXPECT_EQ(tet.size(), 4u);
+  EXPECT_TRUE(tet.closed());
+  const std::string stl = dir.write("tri.stl",
+                                    "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+                                    "endloop\nendfacet\nendsolid t\n");
+  EXPECT_EQ(importMesh(stl, o).size(), 1u);
+  const std::string bad = dir.write("cut.off", "OFF\n4 4 0\n0 0 0\n1 0\n");
+  const std::string e = errorOf([&] { importMesh(bad, o); });
+  EXPECT_NE(e.find("cut.off"), std::string::npos) << e;
+}
+
+TEST(ShippedConfigs, ScenesLoadWithAHeadCameraLookingAtTheTable) {
+  for (const char* name : {"coffee_press", "juice_bottle", "box", "mug"}) {
+    SCOPED_TRACE(name);
+    const Scene s = loadScene(sourceConfig(std::string("scenes/") + name + ".yaml"));
+    ASSERT_EQ(s.objects.size(), 1u);
+    const Vec3 eye = s.world_T_camera.translation();
+    EXPECT_GE(eye.z(), 1.2);
+    EXPECT_LE(eye.z(), 1.5);
+    const double behind = s.objects[0].nominal.x_m - eye.x();
+    EXPECT_GE(behind, 0.5);
+    EXPECT_LE(behind, 1.0);
+    // Optical frame: z forward and down towards the table, x to the robot's right, y down.
+    const Eigen::Matrix3d r = s.world_T_camera.linear();
+    EXPECT_LT(r.col(2).z(), -0.3);
+    EXPECT_GT(r.col(2).x(), 0.5);
+    EXPECT_LT(r.col(0).y(), -0.99);
+    EXPECT_LT(r.col(1).z(), 0.0);
+    EXPECT_NEAR(r.determinant(), 1.0, 1e-9);
+    // The object is in view: the optical axis passes near it.
+    const Vec3 obj(s.objects[0].nominal.x_m, s.objects[0].nominal.y_m, s.table.height_m);
+    const Vec3 to = (obj - eye).normalized();
+    EXPECT_GT(to.dot(r.col(2)), std::cos(0.2));
+  }
+}
+
+TEST(ShippedConfigs, TrialPosesAreDeterministicAndInRange) {
+  const Scene s = loadScene(sourceConfig("scenes/juice_bottle.yaml"));
+  const auto a = s.samplePoses(5), b = s.samplePoses(5), c = s.samplePoses(6);
+  EXPECT_EQ(a[0].x_m, b[0].x_m);
+  EXPECT_EQ(a[0].yaw_rad, b[0].yaw_rad);
+  EXPECT_NE(a[0].x_m, c[0].x_m);
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    const TablePose p = s.samplePoses(seed)[0];
+    EXPECT_GE(p.x_m, s.objects[0].nominal.x_m + s.objects[0].x_range_m[0]);
+    EXPECT_LE(p.x_m, s.objects[0].nominal.x_m + s.objects[0].x_range_m[1]);
+    EXPECT_GE(p.y_m, s.objects[0].nominal.y_m + s.objects[0].y_range_m[0]);
+    EXPECT_LE(p.y_m, s.objects[0].nominal.y_m + s.objects[0].y_range_m[1]);
+  }
+}
+
+TEST(MalformedScenes, FailWithFileLineAndKey) {
+  TempDir dir;
+  const std::string box = sourceConfig("objects/box.yaml");
+  const std::string good_camera = "camera: {position_m: [0.1, 0, 1.4], look_at_m: [0.7, 0, 0.8]}\n";
+  const std::string good_table = "table: {height_m: 0.75, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n";
+  const std::string good_objects = "objects:\n  - model: " + box + "\n    pose: {x_m: 0.7}\n";
+  auto err = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir.write(name, text);
+    return errorOf([&] { loadScene(path); });
+  };
+  // A misspelt key, on line 2, with a suggestion.
+  std::string e = err("typo.yaml", "seed: 1\ntabel: {height_m: 0.75}\n" + good_camera + good_objects);
+  EXPECT_NE(e.find("typo.yaml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'table'"), std::string::npos) << e;
+  e = err("number.yaml", good_camera + "table: {height_m: tall, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n" + good_objects);
+  EXPECT_NE(e.find("number.yaml:2:"), std::string::npos) << e;
+  EXPECT_NE(e.find("table.height_m"), std::string::npos) << e;
+  e = err("no_camera.yaml", good_table + good_objects);
+  EXPECT_NE(e.find("no_camera.yaml:1:"), std::string::npos) << e;
+  EXPECT_NE(e.find("camera"), std::string::npos) << e;
+  e = err("off_table.yaml", good_table + good_camera + "objects:\n  - model: " + box +
+                                "\n    pose: {x_m: 1.2}\n");
+  EXPECT_NE(e.find("off_table.yaml:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("off the table"), std::string::npos) << e;
+  e = err("syntax.yaml", "table: {height_m: 0.75\ncamera: [\n");
+  EXPECT_NE(e.find("syntax.yaml"), std::string::npos) << e;
+  e = err("range.yaml", good_table + good_camera + good_objects + "    sample: {x_m: [0.02, -0.02]}\n");
+  EXPECT_NE(e.find("range.yaml:6:"), std::string::npos) << e;
+  // A bad object file: the error names the scene line and the object file's own line.
+  const std::string bad_object = dir.write("bad_object.yaml",
+                                           "name: bad\nmaterials: {m: {}}\nparts:\n  - type: lathe\n    profile:\n"
+                                           "      - {z_m: 0.1, r_m: 0.02, material: m}\n"
+                                           "      - {z_m: 0.0, r_m: 0.02}\n");
+  e = err("bad_model.yaml", good_table + good_camera + "objects:\n  - model: bad_object.yaml\n");
+  EXPECT_NE(e.find("bad_model.yaml:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad_object.yaml:7:"), std::string::npos) << e;
+  EXPECT_NE(e.find("downwards"), std::string::npos) << e;
+  const std::string unknown_mat = dir.write("unknown_mat.yaml", "materials: {glass: {transparent: true}}\n"
+                                                                "parts:\n  - {type: box, size_m: [0.1, 0.1, 0.1], material: glas}\n");
+  e = errorOf([&] { loadObjectModel(unknown_mat); });
+  EXPECT_NE(e.find("unknown_mat.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'glass'"), std::string::npos) << e;
+}
+
+// ---------------------------------------------------------------- Sweet Home 3D meshes
+namespace {
+
+const char* kFurniture = "/usr/share/sweethome3d/furniture";
+
+// Extracts `members` of a .sh3f (a zip archive) into `dir`; false if the archive is absent.
+bool extract(const std::string& archive, const TempDir& dir, const std::string& members) {
+  const std::string path = std::string(kFurniture) + "/" + archive;
+  if (!std::filesystem::exists(path)) return false;
+  const std::string cmd = "cd '" + dir.path.string() + "' && '" PRETOUCH_CMAKE_COMMAND "' -E tar xf '" + path +
+                          "' " + members + " > /dev/null 2>&1";
+  return std::system(cmd.c_str()) == 0;
+}
+
+}  // namespace
+
+TEST(SweetHome3D, GlassCoffeePressIsOpenAndSeeThrough) {
+  TempDir dir;
+  if (!extract("BlendSwap-CC-BY.sh3f", dir,
+               "blendswap-cc-by/coffeePress/coffeePress.obj blendswap-cc-by/coffeePress/coffeePress.mtl"))
+    GTEST_SKIP() << "sweethome3d-furniture is not installed (apt-get install sweethome3d-furniture)";
+  // The model is in centimetres with y up; the catalogue gives it 26.5 cm tall.
+  const std::string yaml = dir.write("press.yaml",
+                                     "name: sh3d_coffee_press\n"
+                                     "parts:\n  - type: mesh\n    file: blendswap-cc-by/coffeePress/coffeePress.obj\n"
+                                     "    scale: 0.01\n    up_axis: y\n    transparent_below_opacity: 0.5\n");
+  const ObjectModel m = loadObjectModel(yaml);
+  EXPECT_NEAR(m.mesh.bounds().size().z(), 0.265, 0.005);
+  EXPECT_FALSE(m.closed);
+  bool glass = false;
+  for (const auto& mat : m.mesh.materials) glass = glass || (mat.name == "glass" && mat.transparent);
+  EXPECT_TRUE(glass);
+  // Across the jug, 2 cm beside its axis (clear of the plunger rod) and at right angles to the
+  // handle: the ray enters and leaves through glass.
+  TableSpec table;
+  const SimWorld w(table, {m}, {{0.7, 0.0, 0.0}});
+  Box glass_box{Vec3::Constant(1e9), Vec3::Constant(-1e9)};
+  for (std::size_t t = 0; t < w.mesh().size(); ++t)
+    if (w.mesh().materials[static_cast<std::size_t>(w.mesh().triangle_material[t])].transparent)
+      for (int i : w.mesh().triangles[t]) {
+        glass_box.min_m = glass_box.min_m.cwiseMin(w.mesh().vertices[static_cast<std::size_t>(i)]);
+        glass_box.max_m = glass_box.max_m.cwiseMax(w.mesh().vertices[static_cast<std::size_t>(i)]);
+      }
+  const Vec3 o(glass_box.centre().x() + 0.02, 0.3, glass_box.min_m.z() + 0.5 * glass_box.size().z());
+  const RayHit h = w.castRay(o, -Vec3::UnitY(), 2.0);
+  ASSERT_TRUE(h.hit);
+  EXPECT_TRUE(h.material.transparent) << h.material.name;
+  const auto through = w.castRayThrough(o, -Vec3::UnitY(), 2.0);
+  ASSERT_GE(through.size(), 2u);
+  EXPECT_TRUE(through.back().material.transparent) << through.back().material.name;
+  EXPECT_GT(through.back().distance_m - h.distance_m, 0.05);  // across a jug about 10 cm wide
+}
+
+TEST(SweetHome3D, ScopiaBottleHasTransparentAndOpaqueParts) {
+  TempDir dir;
+  if (!extract("Scopia.sh3f", dir, "scopia/com_bath/com_bath.obj scopia/com_bath/com_bath.mtl"))
+    GTEST_SKIP() << "sweethome3d-furniture is not installed (apt-get install sweethome3d-furniture)";
+  // 21.4 units tall in the file, 12 cm in the catalogue: 0.5615 cm per unit.
+  const std::string yaml = dir.write("bottle.yaml",
+                                     "name: sh3d_bottle\n"
+                                     "parts:\n  - type: mesh\n    file: scopia/com_bath/com_bath.obj\n"
+                                     "    scale: 0.005615\n    up_axis: y\n");
+  const ObjectModel m = loadObjectModel(yaml);
+  EXPECT_NEAR(m.mesh.bounds().size().z(), 0.12, 0.002);
+  const int transparent = countTransparent(m.mesh);
+  EXPECT_GT(transparent, 0);
+  EXPECT_LT(transparent, static_cast<int>(m.mesh.size()));
+}
