@@ -54,8 +54,8 @@ class SimWorld final : public GroundTruth {
 
   TableSpec table_;
   std::vector<Placed> placed_;
+  std::vector<int> triangle_object_;  // declared before mesh_: the mesh's builder fills it
   TriMesh mesh_;
-  std::vector<int> triangle_object_;
   std::vector<Vec3> triangle_normal_;  ///< Unit, as wound.
   TriangleIndex index_;
   BoxCollider collider_;

@@ -84,7 +84,12 @@ std::vector<TriangleIndex::Hit> TriangleIndex::allHits(const Vec3& o, const Vec3
     out.push_back({true, t, static_cast<int>(r.second - impl_->triangles.cbegin())});
   }
   std::sort(out.begin(), out.end(), [](const Hit& a, const Hit& b) { return a.t < b.t; });
-  return out;
+  // A ray through a shared edge or vertex meets every triangle around it at the same distance:
+  // that is one crossing of the surface, not several.
+  std::vector<Hit> merged;
+  for (const Hit& h : out)
+    if (merged.empty() || h.t - merged.back().t > 1e-9 * std::max(1.0, h.t)) merged.push_back(h);
+  return merged;
 }
 
 TriangleIndex::Hit TriangleIndex::closestPoint(const Vec3& p, Vec3* point) const {
