@@ -20,7 +20,8 @@ class BoxCollider {
   BoxCollider& operator=(BoxCollider&&) noexcept;
 
   /// Adds one object's surface (world frame); returns its index.
-  int addSurface(const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& triangles);
+  int addSurface(const std::vector<Vec3>& vertices,
+                 const std::vector<std::array<int, 3>>& triangles);
   /// The first object whose surface the box (`box` in the frame `world_T_box`) touches, or -1.
   int firstHit(const Pose& world_T_box, const Box& box) const;
 

@@ -21,13 +21,15 @@ BoxCollider::~BoxCollider() = default;
 BoxCollider::BoxCollider(BoxCollider&&) noexcept = default;
 BoxCollider& BoxCollider::operator=(BoxCollider&&) noexcept = default;
 
-int BoxCollider::addSurface(const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& triangles) {
+int BoxCollider::addSurface(const std::vector<Vec3>& vertices,
+                            const std::vector<std::array<int, 3>>& triangles) {
   auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
   std::vector<fcl::Vector3d> v(vertices.begin(), vertices.end());
   std::vector<fcl::Triangle> t;
   t.reserve(triangles.size());
   for (const auto& tri : triangles)
-    t.emplace_back(static_cast<std::size_t>(tri[0]), static_cast<std::size_t>(tri[1]), static_cast<std::size_t>(tri[2]));
+    t.emplace_back(static_cast<std::size_t>(tri[0]), static_cast<std::size_t>(tri[1]),
+                   static_cast<std::size_t>(tri[2]));
   model->beginModel(static_cast<int>(t.size()), static_cast<int>(v.size()));
   model->addSubModel(v, t);
   model->endModel();

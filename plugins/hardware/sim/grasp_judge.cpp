@@ -18,22 +18,23 @@ std::string mm(double m) {
 
 Pose interpolate(const Pose& a, const Pose& b, double s) {
   Pose p = Pose::Identity();
-  p.linear() = Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  p.linear() =
+      Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
   p.translation() = (1.0 - s) * a.translation() + s * b.translation();
   return p;
 }
 
 struct FingerContact {
-  bool touched = false;      ///< The finger box met an object before reaching the middle.
-  double travel_m = 0.0;     ///< How far the inner face moved inward.
+  bool touched = false;   ///< The finger box met an object before reaching the middle.
+  double travel_m = 0.0;  ///< How far the inner face moved inward.
   bool pad = false;
   Vec3 point = Vec3::Zero();
   Vec3 normal = Vec3::Zero();
   int object = -1;
 };
 
-FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Pose& world_T_tool, Finger f,
-                          double opening_m, const GraspJudgeParams& p) {
+FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Pose& world_T_tool,
+                          Finger f, double opening_m, const GraspJudgeParams& p) {
   FingerContact c;
   const double half = 0.5 * opening_m;
   double travel = 0.0;
@@ -56,7 +57,8 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
   double nearest = std::numeric_limits<double>::infinity(), nearest_pad = nearest;
   for (int i = 0; i < kNx; ++i)
     for (int k = 0; k < kNz; ++k) {
-      const double x = g.finger_start_x_m + (g.finger_end_x_m - g.finger_start_x_m) * (i + 0.5) / kNx;
+      const double x =
+          g.finger_start_x_m + (g.finger_end_x_m - g.finger_start_x_m) * (i + 0.5) / kNx;
       const double z = g.finger_height_m * ((k + 0.5) / kNz - 0.5);
       // Start a hair behind the face so that a surface touching the face is still found.
       const Vec3 origin = world_T_tool * Vec3(x, y_face, z) - 1e-4 * dir;
@@ -79,8 +81,9 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
 }  // namespace
 
 Box fingertipInSensorFrame(const GripperModel& g) {
-  return Box{Vec3(g.finger_start_x_m - g.pad_centre_x_m, -0.5 * g.finger_height_m, -g.finger_thickness_m),
-             Vec3(g.finger_end_x_m - g.pad_centre_x_m, 0.5 * g.finger_height_m, 0.0)};
+  return Box{
+      Vec3(g.finger_start_x_m - g.pad_centre_x_m, -0.5 * g.finger_height_m, -g.finger_thickness_m),
+      Vec3(g.finger_end_x_m - g.pad_centre_x_m, 0.5 * g.finger_height_m, 0.0)};
 }
 
 GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const GraspCandidate& grasp,
@@ -89,16 +92,18 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
   GraspOutcome& out = j.outcome;
   const double opening = grasp.opening_m;
   if (!(opening >= g.min_opening_m && opening <= g.max_opening_m + 1e-9)) {
-    out.reason = "opening " + mm(opening) + " is outside the gripper's range " + mm(g.min_opening_m) + " - " +
-                 mm(g.max_opening_m);
+    out.reason = "opening " + mm(opening) + " is outside the gripper's range " +
+                 mm(g.min_opening_m) + " - " + mm(g.max_opening_m);
     return j;
   }
   // 2. Approach.
-  const double length = (grasp.world_T_tool.translation() - grasp.world_T_pregrasp.translation()).norm();
+  const double length =
+      (grasp.world_T_tool.translation() - grasp.world_T_pregrasp.translation()).norm();
   const int steps = std::max(1, static_cast<int>(std::ceil(length / p.approach_step_m)));
-  const std::array<std::pair<const char*, Box>, 3> parts{{{"palm", g.palm},
-                                                          {"left finger", g.fingerBox(Finger::left, opening)},
-                                                          {"right finger", g.fingerBox(Finger::right, opening)}}};
+  const std::array<std::pair<const char*, Box>, 3> parts{
+      {{"palm", g.palm},
+       {"left finger", g.fingerBox(Finger::left, opening)},
+       {"right finger", g.fingerBox(Finger::right, opening)}}};
   for (int s = 0; s <= steps; ++s) {
     const double u = static_cast<double>(s) / steps;
     const Pose T = interpolate(grasp.world_T_pregrasp, grasp.world_T_tool, u);
@@ -106,7 +111,8 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
       const int hit = world.boxHitObject(T, box);
       if (hit >= 0) {
         out.disturbed = true;
-        out.reason = std::string("the ") + name + " touched " + world.objects()[static_cast<std::size_t>(hit)].name +
+        out.reason = std::string("the ") + name + " touched " +
+                     world.objects()[static_cast<std::size_t>(hit)].name +
                      " during the approach, " + mm((1.0 - u) * length) + " before the grasp pose";
         return j;
       }
@@ -118,8 +124,9 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
       }
   }
   // 3-4. Closing.
-  std::array<FingerContact, 2> c{closeFinger(world, g, grasp.world_T_tool, Finger::left, opening, p),
-                                 closeFinger(world, g, grasp.world_T_tool, Finger::right, opening, p)};
+  std::array<FingerContact, 2> c{
+      closeFinger(world, g, grasp.world_T_tool, Finger::left, opening, p),
+      closeFinger(world, g, grasp.world_T_tool, Finger::right, opening, p)};
   j.final_opening_m = opening - c[0].travel_m - c[1].travel_m;
   const Vec3 closing_axis = grasp.world_T_tool.linear() * Vec3::UnitY();  // left finger on +
   const double cone = std::atan(p.mu);
@@ -148,9 +155,10 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
     if (j.normal_angle_rad[f] > cone) {
       std::ostringstream s;
       s.precision(1);
-      s << std::fixed << "the " << name << " contact normal is " << j.normal_angle_rad[f] * 180.0 / M_PI
-        << " deg off the closing axis, outside the friction cone of " << cone * 180.0 / M_PI << " deg (mu " << p.mu
-        << ")";
+      s << std::fixed << "the " << name << " contact normal is "
+        << j.normal_angle_rad[f] * 180.0 / M_PI
+        << " deg off the closing axis, outside the friction cone of " << cone * 180.0 / M_PI
+        << " deg (mu " << p.mu << ")";
       out.reason = s.str();
       return j;
     }
@@ -164,7 +172,8 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
     return j;
   }
   out.success = true;
-  out.reason = "both pads in contact within the friction cone at an opening of " + mm(j.final_opening_m);
+  out.reason =
+      "both pads in contact within the friction cone at an opening of " + mm(j.final_opening_m);
   return j;
 }
 

@@ -45,8 +45,8 @@ struct GraspJudgement {
   double final_opening_m = 0.0;
 };
 
-GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& gripper, const GraspCandidate& grasp,
-                          const GraspJudgeParams& params);
+GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& gripper,
+                          const GraspCandidate& grasp, const GraspJudgeParams& params);
 
 /// The fingertip's volume in the pretouch sensor frame (z out of the pad, x along the finger
 /// towards its tip, y completing the frame), for probe contact checks.

@@ -18,7 +18,8 @@ void TriMesh::append(const TriMesh& other, const Pose& T) {
   const int base = static_cast<int>(vertices.size());
   for (const Vec3& v : other.vertices) vertices.push_back(T * v);
   std::vector<int> remap(other.materials.size());
-  for (std::size_t i = 0; i < other.materials.size(); ++i) remap[i] = addMaterial(other.materials[i]);
+  for (std::size_t i = 0; i < other.materials.size(); ++i)
+    remap[i] = addMaterial(other.materials[i]);
   for (std::size_t t = 0; t < other.triangles.size(); ++t) {
     const auto& tri = other.triangles[t];
     triangles.push_back({tri[0] + base, tri[1] + base, tri[2] + base});
@@ -48,7 +49,8 @@ bool TriMesh::closed() const {
   std::map<std::array<double, 3>, int> canonical;
   auto key = [&](int i) {
     const Vec3& v = vertices[static_cast<std::size_t>(i)];
-    const std::array<double, 3> k{std::round(v.x() * 1e7), std::round(v.y() * 1e7), std::round(v.z() * 1e7)};
+    const std::array<double, 3> k{std::round(v.x() * 1e7), std::round(v.y() * 1e7),
+                                  std::round(v.z() * 1e7)};
     return canonical.emplace(k, static_cast<int>(canonical.size())).first->second;
   };
   std::map<std::pair<int, int>, int> edges;
@@ -69,7 +71,8 @@ void TriMesh::removeDegenerate() {
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     const auto& tri = triangles[t];
     const Vec3& a = vertices[static_cast<std::size_t>(tri[0])];
-    const Vec3 n = (vertices[static_cast<std::size_t>(tri[1])] - a).cross(vertices[static_cast<std::size_t>(tri[2])] - a);
+    const Vec3 n = (vertices[static_cast<std::size_t>(tri[1])] - a)
+                       .cross(vertices[static_cast<std::size_t>(tri[2])] - a);
     if (n.norm() <= 1e-14) continue;
     triangles[out] = tri;
     triangle_material[out] = triangle_material[t];

@@ -32,8 +32,10 @@ std::string rest(std::istringstream& in) {
 double number(std::istringstream& in, const std::string& file, int line, const char* what) {
   std::string tok;
   double v = 0;
-  if (!(in >> tok) || !parseReal(tok, &v)) failLine(file, line, std::string("expected a number for ") + what +
-                                                                   (tok.empty() ? "" : ", got '" + tok + "'"));
+  if (!(in >> tok) || !parseReal(tok, &v))
+    failLine(
+        file, line,
+        std::string("expected a number for ") + what + (tok.empty() ? "" : ", got '" + tok + "'"));
   return v;
 }
 
@@ -57,10 +59,13 @@ std::map<std::string, Material> readMtl(const std::string& path, double transpar
     } else if (tag == "d" || tag == "Tr") {
       if (current.empty()) failLine(path, line, "'" + tag + "' before any newmtl");
       const double v = number(ls, path, line, tag == "d" ? "opacity d" : "transparency Tr");
-      if (v < 0.0 || v > 1.0) failLine(path, line, tag + " " + std::to_string(v) + " outside [0, 1]");
+      if (v < 0.0 || v > 1.0)
+        failLine(path, line, tag + " " + std::to_string(v) + " outside [0, 1]");
       // `d` wins when a file gives both (several exporters write a stale Tr).
-      if (tag == "d") opacity[current] = v;
-      else if (!opacity.count(current)) opacity[current] = 1.0 - v;
+      if (tag == "d")
+        opacity[current] = v;
+      else if (!opacity.count(current))
+        opacity[current] = 1.0 - v;
     }
   }
   for (auto& [name, m] : out) {
@@ -76,11 +81,13 @@ int vertexIndex(const std::string& tok, int count, const std::string& file, int 
   const std::string head = tok.substr(0, tok.find('/'));
   char* end = nullptr;
   const long v = std::strtol(head.c_str(), &end, 10);
-  if (head.empty() || end != head.c_str() + head.size()) failLine(file, line, "bad face vertex '" + tok + "'");
+  if (head.empty() || end != head.c_str() + head.size())
+    failLine(file, line, "bad face vertex '" + tok + "'");
   const long idx = v > 0 ? v - 1 : count + v;
   if (v == 0 || idx < 0 || idx >= count)
-    failLine(file, line, "face refers to vertex " + std::to_string(v) + " but only " + std::to_string(count) +
-                             " vertices are defined so far");
+    failLine(file, line,
+             "face refers to vertex " + std::to_string(v) + " but only " + std::to_string(count) +
+                 " vertices are defined so far");
   return static_cast<int>(idx);
 }
 
@@ -101,13 +108,16 @@ TriMesh readObj(const std::string& path, const MeshImportOptions& options) {
     std::string tag;
     if (!(ls >> tag) || tag[0] == '#') continue;
     if (tag == "v") {
-      const double x = number(ls, path, line, "x"), y = number(ls, path, line, "y"), z = number(ls, path, line, "z");
+      const double x = number(ls, path, line, "x"), y = number(ls, path, line, "y"),
+                   z = number(ls, path, line, "z");
       mesh.vertices.emplace_back(x, y, z);
     } else if (tag == "f") {
       std::vector<int> idx;
       std::string tok;
-      while (ls >> tok) idx.push_back(vertexIndex(tok, static_cast<int>(mesh.vertices.size()), path, line));
-      if (idx.size() < 3) failLine(path, line, "a face needs at least 3 vertices, got " + std::to_string(idx.size()));
+      while (ls >> tok)
+        idx.push_back(vertexIndex(tok, static_cast<int>(mesh.vertices.size()), path, line));
+      if (idx.size() < 3)
+        failLine(path, line, "a face needs at least 3 vertices, got " + std::to_string(idx.size()));
       for (std::size_t i = 1; i + 1 < idx.size(); ++i) {
         mesh.triangles.push_back({idx[0], idx[i], idx[i + 1]});
         mesh.triangle_material.push_back(current);
@@ -116,7 +126,8 @@ TriMesh readObj(const std::string& path, const MeshImportOptions& options) {
       const std::string name = rest(ls);
       const fs::path mtl = fs::path(path).parent_path() / name;
       try {
-        for (auto& [k, m] : readMtl(mtl.string(), options.transparent_below_opacity)) library[k] = m;
+        for (auto& [k, m] : readMtl(mtl.string(), options.transparent_below_opacity))
+          library[k] = m;
       } catch (const Error& e) {
         failLine(path, line, std::string("mtllib '") + name + "': " + e.what());
       }
@@ -124,7 +135,9 @@ TriMesh readObj(const std::string& path, const MeshImportOptions& options) {
       const std::string name = rest(ls);
       auto it = library.find(name);
       if (it == library.end())
-        failLine(path, line, "usemtl '" + name + "' names a material no mtllib defined; add it to the .mtl file");
+        failLine(
+            path, line,
+            "usemtl '" + name + "' names a material no mtllib defined; add it to the .mtl file");
       current = mesh.addMaterial(it->second);
     }
     // vt, vn, o, g, s, l, p and others do not change the geometry the simulator needs.

@@ -23,7 +23,8 @@ TriMesh readPolygonSoup(const std::string& path, const Material& material) {
   }
   if (!ok)
     throw Error("cannot read mesh file '" + path +
-                "': the STL/PLY/OFF reader rejected it (truncated or malformed); open it in a mesh viewer to check");
+                "': the STL/PLY/OFF reader rejected it (truncated or malformed); open it in a mesh "
+                "viewer to check");
   TriMesh m;
   const int id = m.addMaterial(material);
   for (const auto& p : points) m.vertices.emplace_back(p.x(), p.y(), p.z());
@@ -31,11 +32,14 @@ TriMesh readPolygonSoup(const std::string& path, const Material& material) {
     const auto& poly = polygons[f];
     for (std::size_t i : poly)
       if (i >= points.size())
-        throw Error("mesh file '" + path + "': face " + std::to_string(f) + " refers to vertex " + std::to_string(i) +
-                    " of " + std::to_string(points.size()));
-    if (poly.size() < 3) throw Error("mesh file '" + path + "': face " + std::to_string(f) + " has fewer than 3 vertices");
+        throw Error("mesh file '" + path + "': face " + std::to_string(f) + " refers to vertex " +
+                    std::to_string(i) + " of " + std::to_string(points.size()));
+    if (poly.size() < 3)
+      throw Error("mesh file '" + path + "': face " + std::to_string(f) +
+                  " has fewer than 3 vertices");
     for (std::size_t i = 1; i + 1 < poly.size(); ++i) {
-      m.triangles.push_back({static_cast<int>(poly[0]), static_cast<int>(poly[i]), static_cast<int>(poly[i + 1])});
+      m.triangles.push_back(
+          {static_cast<int>(poly[0]), static_cast<int>(poly[i]), static_cast<int>(poly[i + 1])});
       m.triangle_material.push_back(id);
     }
   }

@@ -13,13 +13,15 @@ namespace pretouch::sim {
 
 namespace fs = std::filesystem;
 
-TriMesh latheMesh(const std::vector<std::pair<double, double>>& profile, const std::vector<Material>& band_material,
-                  int segments) {
+TriMesh latheMesh(const std::vector<std::pair<double, double>>& profile,
+                  const std::vector<Material>& band_material, int segments) {
   TriMesh m;
   const std::size_t n = profile.size();
   std::vector<int> band(n);
-  for (std::size_t i = 0; i < n; ++i) band[i] = m.addMaterial(band_material[std::min(i, band_material.size() - 1)]);
-  // One ring of `segments` vertices per point, or a single vertex where the radius is zero (an apex).
+  for (std::size_t i = 0; i < n; ++i)
+    band[i] = m.addMaterial(band_material[std::min(i, band_material.size() - 1)]);
+  // One ring of `segments` vertices per point, or a single vertex where the radius is zero (an
+  // apex).
   std::vector<int> ring_start(n);
   std::vector<bool> apex(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -35,7 +37,9 @@ TriMesh latheMesh(const std::vector<std::pair<double, double>>& profile, const s
       m.vertices.emplace_back(r * std::cos(a), r * std::sin(a), z);
     }
   }
-  auto at = [&](std::size_t i, int k) { return apex[i] ? ring_start[i] : ring_start[i] + (k % segments); };
+  auto at = [&](std::size_t i, int k) {
+    return apex[i] ? ring_start[i] : ring_start[i] + (k % segments);
+  };
   auto add = [&](int a, int b, int c, int mat) {
     if (a == b || b == c || a == c) return;
     m.triangles.push_back({a, b, c});
@@ -70,7 +74,8 @@ TriMesh boxMesh(const Vec3& s, const Material& mat) {
   TriMesh m;
   const int id = m.addMaterial(mat);
   const double hx = 0.5 * s.x(), hy = 0.5 * s.y();
-  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1 ? hx : -hx, i & 2 ? hy : -hy, i & 4 ? s.z() : 0.0);
+  for (int i = 0; i < 8; ++i)
+    m.vertices.emplace_back(i & 1 ? hx : -hx, i & 2 ? hy : -hy, i & 4 ? s.z() : 0.0);
   // Each face counter-clockwise seen from outside.
   const int faces[12][3] = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
                             {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
@@ -83,36 +88,50 @@ TriMesh boxMesh(const Vec3& s, const Material& mat) {
 
 TriMesh importMesh(const std::string& path, const MeshImportOptions& o) {
   if (!fs::is_regular_file(path))
-    throw Error("mesh file '" + path + "' does not exist or is not a file; check the path (relative paths resolve "
+    throw Error("mesh file '" + path +
+                "' does not exist or is not a file; check the path (relative paths resolve "
                 "against the object file's directory)");
   std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   TriMesh m;
   if (ext == ".obj") {
     m = readObj(path, o);
   } else if (ext == ".stl" || ext == ".ply" || ext == ".off") {
     m = readPolygonSoup(path, o.default_material);
   } else {
-    throw Error("mesh file '" + path + "': unsupported extension '" + ext + "'; use .obj (with .mtl), .stl, .ply or .off");
+    throw Error("mesh file '" + path + "': unsupported extension '" + ext +
+                "'; use .obj (with .mtl), .stl, .ply or .off");
   }
-  if (m.triangles.empty()) throw Error("mesh file '" + path + "' has no faces; nothing to simulate");
+  if (m.triangles.empty())
+    throw Error("mesh file '" + path + "' has no faces; nothing to simulate");
   // File axes -> object axes: the up axis becomes +z, keeping the frame right-handed.
   Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
   const std::string& u = o.up_axis;
-  if (u == "y") r << 1, 0, 0, 0, 0, -1, 0, 1, 0;        // (x, y, z) -> (x, -z, y)
-  else if (u == "-y") r << 1, 0, 0, 0, 0, 1, 0, -1, 0;
-  else if (u == "x") r << 0, 0, -1, 0, 1, 0, 1, 0, 0;
-  else if (u == "-x") r << 0, 0, 1, 0, 1, 0, -1, 0, 0;
-  else if (u == "-z") r << 1, 0, 0, 0, -1, 0, 0, 0, -1;
-  else if (u != "z") throw Error("mesh file '" + path + "': up_axis '" + u + "' is not one of x, y, z, -x, -y, -z");
-  for (Vec3& v : m.vertices) v = r * Vec3(v.x() * o.scale[0], v.y() * o.scale[1], v.z() * o.scale[2]);
+  if (u == "y")
+    r << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // (x, y, z) -> (x, -z, y)
+  else if (u == "-y")
+    r << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  else if (u == "x")
+    r << 0, 0, -1, 0, 1, 0, 1, 0, 0;
+  else if (u == "-x")
+    r << 0, 0, 1, 0, 1, 0, -1, 0, 0;
+  else if (u == "-z")
+    r << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  else if (u != "z")
+    throw Error("mesh file '" + path + "': up_axis '" + u + "' is not one of x, y, z, -x, -y, -z");
+  for (Vec3& v : m.vertices)
+    v = r * Vec3(v.x() * o.scale[0], v.y() * o.scale[1], v.z() * o.scale[2]);
   m.removeDegenerate();
   const Box b = m.bounds();
   Vec3 shift = Vec3::Zero();
-  if (o.origin == "bottom_centre") shift = Vec3(b.centre().x(), b.centre().y(), b.min_m.z());
-  else if (o.origin == "centroid") shift = b.centre();
+  if (o.origin == "bottom_centre")
+    shift = Vec3(b.centre().x(), b.centre().y(), b.min_m.z());
+  else if (o.origin == "centroid")
+    shift = b.centre();
   else if (o.origin != "as_is")
-    throw Error("mesh file '" + path + "': origin '" + o.origin + "' is not one of bottom_centre, centroid, as_is");
+    throw Error("mesh file '" + path + "': origin '" + o.origin +
+                "' is not one of bottom_centre, centroid, as_is");
   for (Vec3& v : m.vertices) v -= shift;
   return m;
 }
@@ -139,7 +158,8 @@ const Material& namedMaterial(const YamlMap& y, const std::string& key, const Ma
     std::vector<std::string> names;
     for (const auto& [k, v] : mats) names.push_back(k);
     const std::string near = closestMatch(name, names);
-    y.fail(key, "unknown material '" + name + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+    y.fail(key, "unknown material '" + name + "'" +
+                    (near.empty() ? "" : " (did you mean '" + near + "'?)") +
                     "; declare it under 'materials:'");
   }
   return it->second;
@@ -159,7 +179,8 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
     const int segments = static_cast<int>(y.integer("segments", 48, 3, 4096));
     const ConfigNode& list = y.node("profile");
     if (!list.isSequence() || list.items.size() < 2)
-      failAt(list, y.keyPath("profile"), "expected a list of at least two {z_m, r_m, material} points, bottom to top");
+      failAt(list, y.keyPath("profile"),
+             "expected a list of at least two {z_m, r_m, material} points, bottom to top");
     std::vector<std::pair<double, double>> profile;
     std::vector<Material> bands;
     for (std::size_t i = 0; i < list.items.size(); ++i) {
@@ -173,9 +194,12 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
                            std::to_string(profile.back().first) + "); list points bottom to top");
       profile.emplace_back(z, r);
       const bool last = i + 1 == list.items.size();
-      if (pt.has("material")) bands.push_back(namedMaterial(pt, "material", mats));
-      else if (!last) pt.fail("material", "missing 'material' for the band from this point to the next");
-      else bands.push_back(bands.back());
+      if (pt.has("material"))
+        bands.push_back(namedMaterial(pt, "material", mats));
+      else if (!last)
+        pt.fail("material", "missing 'material' for the band from this point to the next");
+      else
+        bands.push_back(bands.back());
     }
     out.mesh = latheMesh(profile, bands, segments);
     out.closed = true;
@@ -187,14 +211,16 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
     out.closed = true;
   } else if (type == "cylinder") {
     y.onlyKeys({"type", "radius_m", "height_m", "segments", "material", "offset_m", "yaw_rad"});
-    const double r = y.realIn("radius_m", 0.0, 1e-4, 10.0), h = y.realIn("height_m", 0.0, 1e-4, 10.0);
+    const double r = y.realIn("radius_m", 0.0, 1e-4, 10.0),
+                 h = y.realIn("height_m", 0.0, 1e-4, 10.0);
     if (!y.has("radius_m")) y.fail("radius_m", "missing required key 'radius_m'");
     if (!y.has("height_m")) y.fail("height_m", "missing required key 'height_m'");
-    out.mesh = cylinderMesh(r, h, static_cast<int>(y.integer("segments", 48, 3, 4096)), namedMaterial(y, "material", mats));
+    out.mesh = cylinderMesh(r, h, static_cast<int>(y.integer("segments", 48, 3, 4096)),
+                            namedMaterial(y, "material", mats));
     out.closed = true;
   } else if (type == "mesh") {
-    y.onlyKeys({"type", "file", "scale", "up_axis", "origin", "transparent_below_opacity", "default_material",
-                "materials", "offset_m", "yaw_rad"});
+    y.onlyKeys({"type", "file", "scale", "up_axis", "origin", "transparent_below_opacity",
+                "default_material", "materials", "offset_m", "yaw_rad"});
     MeshImportOptions o;
     if (y.has("scale")) {
       const ConfigNode& s = y.node("scale");
@@ -204,7 +230,8 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
       } else {
         o.scale[0] = o.scale[1] = o.scale[2] = y.real("scale");
       }
-      if (o.scale[0] <= 0 || o.scale[1] <= 0 || o.scale[2] <= 0) y.fail("scale", "scale factors must be positive");
+      if (o.scale[0] <= 0 || o.scale[1] <= 0 || o.scale[2] <= 0)
+        y.fail("scale", "scale factors must be positive");
     }
     o.up_axis = y.string("up_axis", "z");
     o.origin = y.string("origin", "bottom_centre");
@@ -249,10 +276,12 @@ ObjectModel loadObjectModel(const std::string& yaml_path) {
   Materials mats;
   if (y.has("materials")) {
     YamlMap m(y.node("materials"), "materials");
-    for (const auto& [name, node] : m.self().entries) mats[name] = readMaterial(node, name, m.keyPath(name));
+    for (const auto& [name, node] : m.self().entries)
+      mats[name] = readMaterial(node, name, m.keyPath(name));
   }
   const ConfigNode& parts = y.node("parts");
-  if (!parts.isSequence() || parts.items.empty()) failAt(parts, "parts", "expected a list of at least one part");
+  if (!parts.isSequence() || parts.items.empty())
+    failAt(parts, "parts", "expected a list of at least one part");
   model.closed = true;
   for (std::size_t i = 0; i < parts.items.size(); ++i) {
     PartResult p = readPart(parts.items[i], "parts[" + std::to_string(i) + "]", mats);

@@ -12,8 +12,8 @@ namespace pretouch::sim {
 /// on the table top). Copyable value.
 struct ObjectModel {
   std::string name;
-  std::string file;   ///< The YAML it came from.
-  TriMesh mesh;       ///< Object frame.
+  std::string file;     ///< The YAML it came from.
+  TriMesh mesh;         ///< Object frame.
   bool closed = false;  ///< Every part is a closed surface, so "inside" is defined.
 };
 
@@ -37,8 +37,8 @@ ObjectModel loadObjectModel(const std::string& yaml_path);
 /// Tessellators (object frame, z up, base at z = 0 unless the profile says otherwise).
 /// `profile` holds (z_m, r_m) points bottom to top; `band_material[i]` paints the band from
 /// point i to i + 1, the caps take the first and last band's material.
-TriMesh latheMesh(const std::vector<std::pair<double, double>>& profile, const std::vector<Material>& band_material,
-                  int segments);
+TriMesh latheMesh(const std::vector<std::pair<double, double>>& profile,
+                  const std::vector<Material>& band_material, int segments);
 TriMesh boxMesh(const Vec3& size_m, const Material& m);
 TriMesh cylinderMesh(double radius_m, double height_m, int segments, const Material& m);
 

@@ -70,7 +70,8 @@ Scene loadScene(const std::string& yaml_path) {
   Scene s;
   s.file = yaml_path;
   s.name = y.string("name", fs::path(yaml_path).stem().string());
-  s.seed = static_cast<std::uint64_t>(y.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  s.seed =
+      static_cast<std::uint64_t>(y.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
 
   YamlMap t(y.node("table"), "table");
   t.onlyKeys({"height_m", "min_xy_m", "max_xy_m"});
@@ -78,12 +79,14 @@ Scene loadScene(const std::string& yaml_path) {
   const auto lo = t.reals("min_xy_m", 2), hi = t.reals("max_xy_m", 2);
   s.table.min_xy_m = {lo[0], lo[1]};
   s.table.max_xy_m = {hi[0], hi[1]};
-  if (hi[0] <= lo[0] || hi[1] <= lo[1]) t.fail("max_xy_m", "the table must extend: max_xy_m must exceed min_xy_m");
+  if (hi[0] <= lo[0] || hi[1] <= lo[1])
+    t.fail("max_xy_m", "the table must extend: max_xy_m must exceed min_xy_m");
 
   YamlMap c(y.node("camera"), "camera");
   c.onlyKeys({"position_m", "look_at_m"});
   const Vec3 eye = c.vec3("position_m"), target = c.vec3("look_at_m");
-  if ((target - eye).norm() < 1e-6) c.fail("look_at_m", "the camera must look at a point away from itself");
+  if ((target - eye).norm() < 1e-6)
+    c.fail("look_at_m", "the camera must look at a point away from itself");
   s.world_T_camera = lookAt(eye, target);
 
   const ConfigNode& objects = y.node("objects");
@@ -98,7 +101,8 @@ Scene loadScene(const std::string& yaml_path) {
     try {
       so.model = loadObjectModel(model);
     } catch (const Error& e) {
-      failAt(o.node("model"), o.keyPath("model"), std::string("in object file '") + model + "': " + e.what());
+      failAt(o.node("model"), o.keyPath("model"),
+             std::string("in object file '") + model + "': " + e.what());
     }
     if (o.has("pose")) {
       YamlMap p(o.node("pose"), o.keyPath("pose"));
@@ -116,8 +120,9 @@ Scene loadScene(const std::string& yaml_path) {
     const double y_lo = so.nominal.y_m + so.y_range_m[0], y_hi = so.nominal.y_m + so.y_range_m[1];
     if (x_lo < s.table.min_xy_m.x() || x_hi > s.table.max_xy_m.x() || y_lo < s.table.min_xy_m.y() ||
         y_hi > s.table.max_xy_m.y())
-      o.fail(o.has("sample") ? "sample" : "pose", "the object's poses reach off the table; keep nominal pose plus "
-                                                  "sample range inside table.min_xy_m .. table.max_xy_m");
+      o.fail(o.has("sample") ? "sample" : "pose",
+             "the object's poses reach off the table; keep nominal pose plus "
+             "sample range inside table.min_xy_m .. table.max_xy_m");
     s.objects.push_back(std::move(so));
   }
   return s;

@@ -44,11 +44,16 @@ std::string SimHardware::defaultScenePath() {
 
 ParamSchema SimHardware::schema() {
   return {
-      pathParam("scene", "", "Scene file (configs/scenes/*.yaml); empty: the built-in coffee press scene"),
-      realParam("mu", 0.5, "", 0.0, 10.0, "Coulomb friction coefficient of the pads (friction cone half angle atan(mu))"),
-      realParam("approach_step_m", 0.002, "m", 1e-4, 0.05, "Step along the approach at which the gripper is checked for contact"),
+      pathParam("scene", "",
+                "Scene file (configs/scenes/*.yaml); empty: the built-in coffee press scene"),
+      realParam("mu", 0.5, "", 0.0, 10.0,
+                "Coulomb friction coefficient of the pads (friction cone half angle atan(mu))"),
+      realParam("approach_step_m", 0.002, "m", 1e-4, 0.05,
+                "Step along the approach at which the gripper is checked for contact"),
       realParam("close_step_m", 0.0005, "m", 1e-5, 0.01, "Step of each finger while closing"),
-      realParam("pad_tolerance_m", 0.002, "m", 0.0, 0.02, "How much farther than the finger's nearest contact the pad may be and still count as touching"),
+      realParam("pad_tolerance_m", 0.002, "m", 0.0, 0.02,
+                "How much farther than the finger's nearest contact the pad may be and still count "
+                "as touching"),
   };
 }
 
@@ -113,28 +118,37 @@ void SimHardware::requireTrial(const char* call) const {
 DepthFrame SimHardware::captureDepth() {
   requireTrial("captureDepth()");
   if (!context_.depth)
-    throw Error("sim hardware: captureDepth() needs a depth sensor model to render the camera, and none is "
-                "configured; add a 'depth_sensor:' section (e.g. {name: kinect}) to the config");
-  return context_.depth->render(*world_, scene_.world_T_camera, mix(mix(context_.seed, trial_seed_), captures_++));
+    throw Error(
+        "sim hardware: captureDepth() needs a depth sensor model to render the camera, and none is "
+        "configured; add a 'depth_sensor:' section (e.g. {name: kinect}) to the config");
+  return context_.depth->render(*world_, scene_.world_T_camera,
+                                mix(mix(context_.seed, trial_seed_), captures_++));
 }
 
-ProbeResult SimHardware::probe(const ProbeMotion& motion, const std::function<bool(const RawReading&)>& on_reading) {
+ProbeResult SimHardware::probe(const ProbeMotion& motion,
+                               const std::function<bool(const RawReading&)>& on_reading) {
   requireTrial("probe()");
   if (!context_.pretouch)
-    throw Error("sim hardware: probe() needs a pretouch sensor model to produce readings, and none is configured; "
-                "add a 'pretouch_sensor:' section (e.g. {name: seashell}) to the config");
-  if (!(motion.direction.norm() > 1e-9) || !(motion.travel_m >= 0.0) || !(motion.speed_m_per_s > 0.0) ||
-      !std::isfinite(motion.travel_m))
-    throw Error("sim hardware: probe(): the motion needs a non-zero direction, a finite travel >= 0 and a speed > 0");
+    throw Error(
+        "sim hardware: probe() needs a pretouch sensor model to produce readings, and none is "
+        "configured; "
+        "add a 'pretouch_sensor:' section (e.g. {name: seashell}) to the config");
+  if (!(motion.direction.norm() > 1e-9) || !(motion.travel_m >= 0.0) ||
+      !(motion.speed_m_per_s > 0.0) || !std::isfinite(motion.travel_m))
+    throw Error(
+        "sim hardware: probe(): the motion needs a non-zero direction, a finite travel >= 0 and a "
+        "speed > 0");
   const double period = context_.pretouch->readingPeriod_s();
-  if (!(period > 0.0)) throw Error("sim hardware: probe(): the pretouch sensor's reading period must be positive");
+  if (!(period > 0.0))
+    throw Error("sim hardware: probe(): the pretouch sensor's reading period must be positive");
   const double step = motion.speed_m_per_s * period;
   constexpr double kMaxReadings = 2e6;
   if (motion.travel_m / step > kMaxReadings)
     throw Error("sim hardware: probe(): " + std::to_string(motion.travel_m / step) +
                 " readings for one motion; shorten the travel or raise the speed");
 
-  auto source = context_.pretouch->makeSource(mix(mix(context_.seed, trial_seed_), 0x70726f6265ull + probes_++));
+  auto source = context_.pretouch->makeSource(
+      mix(mix(context_.seed, trial_seed_), 0x70726f6265ull + probes_++));
   const Vec3 dir = motion.direction.normalized();
   const Box tip = fingertipInSensorFrame(context_.gripper);
   ProbeResult r;

@@ -27,7 +27,8 @@ class SimHardware final : public Hardware {
   void deactivate() override;
   HardwareStatus beginTrial(std::uint64_t seed) override;
   DepthFrame captureDepth() override;
-  ProbeResult probe(const ProbeMotion& motion, const std::function<bool(const RawReading&)>& on_reading) override;
+  ProbeResult probe(const ProbeMotion& motion,
+                    const std::function<bool(const RawReading&)>& on_reading) override;
   GraspOutcome executeGrasp(const GraspCandidate& grasp) override;
   const GroundTruth* groundTruth() const override { return world_.get(); }
   /// Contacts with the object before a grasp closed (approaches and probes) since beginTrial.

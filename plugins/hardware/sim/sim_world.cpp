@@ -11,8 +11,8 @@ Pose tablePose(const TableSpec& t, const TablePose& p) {
   return makePose(Vec3(p.x_m, p.y_m, t.height_m), 0.0, 0.0, p.yaw_rad);
 }
 
-TriMesh worldMesh(const std::vector<ObjectModel>& models, const std::vector<TablePose>& poses, const TableSpec& t,
-                  std::vector<int>* tri_object) {
+TriMesh worldMesh(const std::vector<ObjectModel>& models, const std::vector<TablePose>& poses,
+                  const TableSpec& t, std::vector<int>* tri_object) {
   TriMesh all;
   for (std::size_t i = 0; i < models.size(); ++i) {
     const std::size_t before = all.triangles.size();
@@ -24,7 +24,8 @@ TriMesh worldMesh(const std::vector<ObjectModel>& models, const std::vector<Tabl
 }
 }  // namespace
 
-SimWorld::SimWorld(const TableSpec& table, const std::vector<ObjectModel>& models, const std::vector<TablePose>& poses)
+SimWorld::SimWorld(const TableSpec& table, const std::vector<ObjectModel>& models,
+                   const std::vector<TablePose>& poses)
     : table_(table),
       mesh_(worldMesh(models, poses, table, &triangle_object_)),
       index_(mesh_.vertices, mesh_.triangles) {
@@ -33,7 +34,8 @@ SimWorld::SimWorld(const TableSpec& table, const std::vector<ObjectModel>& model
   triangle_normal_.reserve(mesh_.triangles.size());
   for (const auto& t : mesh_.triangles) {
     const Vec3& a = mesh_.vertices[static_cast<std::size_t>(t[0])];
-    const Vec3 n = (mesh_.vertices[static_cast<std::size_t>(t[1])] - a).cross(mesh_.vertices[static_cast<std::size_t>(t[2])] - a);
+    const Vec3 n = (mesh_.vertices[static_cast<std::size_t>(t[1])] - a)
+                       .cross(mesh_.vertices[static_cast<std::size_t>(t[2])] - a);
     triangle_normal_.push_back(n.normalized());
   }
   // One collision surface per object, so a contact names its object.
@@ -45,7 +47,8 @@ SimWorld::SimWorld(const TableSpec& table, const std::vector<ObjectModel>& model
   }
 }
 
-std::unique_ptr<SimWorld> SimWorld::fromScene(const Scene& scene, const std::vector<TablePose>& poses) {
+std::unique_ptr<SimWorld> SimWorld::fromScene(const Scene& scene,
+                                              const std::vector<TablePose>& poses) {
   std::vector<ObjectModel> models;
   for (const auto& o : scene.objects) models.push_back(o.model);
   return std::make_unique<SimWorld>(scene.table, models, poses);
@@ -91,13 +94,15 @@ RayHit SimWorld::castRay(const Vec3& o, const Vec3& d, double max_range_m) const
   return best;
 }
 
-std::vector<RayHit> SimWorld::castRayThrough(const Vec3& o, const Vec3& d, double max_range_m) const {
+std::vector<RayHit> SimWorld::castRayThrough(const Vec3& o, const Vec3& d,
+                                             double max_range_m) const {
   std::vector<RayHit> out;
   for (const auto& h : index_.allHits(o, d, max_range_m)) out.push_back(hitFromTriangle(h, o, d));
   return out;
 }
 
-RayHit SimWorld::nearestInCone(const Vec3& o, const Vec3& dir, double half_angle_rad, double max_range_m) const {
+RayHit SimWorld::nearestInCone(const Vec3& o, const Vec3& dir, double half_angle_rad,
+                               double max_range_m) const {
   const Vec3 d = dir.normalized();
   RayHit best = castRay(o, d, max_range_m);
   const Eigen::Matrix3d frame = frameFromZ(d);
@@ -136,7 +141,8 @@ bool SimWorld::insideObject(const Vec3& p, int* object_id) const {
   // of tessellated solids.
   const Vec3 d = Vec3(0.0123, 0.0217, 1.0).normalized();
   std::vector<int> crossings(placed_.size(), 0);
-  for (const auto& h : index_.allHits(p, d, 100.0)) ++crossings[static_cast<std::size_t>(triangle_object_[static_cast<std::size_t>(h.triangle)])];
+  for (const auto& h : index_.allHits(p, d, 100.0))
+    ++crossings[static_cast<std::size_t>(triangle_object_[static_cast<std::size_t>(h.triangle)])];
   for (std::size_t i = 0; i < placed_.size(); ++i)
     if (placed_[i].closed && crossings[i] % 2 == 1) {
       if (object_id) *object_id = static_cast<int>(i);

@@ -21,9 +21,11 @@ class SimWorld final : public GroundTruth {
     bool closed = false;
   };
 
-  SimWorld(const TableSpec& table, const std::vector<ObjectModel>& models, const std::vector<TablePose>& poses);
+  SimWorld(const TableSpec& table, const std::vector<ObjectModel>& models,
+           const std::vector<TablePose>& poses);
   /// The scene at the given poses.
-  static std::unique_ptr<SimWorld> fromScene(const Scene& scene, const std::vector<TablePose>& poses);
+  static std::unique_ptr<SimWorld> fromScene(const Scene& scene,
+                                             const std::vector<TablePose>& poses);
 
   RayHit castRay(const Vec3& origin_m, const Vec3& direction, double max_range_m) const override;
   /// Samples rays on rings inside the cone (see docs/simulation.md) and also considers the
@@ -38,7 +40,8 @@ class SimWorld final : public GroundTruth {
   /// True if the box reaches below the table top within the table's extent.
   bool boxHitsTable(const Pose& world_T_box, const Box& box) const;
   /// Every object surface crossing along the ray (the table excluded), nearest first.
-  std::vector<RayHit> castRayThrough(const Vec3& origin_m, const Vec3& direction, double max_range_m) const;
+  std::vector<RayHit> castRayThrough(const Vec3& origin_m, const Vec3& direction,
+                                     double max_range_m) const;
   /// True if `p` lies inside a closed object (ray parity); false for open meshes.
   bool insideObject(const Vec3& p, int* object_id = nullptr) const;
 

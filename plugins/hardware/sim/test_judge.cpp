@@ -30,7 +30,8 @@ SimWorld boxWorld(const Vec3& size, const TablePose& p = {0.6, 0.0, 0.0}) {
 
 /// A side grasp along +x at height z: the object's centre sits `depth_m` in front of the tool
 /// origin (0.170 puts a 6 cm box's front face just ahead of the palm).
-GraspCandidate sideGrasp(const Vec3& object_centre, double opening, double depth_m = 0.170, double yaw = 0.0) {
+GraspCandidate sideGrasp(const Vec3& object_centre, double opening, double depth_m = 0.170,
+                         double yaw = 0.0) {
   GraspCandidate g;
   const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
   g.world_T_tool = Pose::Identity();
@@ -49,7 +50,8 @@ GraspCandidate sideGrasp(const Vec3& object_centre, double opening, double depth
 class FakeSource final : public PretouchSource {
  public:
   RawReading read(const GroundTruth& world, const Pose& world_T_sensor, double stamp_s) override {
-    const RayHit h = world.castRay(world_T_sensor.translation(), world_T_sensor.linear().col(2), 0.05);
+    const RayHit h =
+        world.castRay(world_T_sensor.translation(), world_T_sensor.linear().col(2), 0.05);
     const double d = h.hit ? h.distance_m : 1.0;
     RawReading r;
     r.stamp_s = stamp_s;
@@ -81,7 +83,8 @@ class FakePretouch final : public PretouchSensor {
 // optical axis in the middle pixel.
 class FakeDepth final : public DepthSensor {
  public:
-  DepthFrame render(const GroundTruth& world, const Pose& world_T_camera, std::uint64_t seed) const override {
+  DepthFrame render(const GroundTruth& world, const Pose& world_T_camera,
+                    std::uint64_t seed) const override {
     last_pose = world_T_camera;
     last_seed = seed;
     last_centre = world.castRay(world_T_camera.translation(), world_T_camera.linear().col(2), 4.0);
@@ -95,11 +98,12 @@ class FakeDepth final : public DepthSensor {
 
 // A scene with the shipped box at a fixed pose: front face at x = 0.65, 12 cm tall.
 std::string boxScene(const TempDir& dir) {
-  return dir.write("box_scene.yaml", "seed: 3\n"
-                                     "table: {height_m: 0.75, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n"
-                                     "camera: {position_m: [0.08, 0, 1.4], look_at_m: [0.68, 0, 0.82]}\n"
-                                     "objects:\n  - model: " + sourceConfig("objects/box.yaml") +
-                                     "\n    pose: {x_m: 0.68, y_m: 0.0}\n");
+  return dir.write("box_scene.yaml",
+                   "seed: 3\n"
+                   "table: {height_m: 0.75, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n"
+                   "camera: {position_m: [0.08, 0, 1.4], look_at_m: [0.68, 0, 0.82]}\n"
+                   "objects:\n  - model: " +
+                       sourceConfig("objects/box.yaml") + "\n    pose: {x_m: 0.68, y_m: 0.0}\n");
 }
 
 std::unique_ptr<SimHardware> hardware(const std::string& scene) {
@@ -112,7 +116,8 @@ std::unique_ptr<SimHardware> hardware(const std::string& scene) {
 
 TEST(GraspJudge, CentredAntipodalGraspOnTheBoxSucceeds) {
   const SimWorld w = boxWorld(Vec3(0.06, 0.06, 0.10));
-  const GraspJudgement j = judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0, 0.80), 0.08), GraspJudgeParams{});
+  const GraspJudgement j =
+      judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0, 0.80), 0.08), GraspJudgeParams{});
   EXPECT_TRUE(j.outcome.success) << j.outcome.reason;
   EXPECT_FALSE(j.outcome.disturbed);
   EXPECT_TRUE(j.pad_contact[0] && j.pad_contact[1]);
@@ -129,13 +134,15 @@ TEST(GraspJudge, CentredAntipodalGraspOnTheBoxSucceeds) {
 
 TEST(GraspJudge, GraspOnAirFails) {
   const SimWorld w = boxWorld(Vec3(0.06, 0.06, 0.10));
-  const GraspJudgement j = judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0.25, 0.80), 0.08), GraspJudgeParams{});
+  const GraspJudgement j =
+      judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0.25, 0.80), 0.08), GraspJudgeParams{});
   EXPECT_FALSE(j.outcome.success);
   EXPECT_FALSE(j.outcome.disturbed);
   EXPECT_NE(j.outcome.reason.find("nothing"), std::string::npos) << j.outcome.reason;
   EXPECT_NEAR(j.final_opening_m, 0.0, 1e-9);
   // Grazing the top edge: the fingers meet the box 1.5 mm up their lower edge, below the pads.
-  const GraspJudgement graze = judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0.0, 0.86), 0.08), GraspJudgeParams{});
+  const GraspJudgement graze =
+      judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0.0, 0.86), 0.08), GraspJudgeParams{});
   EXPECT_FALSE(graze.outcome.success);
   EXPECT_FALSE(graze.outcome.disturbed) << graze.outcome.reason;
   EXPECT_NE(graze.outcome.reason.find("off its pad"), std::string::npos) << graze.outcome.reason;
@@ -144,7 +151,8 @@ TEST(GraspJudge, GraspOnAirFails) {
 TEST(GraspJudge, ApproachThroughTheObjectIsADisturbance) {
   const SimWorld w = boxWorld(Vec3(0.06, 0.06, 0.10));
   // Too deep: the palm would have to pass through the box's front face.
-  GraspJudgement j = judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0, 0.80), 0.08, 0.12), GraspJudgeParams{});
+  GraspJudgement j =
+      judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0, 0.80), 0.08, 0.12), GraspJudgeParams{});
   EXPECT_TRUE(j.outcome.disturbed);
   EXPECT_FALSE(j.outcome.success);
   EXPECT_NE(j.outcome.reason.find("palm"), std::string::npos) << j.outcome.reason;
@@ -168,7 +176,8 @@ TEST(GraspJudge, SlopedSidesNeedEnoughFriction) {
   tipped.mesh = boxMesh(Vec3(0.06, 0.04, 0.10), Material{"cardboard"});
   Pose centre_up = Pose::Identity();
   centre_up.translation() = Vec3(0, 0, 0.06);
-  Pose tilt_about_centre = centre_up * Pose(Eigen::AngleAxisd(tilt, Vec3::UnitX())) * Eigen::Translation3d(0, 0, -0.05);
+  Pose tilt_about_centre =
+      centre_up * Pose(Eigen::AngleAxisd(tilt, Vec3::UnitX())) * Eigen::Translation3d(0, 0, -0.05);
   tipped.mesh.transform(tilt_about_centre);
   tipped.closed = true;
   TableSpec t;
@@ -203,7 +212,8 @@ TEST(SimProbe, RunningIntoTheObjectIsADisturbanceAndStopsThere) {
   m.direction = Vec3::UnitX();
   m.travel_m = 0.15;
   int calls = 0;
-  ProbeResult r = hw->probe(m, [&](const RawReading&) { return ++calls, false; });  // never "detects"
+  ProbeResult r =
+      hw->probe(m, [&](const RawReading&) { return ++calls, false; });  // never "detects"
   EXPECT_TRUE(r.completed);
   EXPECT_TRUE(r.disturbed);
   EXPECT_FALSE(r.detected);
@@ -236,14 +246,17 @@ TEST(SimHardwareLifecycle, OutOfOrderCallsAndMissingSensorsAreRefused) {
   EXPECT_EQ(hw->activate(), HardwareStatus::not_ready);
   EXPECT_EQ(hw->beginTrial(1), HardwareStatus::not_ready);
   EXPECT_NE(errorOf([&] { hw->captureDepth(); }).find("configure"), std::string::npos);
-  EXPECT_NE(errorOf([&] { hw->executeGrasp(GraspCandidate{}); }).find("configure"), std::string::npos);
+  EXPECT_NE(errorOf([&] { hw->executeGrasp(GraspCandidate{}); }).find("configure"),
+            std::string::npos);
   ASSERT_EQ(hw->configure(HardwareContext{}), HardwareStatus::ok);
   ASSERT_EQ(hw->activate(), HardwareStatus::ok);
   EXPECT_EQ(hw->configure(HardwareContext{}), HardwareStatus::not_ready);  // while active
   EXPECT_NE(errorOf([&] { hw->captureDepth(); }).find("beginTrial"), std::string::npos);
   ASSERT_EQ(hw->beginTrial(1), HardwareStatus::ok);
   EXPECT_NE(errorOf([&] { hw->captureDepth(); }).find("depth sensor"), std::string::npos);
-  EXPECT_NE(errorOf([&] { hw->probe(ProbeMotion{}, [](const RawReading&) { return false; }); }).find("pretouch sensor"),
+  EXPECT_NE(errorOf([&] {
+              hw->probe(ProbeMotion{}, [](const RawReading&) { return false; });
+            }).find("pretouch sensor"),
             std::string::npos);
   hw->deactivate();
   EXPECT_NE(errorOf([&] { hw->captureDepth(); }).find("activate"), std::string::npos);

@@ -49,7 +49,9 @@ TEST(ObjMtl, OpacityBelowTheThresholdMakesAPartTransparent) {
   o.origin = "as_is";
   const TriMesh m = importMesh(obj, o);
   ASSERT_EQ(m.size(), 4u);  // the quad fans into two triangles
-  auto material = [&](std::size_t t) { return m.materials[static_cast<std::size_t>(m.triangle_material[t])]; };
+  auto material = [&](std::size_t t) {
+    return m.materials[static_cast<std::size_t>(m.triangle_material[t])];
+  };
   EXPECT_EQ(material(0).name, "glass");
   EXPECT_TRUE(material(0).transparent);
   EXPECT_TRUE(material(1).transparent);
@@ -84,16 +86,18 @@ TEST(ObjMtl, ObjectFileWithAMeshPartMapsMaterials) {
   TempDir dir;
   dir.write("mesh/parts.mtl", kMtl);
   dir.write("mesh/parts.obj", kObj);
-  const std::string yaml = dir.write("thing.yaml",
-                                     "name: thing\n"
-                                     "materials:\n  steel: {conductive: true, relative_permittivity: 1.0}\n"
-                                     "parts:\n  - type: mesh\n    file: mesh/parts.obj\n    up_axis: y\n"
-                                     "    materials: {plastic: steel}\n");
+  const std::string yaml =
+      dir.write("thing.yaml",
+                "name: thing\n"
+                "materials:\n  steel: {conductive: true, relative_permittivity: 1.0}\n"
+                "parts:\n  - type: mesh\n    file: mesh/parts.obj\n    up_axis: y\n"
+                "    materials: {plastic: steel}\n");
   const ObjectModel m = loadObjectModel(yaml);
   EXPECT_EQ(m.name, "thing");
   EXPECT_FALSE(m.closed);  // a quad and two triangles enclose nothing
   bool steel = false;
-  for (const auto& mat : m.mesh.materials) steel = steel || (mat.name == "plastic" && mat.conductive);
+  for (const auto& mat : m.mesh.materials)
+    steel = steel || (mat.name == "plastic" && mat.conductive);
   EXPECT_TRUE(steel);
   EXPECT_EQ(countTransparent(m.mesh), 3);
 }
@@ -114,7 +118,8 @@ TEST(MalformedMeshes, FailWithFileAndLine) {
   EXPECT_NE(e.find("vertex 7"), std::string::npos) << e;
   e = err("short_face.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n");
   EXPECT_NE(e.find("short_face.obj:3:"), std::string::npos) << e;
-  e = err("no_material.obj", "mtllib parts.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nusemtl rubber\nf 1 2 3\n");
+  e = err("no_material.obj",
+          "mtllib parts.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nusemtl rubber\nf 1 2 3\n");
   EXPECT_NE(e.find("no_material.obj:5:"), std::string::npos) << e;
   EXPECT_NE(e.find("rubber"), std::string::npos) << e;
   e = err("no_mtl.obj", "mtllib missing.mtl\nv 0 0 0\n");
@@ -133,15 +138,17 @@ TEST(MalformedMeshes, FailWithFileAndLine) {
 
 TEST(PolygonSoup, StlAndOffLoadAndTruncatedFilesFail) {
   TempDir dir;
-  const std::string off = dir.write("tet.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  const std::string off = dir.write(
+      "tet.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   MeshImportOptions o;
   o.origin = "as_is";
   const TriMesh tet = importMesh(off, o);
   EXPECT_EQ(tet.size(), 4u);
   EXPECT_TRUE(tet.closed());
-  const std::string stl = dir.write("tri.stl",
-                                    "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
-                                    "endloop\nendfacet\nendsolid t\n");
+  const std::string stl = dir.write(
+      "tri.stl",
+      "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+      "endloop\nendfacet\nendsolid t\n");
   EXPECT_EQ(importMesh(stl, o).size(), 1u);
   const std::string bad = dir.write("cut.off", "OFF\n4 4 0\n0 0 0\n1 0\n");
   const std::string e = errorOf([&] { importMesh(bad, o); });
@@ -192,41 +199,49 @@ TEST(MalformedScenes, FailWithFileLineAndKey) {
   TempDir dir;
   const std::string box = sourceConfig("objects/box.yaml");
   const std::string good_camera = "camera: {position_m: [0.1, 0, 1.4], look_at_m: [0.7, 0, 0.8]}\n";
-  const std::string good_table = "table: {height_m: 0.75, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n";
+  const std::string good_table =
+      "table: {height_m: 0.75, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n";
   const std::string good_objects = "objects:\n  - model: " + box + "\n    pose: {x_m: 0.7}\n";
   auto err = [&](const std::string& name, const std::string& text) {
     const std::string path = dir.write(name, text);
     return errorOf([&] { loadScene(path); });
   };
   // A misspelt key, on line 2, with a suggestion.
-  std::string e = err("typo.yaml", "seed: 1\ntabel: {height_m: 0.75}\n" + good_camera + good_objects);
+  std::string e =
+      err("typo.yaml", "seed: 1\ntabel: {height_m: 0.75}\n" + good_camera + good_objects);
   EXPECT_NE(e.find("typo.yaml:2:"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'table'"), std::string::npos) << e;
-  e = err("number.yaml", good_camera + "table: {height_m: tall, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n" + good_objects);
+  e = err("number.yaml",
+          good_camera + "table: {height_m: tall, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n" +
+              good_objects);
   EXPECT_NE(e.find("number.yaml:2:"), std::string::npos) << e;
   EXPECT_NE(e.find("table.height_m"), std::string::npos) << e;
   e = err("no_camera.yaml", good_table + good_objects);
   EXPECT_NE(e.find("no_camera.yaml:1:"), std::string::npos) << e;
   EXPECT_NE(e.find("camera"), std::string::npos) << e;
-  e = err("off_table.yaml", good_table + good_camera + "objects:\n  - model: " + box +
-                                "\n    pose: {x_m: 1.2}\n");
+  e = err("off_table.yaml",
+          good_table + good_camera + "objects:\n  - model: " + box + "\n    pose: {x_m: 1.2}\n");
   EXPECT_NE(e.find("off_table.yaml:5:"), std::string::npos) << e;
   EXPECT_NE(e.find("off the table"), std::string::npos) << e;
   e = err("syntax.yaml", "table: {height_m: 0.75\ncamera: [\n");
   EXPECT_NE(e.find("syntax.yaml"), std::string::npos) << e;
-  e = err("range.yaml", good_table + good_camera + good_objects + "    sample: {x_m: [0.02, -0.02]}\n");
+  e = err("range.yaml",
+          good_table + good_camera + good_objects + "    sample: {x_m: [0.02, -0.02]}\n");
   EXPECT_NE(e.find("range.yaml:6:"), std::string::npos) << e;
   // A bad object file: the error names the scene line and the object file's own line.
-  const std::string bad_object = dir.write("bad_object.yaml",
-                                           "name: bad\nmaterials: {m: {}}\nparts:\n  - type: lathe\n    profile:\n"
-                                           "      - {z_m: 0.1, r_m: 0.02, material: m}\n"
-                                           "      - {z_m: 0.0, r_m: 0.02}\n");
+  const std::string bad_object =
+      dir.write("bad_object.yaml",
+                "name: bad\nmaterials: {m: {}}\nparts:\n  - type: lathe\n    profile:\n"
+                "      - {z_m: 0.1, r_m: 0.02, material: m}\n"
+                "      - {z_m: 0.0, r_m: 0.02}\n");
   e = err("bad_model.yaml", good_table + good_camera + "objects:\n  - model: bad_object.yaml\n");
   EXPECT_NE(e.find("bad_model.yaml:4:"), std::string::npos) << e;
   EXPECT_NE(e.find("bad_object.yaml:7:"), std::string::npos) << e;
   EXPECT_NE(e.find("downwards"), std::string::npos) << e;
-  const std::string unknown_mat = dir.write("unknown_mat.yaml", "materials: {glass: {transparent: true}}\n"
-                                                                "parts:\n  - {type: box, size_m: [0.1, 0.1, 0.1], material: glas}\n");
+  const std::string unknown_mat =
+      dir.write("unknown_mat.yaml",
+                "materials: {glass: {transparent: true}}\n"
+                "parts:\n  - {type: box, size_m: [0.1, 0.1, 0.1], material: glas}\n");
   e = errorOf([&] { loadObjectModel(unknown_mat); });
   EXPECT_NE(e.find("unknown_mat.yaml:3:"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'glass'"), std::string::npos) << e;
@@ -241,8 +256,9 @@ const char* kFurniture = "/usr/share/sweethome3d/furniture";
 bool extract(const std::string& archive, const TempDir& dir, const std::string& members) {
   const std::string path = std::string(kFurniture) + "/" + archive;
   if (!std::filesystem::exists(path)) return false;
-  const std::string cmd = "cd '" + dir.path.string() + "' && '" PRETOUCH_CMAKE_COMMAND "' -E tar xf '" + path +
-                          "' " + members + " > /dev/null 2>&1";
+  const std::string cmd = "cd '" + dir.path.string() +
+                          "' && '" PRETOUCH_CMAKE_COMMAND "' -E tar xf '" + path + "' " + members +
+                          " > /dev/null 2>&1";
   return std::system(cmd.c_str()) == 0;
 }
 
@@ -251,18 +267,22 @@ bool extract(const std::string& archive, const TempDir& dir, const std::string& 
 TEST(SweetHome3D, GlassCoffeePressIsOpenAndSeeThrough) {
   TempDir dir;
   if (!extract("BlendSwap-CC-BY.sh3f", dir,
-               "blendswap-cc-by/coffeePress/coffeePress.obj blendswap-cc-by/coffeePress/coffeePress.mtl"))
-    GTEST_SKIP() << "sweethome3d-furniture is not installed (apt-get install sweethome3d-furniture)";
+               "blendswap-cc-by/coffeePress/coffeePress.obj "
+               "blendswap-cc-by/coffeePress/coffeePress.mtl"))
+    GTEST_SKIP()
+        << "sweethome3d-furniture is not installed (apt-get install sweethome3d-furniture)";
   // The model is in centimetres with y up; the catalogue gives it 26.5 cm tall.
-  const std::string yaml = dir.write("press.yaml",
-                                     "name: sh3d_coffee_press\n"
-                                     "parts:\n  - type: mesh\n    file: blendswap-cc-by/coffeePress/coffeePress.obj\n"
-                                     "    scale: 0.01\n    up_axis: y\n    transparent_below_opacity: 0.5\n");
+  const std::string yaml =
+      dir.write("press.yaml",
+                "name: sh3d_coffee_press\n"
+                "parts:\n  - type: mesh\n    file: blendswap-cc-by/coffeePress/coffeePress.obj\n"
+                "    scale: 0.01\n    up_axis: y\n    transparent_below_opacity: 0.5\n");
   const ObjectModel m = loadObjectModel(yaml);
   EXPECT_NEAR(m.mesh.bounds().size().z(), 0.265, 0.005);
   EXPECT_FALSE(m.closed);
   bool glass = false;
-  for (const auto& mat : m.mesh.materials) glass = glass || (mat.name == "glass" && mat.transparent);
+  for (const auto& mat : m.mesh.materials)
+    glass = glass || (mat.name == "glass" && mat.transparent);
   EXPECT_TRUE(glass);
   // Across the jug, 2 cm beside its axis (clear of the plunger rod) and at right angles to the
   // handle: the ray enters and leaves through glass.
@@ -275,7 +295,8 @@ TEST(SweetHome3D, GlassCoffeePressIsOpenAndSeeThrough) {
         glass_box.min_m = glass_box.min_m.cwiseMin(w.mesh().vertices[static_cast<std::size_t>(i)]);
         glass_box.max_m = glass_box.max_m.cwiseMax(w.mesh().vertices[static_cast<std::size_t>(i)]);
       }
-  const Vec3 o(glass_box.centre().x() + 0.02, 0.3, glass_box.min_m.z() + 0.5 * glass_box.size().z());
+  const Vec3 o(glass_box.centre().x() + 0.02, 0.3,
+               glass_box.min_m.z() + 0.5 * glass_box.size().z());
   const RayHit h = w.castRay(o, -Vec3::UnitY(), 2.0);
   ASSERT_TRUE(h.hit);
   EXPECT_TRUE(h.material.transparent) << h.material.name;
@@ -288,12 +309,14 @@ TEST(SweetHome3D, GlassCoffeePressIsOpenAndSeeThrough) {
 TEST(SweetHome3D, ScopiaBottleHasTransparentAndOpaqueParts) {
   TempDir dir;
   if (!extract("Scopia.sh3f", dir, "scopia/com_bath/com_bath.obj scopia/com_bath/com_bath.mtl"))
-    GTEST_SKIP() << "sweethome3d-furniture is not installed (apt-get install sweethome3d-furniture)";
+    GTEST_SKIP()
+        << "sweethome3d-furniture is not installed (apt-get install sweethome3d-furniture)";
   // 21.4 units tall in the file, 12 cm in the catalogue: 0.5615 cm per unit.
-  const std::string yaml = dir.write("bottle.yaml",
-                                     "name: sh3d_bottle\n"
-                                     "parts:\n  - type: mesh\n    file: scopia/com_bath/com_bath.obj\n"
-                                     "    scale: 0.005615\n    up_axis: y\n");
+  const std::string yaml =
+      dir.write("bottle.yaml",
+                "name: sh3d_bottle\n"
+                "parts:\n  - type: mesh\n    file: scopia/com_bath/com_bath.obj\n"
+                "    scale: 0.005615\n    up_axis: y\n");
   const ObjectModel m = loadObjectModel(yaml);
   EXPECT_NEAR(m.mesh.bounds().size().z(), 0.12, 0.002);
   const int transparent = countTransparent(m.mesh);

@@ -16,7 +16,8 @@ struct TempDir {
   std::filesystem::path path;
   TempDir() {
     std::random_device rd;
-    path = std::filesystem::temp_directory_path() / ("pretouch_sim_" + std::to_string(rd()) + std::to_string(rd()));
+    path = std::filesystem::temp_directory_path() /
+           ("pretouch_sim_" + std::to_string(rd()) + std::to_string(rd()));
     std::filesystem::create_directories(path);
   }
   ~TempDir() {
@@ -31,7 +32,9 @@ struct TempDir {
   }
 };
 
-inline std::string sourceConfig(const std::string& rel) { return std::string(PRETOUCH_SOURCE_DIR) + "/configs/" + rel; }
+inline std::string sourceConfig(const std::string& rel) {
+  return std::string(PRETOUCH_SOURCE_DIR) + "/configs/" + rel;
+}
 
 /// The message of the pretouch::Error `f` throws ("" and a test failure if it does not).
 template <class F>

@@ -79,7 +79,8 @@ TEST(GroundTruthRay, BoxFaceAtKnownDistanceWithItsNormal) {
 }
 
 TEST(GroundTruthRay, CoffeePressGlassIsSeenThroughAndItsBaseIsNot) {
-  const SimWorld w = worldWith(loadObjectModel(sourceConfig("objects/coffee_press.yaml")), {0.7, 0.0, 0.0});
+  const SimWorld w =
+      worldWith(loadObjectModel(sourceConfig("objects/coffee_press.yaml")), {0.7, 0.0, 0.0});
   const Vec3 o(0.40, 0.0, kTable + 0.10), d = Vec3::UnitX();
   const RayHit near_side = w.castRay(o, d, 2.0);
   ASSERT_TRUE(near_side.hit);
@@ -106,7 +107,8 @@ TEST(GroundTruthRay, CoffeePressGlassIsSeenThroughAndItsBaseIsNot) {
 }
 
 TEST(GroundTruthRay, JuiceBottleLabelAndCapAreOpaqueShouldersAndNeckAreNot) {
-  const SimWorld w = worldWith(loadObjectModel(sourceConfig("objects/juice_bottle.yaml")), {0.7, 0.0, 0.0});
+  const SimWorld w =
+      worldWith(loadObjectModel(sourceConfig("objects/juice_bottle.yaml")), {0.7, 0.0, 0.0});
   auto at = [&](double z) { return w.castRay(Vec3(0.40, 0.0, kTable + z), Vec3::UnitX(), 2.0); };
   const RayHit label = at(0.08), shoulder = at(0.14), neck = at(0.185), cap = at(0.205);
   ASSERT_TRUE(label.hit && shoulder.hit && neck.hit && cap.hit);
@@ -123,7 +125,8 @@ TEST(GroundTruthQueries, DistanceConeAndBoxCollision) {
   const SimWorld w = worldWith(boxModel(Vec3(0.06, 0.06, 0.10)), {0.6, 0.0, 0.0});
   EXPECT_NEAR(w.distanceToObjects(Vec3(0.52, 0.0, 0.80)), 0.05, 1e-9);
   EXPECT_NEAR(w.distanceToObjects(Vec3(0.6, 0.0, 0.90)), 0.05, 1e-9);
-  // A cone 20 degrees wide looking 10 degrees off the face normal still finds the perpendicular foot.
+  // A cone 20 degrees wide looking 10 degrees off the face normal still finds the perpendicular
+  // foot.
   const Vec3 o(0.52, 0.0, 0.80);
   const Vec3 off(std::cos(0.17), std::sin(0.17), 0.0);
   const RayHit straight = w.castRay(o, off, 1.0);
@@ -186,8 +189,10 @@ TEST(GroundTruthSpeed, AFullKinectFrameOfRaysIsFastAndThreadSafe) {
     for (int v = row0; v < row1; ++v)
       for (int u = 0; u < width; ++u) {
         const Vec3 ray_cam = Vec3((u - cx) / f, (v - cy) / f, 1.0).normalized();
-        const RayHit h = world->castRay(scene.world_T_camera.translation(), scene.world_T_camera.linear() * ray_cam, 4.0);
-        (*depth)[static_cast<std::size_t>(v * width + u)] = h.hit ? static_cast<float>(h.distance_m) : -1.0f;
+        const RayHit h = world->castRay(scene.world_T_camera.translation(),
+                                        scene.world_T_camera.linear() * ray_cam, 4.0);
+        (*depth)[static_cast<std::size_t>(v * width + u)] =
+            h.hit ? static_cast<float>(h.distance_m) : -1.0f;
       }
   };
   std::vector<float> one(width * height), two(width * height);

@@ -19,7 +19,8 @@ class TriangleIndex {
     int triangle = -1;  ///< Index into the triangles given at construction.
   };
 
-  TriangleIndex(const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& triangles);
+  TriangleIndex(const std::vector<Vec3>& vertices,
+                const std::vector<std::array<int, 3>>& triangles);
   ~TriangleIndex();
   TriangleIndex(TriangleIndex&&) noexcept;
   TriangleIndex& operator=(TriangleIndex&&) noexcept;

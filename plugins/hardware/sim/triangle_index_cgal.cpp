@@ -19,8 +19,12 @@ using Iterator = std::vector<Triangle>::const_iterator;
 using Primitive = CGAL::AABB_triangle_primitive<K, Iterator>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 
-K::Point_3 pt(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-Vec3 vec(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
+K::Point_3 pt(const Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+Vec3 vec(const K::Point_3& p) {
+  return {p.x(), p.y(), p.z()};
+}
 
 // Distance along the ray to an intersection (a point, or the near end of a coplanar segment).
 template <class Variant>
@@ -37,7 +41,8 @@ struct TriangleIndex::Impl {
   Tree tree;
 };
 
-TriangleIndex::TriangleIndex(const std::vector<Vec3>& vertices, const std::vector<std::array<int, 3>>& tris)
+TriangleIndex::TriangleIndex(const std::vector<Vec3>& vertices,
+                             const std::vector<std::array<int, 3>>& tris)
     : impl_(std::make_unique<Impl>()) {
   impl_->triangles.reserve(tris.size());
   for (const auto& t : tris)
@@ -55,7 +60,9 @@ TriangleIndex::~TriangleIndex() = default;
 TriangleIndex::TriangleIndex(TriangleIndex&&) noexcept = default;
 TriangleIndex& TriangleIndex::operator=(TriangleIndex&&) noexcept = default;
 
-bool TriangleIndex::empty() const { return impl_->triangles.empty(); }
+bool TriangleIndex::empty() const {
+  return impl_->triangles.empty();
+}
 
 TriangleIndex::Hit TriangleIndex::firstHit(const Vec3& o, const Vec3& d, double max_t) const {
   Hit h;
@@ -71,7 +78,8 @@ TriangleIndex::Hit TriangleIndex::firstHit(const Vec3& o, const Vec3& d, double 
   return h;
 }
 
-std::vector<TriangleIndex::Hit> TriangleIndex::allHits(const Vec3& o, const Vec3& d, double max_t) const {
+std::vector<TriangleIndex::Hit> TriangleIndex::allHits(const Vec3& o, const Vec3& d,
+                                                       double max_t) const {
   std::vector<Hit> out;
   if (empty()) return out;
   const K::Ray_3 ray(pt(o), K::Vector_3(d.x(), d.y(), d.z()));

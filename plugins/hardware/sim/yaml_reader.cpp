@@ -1,8 +1,8 @@
 #include "yaml_reader.hpp"
 
 #include <cerrno>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 
@@ -42,7 +42,8 @@ void YamlMap::onlyKeys(std::initializer_list<const char*> allowed) const {
     std::string list;
     for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
     throw Error(value.key_mark.str() + ": " + keyPath(key) + ": unknown key" +
-                (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; allowed here: " + list);
+                (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                "; allowed here: " + list);
   }
 }
 
@@ -60,23 +61,29 @@ void YamlMap::fail(const std::string& key, const std::string& message) const {
 namespace {
 double scalarReal(const ConfigNode& n, const std::string& path) {
   double v = 0;
-  if (!n.isScalar() || !parseReal(n.scalar, &v)) failAt(n, path, "expected a real number, got '" + n.scalar + "'");
+  if (!n.isScalar() || !parseReal(n.scalar, &v))
+    failAt(n, path, "expected a real number, got '" + n.scalar + "'");
   return v;
 }
 }  // namespace
 
-double YamlMap::real(const std::string& key) const { return scalarReal(node(key), keyPath(key)); }
-double YamlMap::real(const std::string& key, double def) const { return has(key) ? real(key) : def; }
+double YamlMap::real(const std::string& key) const {
+  return scalarReal(node(key), keyPath(key));
+}
+double YamlMap::real(const std::string& key, double def) const {
+  return has(key) ? real(key) : def;
+}
 
 double YamlMap::realIn(const std::string& key, double def, double min, double max) const {
   const double v = real(key, def);
   if (!(v >= min && v <= max))
-    fail(key, "value " + std::to_string(v) + " is out of range; expected " + std::to_string(min) + " to " +
-                  std::to_string(max));
+    fail(key, "value " + std::to_string(v) + " is out of range; expected " + std::to_string(min) +
+                  " to " + std::to_string(max));
   return v;
 }
 
-std::int64_t YamlMap::integer(const std::string& key, std::int64_t def, std::int64_t min, std::int64_t max) const {
+std::int64_t YamlMap::integer(const std::string& key, std::int64_t def, std::int64_t min,
+                              std::int64_t max) const {
   if (!has(key)) return def;
   const ConfigNode& n = node(key);
   char* end = nullptr;
@@ -84,8 +91,9 @@ std::int64_t YamlMap::integer(const std::string& key, std::int64_t def, std::int
   if (!n.isScalar() || n.scalar.empty() || end != n.scalar.c_str() + n.scalar.size())
     failAt(n, keyPath(key), "expected an integer, got '" + n.scalar + "'");
   if (v < min || v > max)
-    failAt(n, keyPath(key), "value " + std::to_string(v) + " is out of range; expected " + std::to_string(min) +
-                                " to " + std::to_string(max));
+    failAt(n, keyPath(key),
+           "value " + std::to_string(v) + " is out of range; expected " + std::to_string(min) +
+               " to " + std::to_string(max));
   return v;
 }
 
@@ -119,7 +127,9 @@ Vec3 YamlMap::vec3(const std::string& key) const {
   const auto v = reals(key, 3);
   return Vec3(v[0], v[1], v[2]);
 }
-Vec3 YamlMap::vec3(const std::string& key, const Vec3& def) const { return has(key) ? vec3(key) : def; }
+Vec3 YamlMap::vec3(const std::string& key, const Vec3& def) const {
+  return has(key) ? vec3(key) : def;
+}
 
 std::string YamlMap::path(const std::string& key) const {
   const ConfigNode& n = node(key);

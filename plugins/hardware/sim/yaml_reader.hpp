@@ -23,13 +23,16 @@ class YamlMap {
   bool has(const std::string& key) const { return node_.find(key) != nullptr; }
   const ConfigNode& node(const std::string& key) const;  ///< Required.
   const ConfigNode& self() const { return node_; }
-  std::string keyPath(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string keyPath(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
 
   double real(const std::string& key) const;
   double real(const std::string& key, double def) const;
   /// A real that must lie in [min, max].
   double realIn(const std::string& key, double def, double min, double max) const;
-  std::int64_t integer(const std::string& key, std::int64_t def, std::int64_t min, std::int64_t max) const;
+  std::int64_t integer(const std::string& key, std::int64_t def, std::int64_t min,
+                       std::int64_t max) const;
   bool boolean(const std::string& key, bool def) const;
   std::string string(const std::string& key) const;
   std::string string(const std::string& key, const std::string& def) const;
@@ -48,7 +51,8 @@ class YamlMap {
 };
 
 /// "FILE:LINE:COLUMN: key: message" as a pretouch::Error.
-[[noreturn]] void failAt(const ConfigNode& node, const std::string& key_path, const std::string& message);
+[[noreturn]] void failAt(const ConfigNode& node, const std::string& key_path,
+                         const std::string& message);
 
 /// Parses a real number; false if the text is not one entirely.
 bool parseReal(const std::string& text, double* out);
