@@ -86,7 +86,8 @@ RayHit SimWorld::tableHit(const Vec3& o, const Vec3& d, double max_range_m) cons
   return r;
 }
 
-RayHit SimWorld::castRay(const Vec3& o, const Vec3& d, double max_range_m) const {
+RayHit SimWorld::castRay(const Vec3& o, const Vec3& direction, double max_range_m) const {
+  const Vec3 d = direction.normalized();  // distances are along a unit ray, whatever was passed
   RayHit best = tableHit(o, d, max_range_m);
   const double limit = best.hit ? best.distance_m : max_range_m;
   const TriangleIndex::Hit h = index_.firstHit(o, d, limit);
@@ -94,8 +95,9 @@ RayHit SimWorld::castRay(const Vec3& o, const Vec3& d, double max_range_m) const
   return best;
 }
 
-std::vector<RayHit> SimWorld::castRayThrough(const Vec3& o, const Vec3& d,
+std::vector<RayHit> SimWorld::castRayThrough(const Vec3& o, const Vec3& direction,
                                              double max_range_m) const {
+  const Vec3 d = direction.normalized();
   std::vector<RayHit> out;
   for (const auto& h : index_.allHits(o, d, max_range_m)) out.push_back(hitFromTriangle(h, o, d));
   return out;

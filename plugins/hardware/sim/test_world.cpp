@@ -59,6 +59,8 @@ TEST(GroundTruthRay, BoxFaceAtKnownDistanceWithItsNormal) {
   EXPECT_EQ(h.object_id, 0);
   EXPECT_EQ(h.material.name, "cardboard");
   EXPECT_FALSE(h.material.transparent);
+  // A direction that is not unit length still gives distances in metres.
+  EXPECT_NEAR(w.castRay(Vec3(0.40, 0.01, 0.80), Vec3(2.0, 0, 0), 2.0).distance_m, 0.17, 1e-9);
   // Out of range: no hit.
   EXPECT_FALSE(w.castRay(Vec3(0.40, 0.01, 0.80), Vec3::UnitX(), 0.16).hit);
   // Yawed 90 degrees, the 8 cm side faces the ray: face at x = 0.56.
