@@ -103,15 +103,15 @@ if(NOT SIMAVR_FOUND OR NOT SEASHELL_LIBELF)
 endif()
 
 if(PRETOUCH_BUILD_TESTS)
-  add_executable(test_seashell_firmware_simavr tests/test_simavr.cpp tests/seashell_signal.cpp)
+  add_executable(test_seashell_firmware_simavr tests/test_simavr.cpp)
   target_include_directories(test_seashell_firmware_simavr PRIVATE ${SEASHELL_PROTOCOL_INCLUDE}
                              ${SEASHELL_FW_OUT}/generated)
-  target_link_libraries(test_seashell_firmware_simavr PRIVATE PkgConfig::SIMAVR ${SEASHELL_LIBELF} GTest::gtest_main)
+  # pretouch_seashell_core: the forward model's synthesiser feeds the ADC, and the plugin's own
+  # decoder reads the buffers captured from the simulated microcontroller.
+  target_link_libraries(test_seashell_firmware_simavr PRIVATE pretouch_seashell_core PkgConfig::SIMAVR
+                        ${SEASHELL_LIBELF} GTest::gtest_main)
   target_compile_definitions(test_seashell_firmware_simavr PRIVATE
                              SEASHELL_FW_ELF_PATH="${SEASHELL_FW_ELF}")
   add_dependencies(test_seashell_firmware_simavr seashell_firmware)
-  # The stream test packs the captured bytes as the gripper's buffers (packBuffers) and decodes
-  # them with the test's own Welch estimate; once pretouch_seashell_core exists, link it here and
-  # pass the same buffers to its decoder.
   gtest_discover_tests(test_seashell_firmware_simavr DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "firmware")
 endif()

@@ -1,9 +1,9 @@
 // Runs the firmware ELF under simavr as the PR2 gripper would drive it: INT0 edges at the slot
-// period, the ADC fed from a seashell-like signal, an SPI master clocking one byte per slot, and
-// status slots for the register file. Checks that every injected sample arrives once, in order,
-// on the right channel, at the full rate; that the registers read back; that the error counts
-// count; and that the captured stream, packed as the gripper's buffers, still carries the
-// injected resonance.
+// period, the ADC fed from the seashell forward model's synthesiser, an SPI master clocking one
+// byte per slot, and status slots for the register file. Checks that every injected sample
+// arrives once, in order, on the right channel, at the full rate; that the registers read back;
+// that the error counts count; and that the captured stream, packed as the gripper's buffers and
+// read by the sensor's own decoder, gives back the synthesised resonance and distance.
 //
 // simavr 1.6 models neither the SPI slave's shift register (write collisions) nor the clearing
 // of SPIF by the SPSR/SPDR read sequence, nor the ADC's auto trigger from INTF0. The harness
@@ -28,16 +28,19 @@ extern "C" {
 #include <sim_elf.h>
 }
 
+#include "pretouch/seashell/decoder.hpp"
+#include "pretouch/seashell/synthesizer.hpp"
 #include "pretouch/seashell/wire_protocol.h"
 #include "seashell_cycles.h"
-#include "seashell_signal.hpp"
 
 namespace {
+
+namespace ps = pretouch::seashell;
 
 constexpr avr_io_addr_t kSpsr = 0x4D, kSpdr = 0x4E;  // data-space addresses on the ATmega168
 constexpr uint8_t kSpif = 0x80, kWcol = 0x40;
 constexpr uint32_t kCyclesPerUs = 16;
-constexpr double kChannelRateHz = 1e6 / SEASHELL_SAMPLE_PERIOD_US;
+constexpr uint32_t kBufferUs = SEASHELL_SAMPLES_PER_BUFFER * SEASHELL_SAMPLE_PERIOD_US;
 
 // One gripper slot as the master plays it.
 struct Slot {
@@ -226,42 +229,45 @@ std::vector<Slot> stream(std::size_t count, uint32_t transfer_start) {
   return std::vector<Slot>(count, s);
 }
 
-// Interleave per-channel codes the way the firmware converts them (sensing first).
-std::vector<uint8_t> interleave(const seashell_test::TwoChannel& sig) {
-  std::vector<uint8_t> out;
-  for (std::size_t i = 0; i < sig.sensing.size(); ++i) {
-    out.push_back(sig.sensing[i]);
-    out.push_back(sig.reference[i]);
+// The forward model's recording of a fingertip held still: the synthesiser's gripper buffers and
+// the two channels they carry, in the order the ADC converts them.
+struct Recording {
+  std::vector<std::vector<uint8_t>> buffers;
+  std::vector<uint8_t> sensing, reference, interleaved;
+};
+Recording synthesise(double resonance_hz, std::size_t buffers, uint64_t seed, uint32_t t0_us) {
+  ps::Synthesizer synth(ps::SynthesizerConfig{}, seed);
+  Recording rec;
+  for (std::size_t b = 0; b < buffers; ++b) {
+    rec.buffers.push_back(synth.buffer(resonance_hz, t0_us + static_cast<uint32_t>(b) * kBufferUs));
+    const uint8_t* p = rec.buffers.back().data() + SEASHELL_TIMESTAMP_BYTES;
+    for (std::size_t i = 0; i < SEASHELL_SAMPLES_PER_BUFFER; ++i) {
+      rec.sensing.push_back(p[SEASHELL_CHANNELS * i + SEASHELL_CHANNEL_SENSING]);
+      rec.reference.push_back(p[SEASHELL_CHANNELS * i + SEASHELL_CHANNEL_REFERENCE]);
+      rec.interleaved.push_back(rec.sensing.back());  // the firmware converts sensing first
+      rec.interleaved.push_back(rec.reference.back());
+    }
   }
-  return out;
+  return rec;
 }
 
-// Pack captured samples as the gripper's buffers: 4-byte little-endian microsecond timestamp,
-// then SEASHELL_SAMPLES_PER_BUFFER interleaved pairs.
-std::vector<std::vector<uint8_t>> packBuffers(const std::vector<uint8_t>& samples, uint32_t t0_us) {
-  const std::size_t per = SEASHELL_SAMPLES_PER_BUFFER * SEASHELL_CHANNELS;
+// The gripper's side: the stream's slots alternate sensing, reference; every
+// SEASHELL_SAMPLES_PER_BUFFER pairs become one buffer stamped with its first sample's time.
+std::vector<std::vector<uint8_t>> packBuffers(const std::vector<uint8_t>& miso, uint32_t t0_us) {
+  const std::size_t per = SEASHELL_SAMPLES_PER_BUFFER;
   std::vector<std::vector<uint8_t>> buffers;
-  for (std::size_t b = 0; (b + 1) * per <= samples.size(); ++b) {
+  std::vector<uint8_t> sensing(per), reference(per);
+  for (std::size_t b = 0; (b + 1) * per * SEASHELL_CHANNELS <= miso.size(); ++b) {
+    for (std::size_t i = 0; i < per; ++i) {
+      sensing[i] = miso[SEASHELL_CHANNELS * (b * per + i)];
+      reference[i] = miso[SEASHELL_CHANNELS * (b * per + i) + 1];
+    }
     std::vector<uint8_t> buf(SEASHELL_BUFFER_BYTES);
-    const uint32_t ts =
-        t0_us + static_cast<uint32_t>(b * SEASHELL_SAMPLES_PER_BUFFER * SEASHELL_SAMPLE_PERIOD_US);
-    for (int i = 0; i < 4; ++i) buf[i] = static_cast<uint8_t>(ts >> (8 * i));
-    std::copy(samples.begin() + static_cast<long>(b * per),
-              samples.begin() + static_cast<long>((b + 1) * per),
-              buf.begin() + SEASHELL_TIMESTAMP_BYTES);
+    ps::packBuffer(t0_us + static_cast<uint32_t>(b) * kBufferUs, sensing.data(), reference.data(),
+                   buf.data());
     buffers.push_back(std::move(buf));
   }
   return buffers;
-}
-// Host side of the wire format: split buffers back into the two channels.
-seashell_test::TwoChannel unpackBuffers(const std::vector<std::vector<uint8_t>>& buffers) {
-  seashell_test::TwoChannel out;
-  for (const auto& buf : buffers)
-    for (std::size_t i = 0; i < SEASHELL_SAMPLES_PER_BUFFER; ++i) {
-      out.sensing.push_back(buf[SEASHELL_TIMESTAMP_BYTES + 2 * i + SEASHELL_CHANNEL_SENSING]);
-      out.reference.push_back(buf[SEASHELL_TIMESTAMP_BYTES + 2 * i + SEASHELL_CHANNEL_REFERENCE]);
-    }
-  return out;
 }
 
 TEST(SeashellFirmwareSimavr, PrintsTheCycleBudget) {
@@ -295,16 +301,23 @@ TEST(SeashellFirmwareSimavr, IdentityVersionAndStatusReadBack) {
 class StreamAt : public ::testing::TestWithParam<uint32_t> {};
 
 TEST_P(StreamAt, EverySampleArrivesOnceInOrderOnItsChannel) {
-  Sim sim(SEASHELL_FW_ELF_PATH);
-  const std::size_t buffers = 24;
+  // A fingertip held 2 mm from a surface (inside the detection threshold), long enough for the
+  // decoder's filter to settle as it does in the sensor's own accuracy tests.
+  const double distance_mm = 2.0;
+  const std::size_t updates = 15;
+  const std::size_t buffers = updates * SEASHELL_BUFFERS_PER_UPDATE;
   const std::size_t pairs = buffers * SEASHELL_SAMPLES_PER_BUFFER;
-  const double f0 = 8650.0;
-  const auto sig = seashell_test::synthesise(pairs, kChannelRateHz, f0, 12.0, 7u);
-  sim.feed(0, sig.sensing);
-  sim.feed(1, sig.reference);
+  const uint32_t t0_us = 1000;
+  ps::Decoder decoder;  // the plugin's signal chain with its default settings
+  const double f0 = decoder.calibration().frequencyHz(distance_mm);
+  const Recording rec = synthesise(f0, buffers, 7u, t0_us);
+
+  Sim sim(SEASHELL_FW_ELF_PATH);
+  sim.feed(SEASHELL_CHANNEL_SENSING, rec.sensing);
+  sim.feed(SEASHELL_CHANNEL_REFERENCE, rec.reference);
   const Result res = sim.play(stream(2 * pairs, GetParam()));
 
-  const auto expected = interleave(sig);
+  const auto& expected = rec.interleaved;
   ASSERT_EQ(res.injected, expected);  // the ADC saw exactly the signal, in order
   ASSERT_EQ(res.miso.size(), expected.size());
   std::size_t first_bad = expected.size();
@@ -321,17 +334,29 @@ TEST_P(StreamAt, EverySampleArrivesOnceInOrderOnItsChannel) {
   EXPECT_EQ(st.conversions, static_cast<uint16_t>(2 * pairs + 1));  // + the status read's slot
   EXPECT_EQ(st.flags & SEASHELL_FLAG_SAMPLE_PENDING, 0);
 
-  // Firmware in the loop: pack the captured bytes as the gripper's buffers, decode them on the
-  // host side, and recover the injected resonance.
-  const auto packed = packBuffers(res.miso, 1000u);
+  // Firmware in the loop: the captured bytes, packed as the gripper's buffers, are the forward
+  // model's buffers, and the sensor's decoder recovers the resonance and the distance from them.
+  const auto packed = packBuffers(res.miso, t0_us);
   ASSERT_EQ(packed.size(), buffers);
-  const auto decoded = unpackBuffers(packed);
-  EXPECT_EQ(decoded.sensing, sig.sensing);
-  const double f = seashell_test::resonanceHz(decoded.sensing, decoded.reference, kChannelRateHz);
+  for (std::size_t b = 0; b < buffers; ++b) ASSERT_EQ(packed[b], rec.buffers[b]) << "buffer " << b;
+  std::vector<ps::DecoderOutput> estimates;
+  for (const auto& buf : packed) {
+    const ps::DecoderOutput o = decoder.push(buf);
+    ASSERT_TRUE(o.status == ps::DecoderOutput::Status::estimate ||
+                o.status == ps::DecoderOutput::Status::warming_up)
+        << o.detail;
+    if (o.status == ps::DecoderOutput::Status::estimate) estimates.push_back(o);
+  }
+  ASSERT_EQ(estimates.size(), updates);
+  const ps::DecoderOutput& last = estimates.back();
   std::printf(
-      "transfer at +%u cycles: %zu samples, resonance injected %.0f Hz, recovered %.1f Hz\n",
-      GetParam(), res.miso.size(), f0, f);
-  EXPECT_NEAR(f, f0, 50.0);
+      "transfer at +%u cycles: %zu samples; synthesised %.1f Hz at %.2f mm, decoded %.1f Hz "
+      "(last raw peak %.1f Hz, %.1f dB) at %.3f mm, detected %d\n",
+      GetParam(), res.miso.size(), f0, distance_mm, last.filtered_hz, last.raw_peak_hz,
+      last.peak_prominence_db, last.distance_mm, last.detected);
+  EXPECT_NEAR(last.filtered_hz, f0, 50.0);
+  EXPECT_NEAR(last.distance_mm, distance_mm, 0.5);
+  EXPECT_EQ(last.detected, f0 < decoder.config().threshold_hz);
 }
 
 INSTANTIATE_TEST_SUITE_P(
