@@ -1,10 +1,10 @@
-# pretouch_add_plugin(<target> KIND <kind> SOURCES <src>... [LIBRARIES <lib>...])
+# pretouch_add_plugin(<target> KIND <kind> SOURCES <src>... [LIBRARIES <lib>...] [NO_INSTALL])
 #
 # Builds a plugin library the host can load: a MODULE with hidden visibility (only the
 # descriptor is exported), no undefined symbols, linked to the framework, placed in the
 # plugin directory of the build (and of the install).
 function(pretouch_add_plugin target)
-  cmake_parse_arguments(P "" "KIND" "SOURCES;LIBRARIES" ${ARGN})
+  cmake_parse_arguments(P "NO_INSTALL" "KIND" "SOURCES;LIBRARIES" ${ARGN})
   if(NOT P_KIND)
     message(FATAL_ERROR "pretouch_add_plugin(${target}): KIND is required")
   endif()
@@ -25,7 +25,7 @@ function(pretouch_add_plugin target)
     LIBRARY_OUTPUT_DIRECTORY ${PRETOUCH_PLUGIN_OUTPUT_DIR}
     INSTALL_RPATH "$ORIGIN/../..")
   set_property(GLOBAL APPEND PROPERTY PRETOUCH_PLUGINS ${target})
-  if(COMMAND pretouch_install_plugin)
+  if(COMMAND pretouch_install_plugin AND NOT P_NO_INSTALL)
     pretouch_install_plugin(${target})
   endif()
 endfunction()
