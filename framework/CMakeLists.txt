@@ -7,6 +7,7 @@ add_library(pretouch SHARED
   src/plugin/interfaces.cpp
   src/plugin/plugin_registry.cpp
   src/engine/engine.cpp
+  src/perception/tabletop.cpp
 )
 add_library(pretouch::framework ALIAS pretouch)
 target_include_directories(pretouch PUBLIC
@@ -18,6 +19,16 @@ target_compile_definitions(pretouch PUBLIC
 target_link_libraries(pretouch
   PUBLIC Eigen3::Eigen pretouch_octomap Boost::headers ${CMAKE_DL_LIBS}
   PRIVATE yaml-cpp Threads::Threads)
+
+# PCL only inside libpretouch (tabletop segmentation, PCD I/O): no public header includes it.
+# Its config drags VTK, Qt and OpenNI into every target otherwise.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
+set(CMAKE_DISABLE_FIND_PACKAGE_OpenNI TRUE)
+set(CMAKE_DISABLE_FIND_PACKAGE_OpenNI2 TRUE)
+find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree filters segmentation sample_consensus io)
+target_include_directories(pretouch SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(pretouch PRIVATE pcl_common pcl_search pcl_kdtree pcl_filters pcl_segmentation
+                                       pcl_sample_consensus pcl_io)
 set_target_properties(pretouch PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   OUTPUT_NAME pretouch)

@@ -1,0 +1,420 @@
+// Table plane and object clusters with PCL; depth frames to and from PCD.
+#include "pretouch/perception/tabletop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <unordered_map>
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include "pretouch/core/error.hpp"
+
+namespace pretouch {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+bool boxEmpty(const Box& b) {
+  return (b.max_m.array() <= b.min_m.array()).any();
+}
+
+/// Least-squares plane through `pts[idx]`: normal (unit, pointing to +z of world) and offset.
+bool fitPlane(const std::vector<Vec3>& pts, const std::vector<int>& idx, Vec3* normal,
+              double* offset) {
+  if (idx.size() < 3) return false;
+  Vec3 c = Vec3::Zero();
+  for (int i : idx) c += pts[i];
+  c /= static_cast<double>(idx.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i : idx) {
+    const Vec3 d = pts[i] - c;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  if (es.info() != Eigen::Success) return false;
+  Vec3 n = es.eigenvectors().col(0).normalized();
+  if (n.z() < 0) n = -n;
+  *normal = n;
+  *offset = -n.dot(c);
+  return true;
+}
+
+struct CellHash {
+  std::size_t operator()(const Eigen::Vector3i& k) const {
+    return (static_cast<std::size_t>(k.x()) * 73856093u) ^
+           (static_cast<std::size_t>(k.y()) * 19349663u) ^
+           (static_cast<std::size_t>(k.z()) * 83492791u);
+  }
+};
+struct CellEq {
+  bool operator()(const Eigen::Vector3i& a, const Eigen::Vector3i& b) const { return a == b; }
+};
+
+}  // namespace
+
+TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopParams& params) {
+  TabletopSegmentation out;
+  const std::size_t n = frame.points_camera.size();
+  const bool crop = !boxEmpty(params.workspace);
+
+  // World coordinates of every usable pixel; others stay NaN and are skipped below.
+  std::vector<Vec3> world(n, Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  std::vector<int> usable;
+  usable.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3f& p = frame.points_camera[i];
+    if (!p.allFinite() || p.z() <= 0.0f) continue;  // no return, or behind the camera
+    const Vec3 w = frame.world_T_camera * p.cast<double>();
+    if (!w.allFinite() || (crop && !params.workspace.contains(w))) continue;
+    world[i] = w;
+    usable.push_back(static_cast<int>(i));
+  }
+  if (static_cast<int>(usable.size()) < std::max(3, params.min_table_points)) return out;
+
+  // RANSAC on a strided subsample: the table fills much of a tabletop frame, so a few thousand
+  // points pin it down as well as 300k do.
+  const int stride = std::max(1, params.ransac_stride_px);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
+  const int width = frame.organised() ? frame.intrinsics.width_px : static_cast<int>(n);
+  for (int i : usable) {
+    const int row = i / width, col = i % width;
+    if (frame.organised() ? (row % stride || col % stride) : (i % (stride * stride))) continue;
+    const Vec3& w = world[i];
+    sample->push_back(pcl::PointXYZ(static_cast<float>(w.x()), static_cast<float>(w.y()),
+                                    static_cast<float>(w.z())));
+  }
+  if (sample->size() < 3) return out;
+
+  pcl::SACSegmentation<pcl::PointXYZ> sac;
+  sac.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setAxis(Eigen::Vector3f::UnitZ());
+  sac.setEpsAngle(params.max_tilt_rad);
+  sac.setDistanceThreshold(params.plane_distance_m);
+  sac.setMaxIterations(std::max(1, params.ransac_iterations));
+  sac.setOptimizeCoefficients(false);  // refit below on the full frame instead
+  sac.setInputCloud(sample);
+  pcl::PointIndices sample_inliers;
+  pcl::ModelCoefficients coeff;
+  sac.segment(sample_inliers, coeff);
+  if (sample_inliers.indices.empty() || coeff.values.size() != 4) return out;
+
+  Vec3 normal(coeff.values[0], coeff.values[1], coeff.values[2]);
+  double offset = coeff.values[3];
+  const double norm = normal.norm();
+  if (!(norm > 0)) return out;
+  normal /= norm, offset /= norm;
+  if (normal.z() < 0) normal = -normal, offset = -offset;
+
+  // Inliers in the full frame, then a least-squares refit (twice: the second pass drops the
+  // noise tails the RANSAC plane's small tilt let in).
+  std::vector<int> inliers;
+  for (int pass = 0; pass < 2; ++pass) {
+    inliers.clear();
+    for (int i : usable)
+      if (std::abs(normal.dot(world[i]) + offset) <= params.plane_distance_m) inliers.push_back(i);
+    if (!fitPlane(world, inliers, &normal, &offset)) return out;
+  }
+  if (static_cast<int>(inliers.size()) < params.min_table_points) return out;
+  if (std::acos(std::clamp(normal.z(), -1.0, 1.0)) > params.max_tilt_rad) return out;
+
+  out.table_found = true;
+  out.table.normal = normal;
+  out.table.offset_m = offset;
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int i : inliers) lo = lo.cwiseMin(world[i]), hi = hi.cwiseMax(world[i]);
+  const Vec3 mid = 0.5 * (lo + hi);
+  out.table.centre_m = mid - (normal.dot(mid) + offset) * normal;
+  out.table.extent_x_m = hi.x() - lo.x();
+  out.table.extent_y_m = hi.y() - lo.y();
+  out.table_pixels = inliers;
+
+  // Object points: above the band, below the ceiling, over the table top.
+  std::vector<int> above;
+  for (int i : usable) {
+    const Vec3& w = world[i];
+    const double h = normal.dot(w) + offset;
+    if (h <= params.min_object_height_m || h > params.max_object_height_m) continue;
+    if (w.x() < lo.x() || w.x() > hi.x() || w.y() < lo.y() || w.y() > hi.y()) continue;
+    above.push_back(i);
+  }
+  if (above.empty()) return out;
+
+  // Cluster on voxels a third of the tolerance wide (a few thousand instead of tens of
+  // thousands of points); each pixel takes its voxel's cluster.
+  const double voxel = std::max(1e-3, params.cluster_tolerance_m / 3.0);
+  std::unordered_map<Eigen::Vector3i, int, CellHash, CellEq> voxel_of;
+  std::vector<int> pixel_voxel(above.size());
+  std::vector<Vec3> sums;
+  std::vector<int> counts;
+  for (std::size_t a = 0; a < above.size(); ++a) {
+    const Vec3& w = world[above[a]];
+    const Eigen::Vector3i k((w / voxel).array().floor().cast<int>());
+    auto [it, inserted] = voxel_of.emplace(k, static_cast<int>(sums.size()));
+    if (inserted) sums.push_back(Vec3::Zero()), counts.push_back(0);
+    sums[it->second] += w;
+    ++counts[it->second];
+    pixel_voxel[a] = it->second;
+  }
+  pcl::PointCloud<pcl::PointXYZ>::Ptr centroids(new pcl::PointCloud<pcl::PointXYZ>);
+  centroids->reserve(sums.size());
+  for (std::size_t v = 0; v < sums.size(); ++v) {
+    const Vec3 c = sums[v] / counts[v];
+    centroids->push_back(pcl::PointXYZ(static_cast<float>(c.x()), static_cast<float>(c.y()),
+                                       static_cast<float>(c.z())));
+  }
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(centroids);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(params.cluster_tolerance_m);
+  ec.setMinClusterSize(1);
+  ec.setMaxClusterSize(std::numeric_limits<int>::max());
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(centroids);
+  std::vector<pcl::PointIndices> voxel_clusters;
+  ec.extract(voxel_clusters);
+
+  std::vector<int> cluster_of_voxel(sums.size(), -1);
+  for (std::size_t c = 0; c < voxel_clusters.size(); ++c)
+    for (int v : voxel_clusters[c].indices) cluster_of_voxel[v] = static_cast<int>(c);
+  std::vector<std::vector<int>> clusters(voxel_clusters.size());
+  for (std::size_t a = 0; a < above.size(); ++a) {
+    const int c = cluster_of_voxel[pixel_voxel[a]];
+    if (c >= 0) clusters[c].push_back(above[a]);
+  }
+  for (auto& c : clusters)
+    if (static_cast<int>(c.size()) >= params.min_object_points)
+      out.object_pixels.push_back(std::move(c));
+  std::sort(out.object_pixels.begin(), out.object_pixels.end(),
+            [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return out;
+}
+
+// ------------------------------------------------------------------------------ PCD files
+namespace {
+
+/// Camera orientation and intrinsics from an organised cloud whose pixels' viewing directions
+/// are known: [u v 1]^T ~ K R d for each pixel with direction d (world). Solves for M = K R by
+/// the direct linear method, then splits M into K (upper triangular) and R (a rotation).
+/// Returns false when the fit is poor (reprojection RMS above 1 px).
+bool recoverCamera(const std::vector<Vec3>& pts, int width, int height, const Vec3& origin,
+                   Eigen::Matrix3d* camera_R_world, CameraIntrinsics* k_out) {
+  std::vector<int> valid;
+  for (int i = 0; i < static_cast<int>(pts.size()); ++i)
+    if (pts[i].allFinite() && (pts[i] - origin).norm() > 1e-6) valid.push_back(i);
+  if (valid.size() < 50) return false;
+  const std::size_t step = std::max<std::size_t>(1, valid.size() / 4000);
+  std::vector<int> used;
+  for (std::size_t j = 0; j < valid.size(); j += step) used.push_back(valid[j]);
+  // Normalise pixel coordinates for conditioning.
+  const double su = 2.0 / width, sv = 2.0 / height;
+  Eigen::MatrixXd a(2 * used.size(), 9);
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    const int i = used[j];
+    const double u = (i % width + 0.5) * su - 1.0, v = (i / width + 0.5) * sv - 1.0;
+    const Vec3 d = (pts[i] - origin).normalized();
+    a.row(2 * j) << -d.transpose(), Vec3::Zero().transpose(), u * d.transpose();
+    a.row(2 * j + 1) << Vec3::Zero().transpose(), -d.transpose(), v * d.transpose();
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeThinV);
+  const Eigen::VectorXd m = svd.matrixV().col(8);
+  Eigen::Matrix3d mn;
+  mn << m(0), m(1), m(2), m(3), m(4), m(5), m(6), m(7), m(8);
+  // Undo the normalisation: [u_px v_px 1] = T [u v 1], T = diag(1/su, 1/sv) with offsets.
+  Eigen::Matrix3d t;
+  t << 1.0 / su, 0, 1.0 / su - 0.5, 0, 1.0 / sv, 1.0 / sv - 0.5, 0, 0, 1;
+  Eigen::Matrix3d mm = t * mn;
+  if (mm.determinant() < 0) mm = -mm;
+  // RQ decomposition via QR of the row-reversed transpose.
+  Eigen::Matrix3d p;
+  p << 0, 0, 1, 0, 1, 0, 1, 0, 0;
+  Eigen::HouseholderQR<Eigen::Matrix3d> qr((p * mm).transpose());
+  Eigen::Matrix3d q = qr.householderQ();
+  Eigen::Matrix3d r = qr.matrixQR().triangularView<Eigen::Upper>();
+  Eigen::Matrix3d kk = p * r.transpose() * p;
+  Eigen::Matrix3d rr = p * q.transpose();
+  for (int c = 0; c < 3; ++c)
+    if (kk(c, c) < 0) kk.col(c) *= -1, rr.row(c) *= -1;
+  if (rr.determinant() < 0) return false;
+  if (std::abs(kk(2, 2)) < 1e-12) return false;
+  kk /= kk(2, 2);
+  if (!(kk(0, 0) > 0 && kk(1, 1) > 0)) return false;
+  // Reprojection check on the fitted pixels.
+  double sq = 0;
+  for (int i : used) {
+    const Vec3 c = rr * (pts[i] - origin);
+    if (c.z() <= 0) return false;
+    const double u = kk(0, 0) * c.x() / c.z() + kk(0, 2);  // skew is not kept, so not used
+    const double v = kk(1, 1) * c.y() / c.z() + kk(1, 2);
+    sq += std::pow(u - (i % width), 2) + std::pow(v - (i / width), 2);
+  }
+  if (std::sqrt(sq / used.size()) > 1.0) return false;
+  *camera_R_world = rr;
+  k_out->width_px = width;
+  k_out->height_px = height;
+  k_out->fx_px = kk(0, 0);
+  k_out->fy_px = kk(1, 1);
+  k_out->cx_px = kk(0, 2);
+  k_out->cy_px = kk(1, 2);
+  return true;
+}
+
+/// A virtual 640 x 480 camera at `origin` looking at the points' centroid; each point lands in
+/// its pixel, the nearest one winning.
+DepthFrame projectIntoVirtualCamera(const std::vector<Vec3>& pts, const Vec3& origin,
+                                    const std::string& path) {
+  Vec3 centroid = Vec3::Zero();
+  std::size_t count = 0;
+  for (const auto& p : pts)
+    if (p.allFinite()) centroid += p, ++count;
+  if (count == 0) throw Error(path + ": the cloud holds no finite point; nothing to perceive");
+  centroid /= static_cast<double>(count);
+  const Vec3 forward = centroid - origin;
+  if (forward.norm() < 1e-6)
+    throw Error(path + ": the points are centred on the sensor origin; check --sensor-origin");
+  const Vec3 f = forward.normalized();
+  Vec3 right = f.cross(Vec3::UnitZ());
+  if (right.norm() < 1e-6) right = Vec3::UnitY().cross(f);  // looking straight up or down
+  DepthFrame frame;
+  frame.world_T_camera = Pose::Identity();
+  frame.world_T_camera.linear() = frameFromZ(f, right);
+  frame.world_T_camera.translation() = origin;
+  const Pose camera_T_world = frame.world_T_camera.inverse();
+  CameraIntrinsics& k = frame.intrinsics;
+  // Narrow the field of view only if the Kinect's does not hold every point.
+  double max_tx = 0, max_ty = 0;
+  std::size_t in_front = 0;
+  for (const auto& p : pts) {
+    if (!p.allFinite()) continue;
+    const Vec3 c = camera_T_world * p;
+    if (c.z() <= 1e-6) continue;
+    ++in_front;
+    max_tx = std::max(max_tx, std::abs(c.x() / c.z()));
+    max_ty = std::max(max_ty, std::abs(c.y() / c.z()));
+  }
+  if (in_front == 0)
+    throw Error(path + ": every point lies behind the sensor origin; check --sensor-origin");
+  const double fx = std::min(
+      {525.0, (k.cx_px - 0.5) / std::max(max_tx, 1e-9), (k.cy_px - 0.5) / std::max(max_ty, 1e-9)});
+  k.fx_px = k.fy_px = fx;
+  frame.points_camera.assign(static_cast<std::size_t>(k.width_px) * k.height_px,
+                             Vec3f::Constant(kNaN));
+  for (const auto& p : pts) {
+    if (!p.allFinite()) continue;
+    const Vec3 c = camera_T_world * p;
+    if (c.z() <= 1e-6) continue;
+    const long u = std::lround(k.fx_px * c.x() / c.z() + k.cx_px),
+               v = std::lround(k.fy_px * c.y() / c.z() + k.cy_px);
+    if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) continue;
+    Vec3f& slot = frame.points_camera[v * k.width_px + u];
+    if (!slot.allFinite() || slot.z() > c.z()) slot = c.cast<float>();
+  }
+  return frame;
+}
+
+}  // namespace
+
+DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_world) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw Error(path + ": no such file; pass a PCD cloud (ASCII or binary)");
+  if (!sensor_origin_world.allFinite())
+    throw Error(path + ": the sensor origin is not finite; pass --sensor-origin X,Y,Z in metres");
+  pcl::PCLPointCloud2 header;
+  pcl::PCDReader reader;
+  Eigen::Vector4f origin4;
+  Eigen::Quaternionf orientation;
+  int version = 0, data_type = 0;
+  unsigned int data_idx = 0;
+  if (reader.readHeader(path, header, origin4, orientation, version, data_type, data_idx) != 0)
+    throw Error(path + ": not a readable PCD file (bad or truncated header)");
+  bool has[3] = {false, false, false};
+  for (const auto& f : header.fields)
+    for (int a = 0; a < 3; ++a)
+      if (f.name == std::string(1, "xyz"[a])) has[a] = true;
+  if (!(has[0] && has[1] && has[2])) throw Error(path + ": the PCD file has no x, y, z fields");
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  if (reader.read(path, cloud) != 0)
+    throw Error(path + ": cannot read the points of the PCD file (truncated data?)");
+  if (cloud.empty()) throw Error(path + ": the cloud has no points; nothing to perceive");
+
+  std::vector<Vec3> pts(cloud.size());
+  std::size_t finite = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& q = cloud[i];
+    const Vec3 p(q.x, q.y, q.z);
+    pts[i] = p.allFinite() ? p : Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+    finite += pts[i].allFinite() ? 1 : 0;
+  }
+  if (finite == 0)
+    throw Error(path + ": the cloud holds no finite point (all NaN or inf); nothing to perceive");
+
+  if (cloud.height > 1 && static_cast<std::size_t>(cloud.width) * cloud.height == cloud.size()) {
+    Eigen::Matrix3d r;
+    CameraIntrinsics k;
+    if (recoverCamera(pts, static_cast<int>(cloud.width), static_cast<int>(cloud.height),
+                      sensor_origin_world, &r, &k)) {
+      DepthFrame frame;
+      frame.intrinsics = k;
+      frame.world_T_camera = Pose::Identity();
+      frame.world_T_camera.linear() = r.transpose();
+      frame.world_T_camera.translation() = sensor_origin_world;
+      frame.points_camera.resize(pts.size());
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        const Vec3 c = r * (pts[i] - sensor_origin_world);
+        frame.points_camera[i] =
+            pts[i].allFinite() && c.z() > 0 ? Vec3f(c.cast<float>()) : Vec3f(Vec3f::Constant(kNaN));
+      }
+      return frame;
+    }
+  }
+  return projectIntoVirtualCamera(pts, sensor_origin_world, path);
+}
+
+void saveDepthFramePcd(const DepthFrame& frame, const std::string& path) {
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  if (frame.organised()) {
+    cloud.width = frame.intrinsics.width_px;
+    cloud.height = frame.intrinsics.height_px;
+  } else {
+    cloud.width = static_cast<std::uint32_t>(frame.points_camera.size());
+    cloud.height = 1;
+  }
+  cloud.is_dense = false;
+  cloud.points.resize(frame.points_camera.size());
+  for (std::size_t i = 0; i < frame.points_camera.size(); ++i) {
+    const Vec3f& p = frame.points_camera[i];
+    if (p.allFinite()) {
+      const Vec3 w = frame.world_T_camera * p.cast<double>();
+      cloud.points[i] = pcl::PointXYZ(static_cast<float>(w.x()), static_cast<float>(w.y()),
+                                      static_cast<float>(w.z()));
+    } else {
+      cloud.points[i] = pcl::PointXYZ(kNaN, kNaN, kNaN);
+    }
+  }
+  const Vec3 t = frame.world_T_camera.translation();
+  cloud.sensor_origin_ = Eigen::Vector4f(static_cast<float>(t.x()), static_cast<float>(t.y()),
+                                         static_cast<float>(t.z()), 0.0f);
+  cloud.sensor_orientation_ = Eigen::Quaternionf(frame.world_T_camera.linear().cast<float>());
+  if (cloud.points.empty()) throw Error(path + ": the frame has no pixels; nothing to write");
+  if (pcl::io::savePCDFileBinary(path, cloud) != 0)
+    throw Error(path +
+                ": cannot write the PCD file; check that the directory exists and is writable");
+}
+
+}  // namespace pretouch

@@ -1,0 +1,11 @@
+# What both priors share (parameter helpers, map reads) and the synthetic scenes their tests and
+# the perception benchmark render. Header-only.
+add_library(pretouch_priors_common INTERFACE)
+target_include_directories(pretouch_priors_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(pretouch_priors_common INTERFACE pretouch::framework)
+
+# Test support: a pinhole ray caster over the contract harness's BoxWorld.
+add_library(pretouch_priors_testing INTERFACE)
+target_include_directories(pretouch_priors_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing
+                                                             ${PROJECT_SOURCE_DIR}/tests/contract)
+target_link_libraries(pretouch_priors_testing INTERFACE pretouch_priors_common)

@@ -1,0 +1,109 @@
+#include "occlusion.hpp"
+
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "pretouch/priors/prior_common.hpp"
+
+namespace pretouch::plugins {
+
+using priors::Sensed;
+
+ParamSchema OcclusionPrior::schema() {
+  return {
+      realParam("decay_per_m", 4.0, "1/m", 0.0, 1000.0,
+                "lambda_occ: p = p0 exp(-lambda x) behind the surface"),
+      realParam("max_depth_m", 0.30, "m", 0.0, 2.0, "No cell further than this behind the surface"),
+      realParam("min_p", 0.5, "", 0.5, 1.0,
+                "A ray stops once p falls to this (0.5: only possibly-occupied cells)"),
+      realParam("free_tolerance_m", 0.01, "m", 0.0, 1.0,
+                "A cell sensed free this far behind the surface ends the ray (nearer ones are "
+                "skipped as noise)"),
+      priors::ruleParam(),
+  };
+}
+
+OcclusionPrior::OcclusionPrior(const ParamSet& params)
+    : decay_per_m_(params.real("decay_per_m")),
+      max_depth_m_(params.real("max_depth_m")),
+      min_p_(params.real("min_p")),
+      free_tolerance_m_(params.real("free_tolerance_m")),
+      rule_(priors::parseRule(params.string("rule"))) {}
+
+double OcclusionPrior::decay(double p0, double decay_per_m, double x_m) {
+  return p0 * std::exp(-decay_per_m * x_m);
+}
+
+PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmentation& scene,
+                                 OccupancyMap& map) const {
+  PriorStats stats;
+  const Vec3 origin = frame.origin_world();
+  if (!origin.allFinite()) return stats;
+  const auto tree_ptr = map.tree();
+  const octomap::OcTree& tree = *tree_ptr;
+
+  // Sensed surface cells of the objects, each with the mean of its points.
+  struct Acc {
+    Vec3 sum = Vec3::Zero();
+    int n = 0;
+  };
+  std::unordered_map<CellKey, Acc, CellKey::KeyHash> surface;
+  for (const auto& object : scene.object_pixels)
+    for (int i : object) {
+      Vec3 p;
+      CellKey k;
+      if (!priors::pixelWorld(frame, i, &p) || !map.keyOf(p, &k)) continue;
+      Acc& a = surface[k];
+      a.sum += p;
+      ++a.n;
+    }
+
+  std::vector<std::pair<CellKey, double>> cells;
+  octomap::KeyRay ray;
+  for (const auto& [key, acc] : surface) {
+    const priors::CellState s0 = priors::cellState(tree, key);
+    if (s0.sensed != Sensed::occupied) continue;  // the scan did not keep this cell occupied
+    const Vec3 p = acc.sum / acc.n;
+    Vec3 d = p - origin;
+    if (d.norm() < 1e-9) continue;
+    d.normalize();
+    // Length behind the surface: to the table plane (if the ray descends towards it), capped.
+    double length = max_depth_m_;
+    if (scene.table_found) {
+      const double h = scene.table.height(p), down = -scene.table.normal.dot(d);
+      if (h <= 0) continue;  // the point is on or under the table
+      if (down > 1e-9) length = std::min(length, h / down);
+    }
+    if (!(length > 0)) continue;
+    const Vec3 end = p + length * d;
+    if (!tree.computeRayKeys(priors::toOcto(p), priors::toOcto(end), ray)) continue;
+    ++stats.rays;
+    Vec3 start = p;
+    double p0 = s0.p;
+    for (const auto& k : ray) {
+      if (k == key) continue;
+      const Vec3 c = map.centreOf(k);
+      if (scene.table_found && scene.table.height(c) < 0) break;  // truncated at the table
+      const double x = std::max(0.0, (c - start).dot(d));
+      const priors::CellState s = priors::cellState(tree, k);
+      if (surface.count(k) &&
+          s.sensed == Sensed::occupied) {  // another surface of this frame: restart
+        start = p + (c - p).dot(d) * d;
+        p0 = s.p;
+        continue;
+      }
+      if (s.sensed == Sensed::free) {
+        if (x > free_tolerance_m_) break;
+        continue;
+      }
+      const double q = decay(p0, decay_per_m_, x);
+      if (q <= min_p_) break;
+      cells.emplace_back(k, q);
+    }
+  }
+  stats.cells_written = cells.empty() ? 0 : map.applyPrior(cells, rule_);
+  return stats;
+}
+
+}  // namespace pretouch::plugins

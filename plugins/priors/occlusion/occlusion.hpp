@@ -1,0 +1,44 @@
+#pragma once
+
+#include "pretouch/plugin/shape_prior.hpp"
+
+namespace pretouch::plugins {
+
+/// The occlusion prior (the paper's Section IV-B): an object seen from one side most likely
+/// continues behind its visible surface. Behind each sensed object cell, along the ray from the
+/// sensor, a cell at distance x gets p = p0 exp(-decay_per_m x), p0 the occupancy the sensor
+/// gave the surface cell. A ray stops at the table plane, at `max_depth_m`, where p falls to
+/// `min_p`, and at a cell the sensor saw free more than `free_tolerance_m` behind the surface
+/// (the object does not extend there). When a ray meets another sensed occupied cell, x and p0
+/// restart there.
+///
+/// How it combines with the sensor (`rule`):
+///  - `set` (default, the paper): a cell takes p unless the sensor's value is further from 0.5.
+///    Unknown cells become p; sensed occupied cells keep theirs.
+///  - `add_log_odds` (the authors' later code): l += logit(p), clamped; repeated frames add up.
+/// Under both rules cells the sensor saw free are never written, so a prior never raises a free
+/// cell above 0.5 (the ShapePrior contract), even where sensor noise scattered free cells just
+/// behind the surface.
+///
+/// One ray per sensed surface cell (through the mean of its points), not one per pixel.
+/// Immutable after construction; apply() is const and reentrant.
+class OcclusionPrior final : public ShapePrior {
+ public:
+  explicit OcclusionPrior(const ParamSet& params);
+  static ParamSchema schema();
+
+  PriorStats apply(const DepthFrame& frame, const TabletopSegmentation& scene,
+                   OccupancyMap& map) const override;
+
+  /// p0 exp(-decay x): with the paper's p0 = 1 and 4 /m, p = 0.5 at x = ln 2 / 4 = 0.173 m.
+  static double decay(double p0, double decay_per_m, double x_m);
+
+ private:
+  double decay_per_m_;
+  double max_depth_m_;
+  double min_p_;
+  double free_tolerance_m_;
+  PriorRule rule_;
+};
+
+}  // namespace pretouch::plugins

@@ -1,0 +1,147 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "pretouch/perception/tabletop.hpp"
+#include "synthetic_scene.hpp"
+#include "transparency.hpp"
+
+using namespace pretouch;
+using pretouch::plugins::TransparencyPrior;
+
+namespace {
+
+TransparencyPrior makePrior(const std::string& rule = "set") {
+  ParamSet p = ParamSet::defaults(TransparencyPrior::schema());
+  p.set("rule", rule);
+  return TransparencyPrior(p);
+}
+
+// A glass body on an opaque base (a coffee press in boxes).
+const Box kBase{Vec3(0.77, -0.04, 0.75), Vec3(0.85, 0.04, 0.78)};
+const Box kBody{Vec3(0.77, -0.04, 0.78), Vec3(0.85, 0.04, 0.90)};
+
+struct Scan {
+  DepthFrame frame;
+  TabletopSegmentation seg;
+  OccupancyMap map;
+};
+
+Scan scanOf(bool transparent_body) {
+  test::SyntheticScene scene;
+  scene.add(kBase, false);
+  scene.add(kBody, transparent_body);
+  Scan s;
+  s.frame = test::renderFrame(scene, test::tabletopCamera(), test::kinectIntrinsics(320), 1.0, 11);
+  test::referenceIntegrate(s.frame, test::tabletopWorkspace(), s.map);
+  TabletopParams tp;
+  tp.min_object_points = 130 / 4;  // a quarter of the Kinect's pixels
+  s.seg = segmentTabletop(s.frame, tp);
+  return s;
+}
+
+bool rayHitsBox(const Vec3& o, const Vec3& target, const Box& b) {
+  const Vec3 d = target - o;
+  double t0 = 0, t1 = 1;
+  for (int a = 0; a < 3; ++a) {
+    double ta = (b.min_m[a] - o[a]) / d[a], tb = (b.max_m[a] - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
+
+}  // namespace
+
+TEST(TransparencyPrior, ShadowLiesBehindTheGlassAsSeenFromTheSensor) {
+  const Scan s = scanOf(true);
+  ASSERT_TRUE(s.seg.table_found);
+  const auto shadows = makePrior().findShadows(s.frame, s.seg, 0.005);
+  ASSERT_FALSE(shadows.empty());
+  Box grown = kBody;
+  grown.min_m -= Vec3::Constant(0.005), grown.max_m += Vec3::Constant(0.005);
+  std::size_t n = 0, behind = 0;
+  for (const auto& c : shadows)
+    for (const auto& g : c) {
+      ++n;
+      behind += rayHitsBox(s.frame.origin_world(), g, grown) ? 1 : 0;
+      EXPECT_NEAR(g.z(), 0.75, 0.01) << "shadow points lie on the table plane";
+    }
+  EXPECT_GT(n, 50u);
+  EXPECT_GT(static_cast<double>(behind) / n, 0.95);
+}
+
+TEST(TransparencyPrior, OpaqueObjectCastsNoShadowAndGetsNothing) {
+  Scan s = scanOf(false);
+  EXPECT_TRUE(makePrior().findShadows(s.frame, s.seg, 0.005).empty());
+  EXPECT_EQ(makePrior().apply(s.frame, s.seg, s.map).cells_written, 0u);
+}
+
+TEST(TransparencyPrior, MarksTheGlassAboveTheOpaqueBase) {
+  Scan s = scanOf(true);
+  const auto inside = test::cellCentresInside(kBody, 0.005);
+  const double before = test::fractionAbove(s.map, inside);
+  std::vector<Vec3> free_cells;
+  const auto tree = s.map.tree();
+  for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it)
+    if (it->getOccupancy() < 0.5) free_cells.emplace_back(it.getX(), it.getY(), it.getZ());
+  const ProbabilisticCloud cloud_before = s.map.probabilisticCloud();
+
+  const auto stats = makePrior().apply(s.frame, s.seg, s.map);
+  const double after = test::fractionAbove(s.map, inside);
+  std::cout << "glass body cells with p > 0.5: sensor " << before << ", with transparency prior "
+            << after << " (" << stats.rays << " rays, " << stats.cells_written << " cells)\n";
+  EXPECT_EQ(before, 0.0) << "the sensor sees nothing of the glass";
+  EXPECT_GT(stats.cells_written, 30u);
+  EXPECT_GT(after, 0.02);
+
+  // The inferred cells (p below the sensor's 0.7) are the glass: inside the body, over the base.
+  Box grown = kBody;
+  grown.min_m -= Vec3::Constant(0.0051), grown.max_m += Vec3::Constant(0.0051);
+  std::size_t inferred = 0, in_body = 0;
+  for (const auto& p : test::addedCells(s.map, cloud_before, s.map.probabilisticCloud())) {
+    ++inferred;
+    in_body += grown.contains(p.position_m) ? 1 : 0;
+  }
+  EXPECT_GT(inferred, 30u);
+  EXPECT_GT(static_cast<double>(in_body) / inferred, 0.95);
+  for (const auto& c : free_cells)
+    ASSERT_LT(s.map.probability(c), 0.5) << "a sensed free cell was raised";
+}
+
+TEST(TransparencyPrior, RulesCombineAsDocumented) {
+  Scan a = scanOf(true), b = scanOf(true);
+  const auto set = makePrior("set"), add = makePrior("add_log_odds");
+  set.apply(a.frame, a.seg, a.map);
+  add.apply(b.frame, b.seg, b.map);
+  const double mass_b = b.map.probabilisticCloud().mass();
+  EXPECT_EQ(set.apply(a.frame, a.seg, a.map).cells_written, 0u);
+  add.apply(b.frame, b.seg, b.map);
+  EXPECT_GT(b.map.probabilisticCloud().mass(), mass_b);
+}
+
+TEST(TransparencyPrior, BadCloudsAreHandled) {
+  const auto prior = makePrior();
+  OccupancyMap map;
+  DepthFrame empty;
+  EXPECT_EQ(prior.apply(empty, segmentTabletop(empty), map).cells_written, 0u);
+  DepthFrame nan;
+  nan.intrinsics = test::kinectIntrinsics(64);
+  nan.points_camera.assign(64 * 48, Vec3f::Constant(NAN));
+  EXPECT_EQ(prior.apply(nan, segmentTabletop(nan), map).cells_written, 0u);
+  DepthFrame inf = nan;
+  for (auto& p : inf.points_camera) p = Vec3f(INFINITY, NAN, -INFINITY);
+  EXPECT_EQ(prior.apply(inf, segmentTabletop(inf), map).cells_written, 0u);
+  // A segmentation claiming a table and objects with indices outside the frame.
+  TabletopSegmentation bad;
+  bad.table_found = true;
+  bad.table = TablePlane::horizontal(0.75);
+  bad.table_pixels = {-1, 99999999};
+  bad.object_pixels = {{-3, 1 << 30}};
+  EXPECT_EQ(prior.apply(nan, bad, map).cells_written, 0u);
+  // An unorganised frame carries no "expected return" information.
+  Scan s = scanOf(true);
+  s.frame.points_camera.pop_back();
+  EXPECT_TRUE(prior.findShadows(s.frame, s.seg, 0.005).empty());
+  EXPECT_EQ(map.knownCells(), 0u);
+}

@@ -1,0 +1,51 @@
+#pragma once
+
+#include "pretouch/plugin/shape_prior.hpp"
+
+namespace pretouch::plugins {
+
+/// The transparency prior (the paper's Section IV-C): a transparent part returns no depth, and
+/// neither does the table behind it, so the table shows a "shadow" with no visible occluder.
+///  1. Shadows: the table plane is resampled on a grid at map resolution over the table's
+///     extent; a grid point is a shadow point when its pixel lies inside the table's image
+///     footprint (table pixels on both sides along its row and its column), is within range, and
+///     has no return. Shadow points are clustered on the grid (`shadow_link_cells`), small
+///     clusters dropped (`min_shadow_cells`).
+///  2. From every sensed occupied object cell (the opaque parts: a base, a cap, a label) a column
+///     of cells rises and falls along the table normal, up to `extent_m`; a cell at distance x
+///     from the occupied cell holds p0 exp(-decay_per_m x), p0 the occupied cell's occupancy.
+///  3. Rays from the sensor to the shadow points: the cells where they cross a column are the
+///     transparent surface, and take that column's p.
+/// A fully transparent object with no opaque part gives no column, so it gets nothing.
+///
+/// How it combines with the sensor (`rule`):
+///  - `set` (default, the paper): a cell takes p unless the sensor's value is further from 0.5.
+///  - `add_log_odds` (the authors' later code): l += logit(p), clamped.
+/// Cells the sensor saw free or occupied are never written (a prior never raises a free cell
+/// above 0.5; occupied cells already say more).
+///
+/// Needs an organised frame (pixels say where returns were expected); an unorganised one gives
+/// nothing. Immutable after construction; apply() is const and reentrant.
+class TransparencyPrior final : public ShapePrior {
+ public:
+  explicit TransparencyPrior(const ParamSet& params);
+  static ParamSchema schema();
+
+  PriorStats apply(const DepthFrame& frame, const TabletopSegmentation& scene,
+                   OccupancyMap& map) const override;
+
+  /// Shadow points on the table plane (world frame) grouped into clusters; exposed for tests.
+  std::vector<std::vector<Vec3>> findShadows(const DepthFrame& frame,
+                                             const TabletopSegmentation& scene,
+                                             double grid_m) const;
+
+ private:
+  double decay_per_m_;
+  double extent_m_;
+  double min_p_;
+  int min_shadow_cells_;
+  int shadow_link_cells_;
+  PriorRule rule_;
+};
+
+}  // namespace pretouch::plugins
