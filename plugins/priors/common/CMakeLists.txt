@@ -9,3 +9,6 @@ add_library(pretouch_priors_testing INTERFACE)
 target_include_directories(pretouch_priors_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing
                                                              ${PROJECT_SOURCE_DIR}/tests/contract)
 target_link_libraries(pretouch_priors_testing INTERFACE pretouch_priors_common)
+
+# Tests of the framework's tabletop segmentation and PCD frames, on these synthetic scenes.
+pretouch_add_plugin_test(test_tabletop SOURCES test_tabletop.cpp LIBRARIES pretouch_priors_testing)

@@ -1,0 +1,138 @@
+// Table and object segmentation and PCD frames (framework/src/perception), on synthetic frames.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "pretouch/core/error.hpp"
+#include "pretouch/perception/tabletop.hpp"
+#include "synthetic_scene.hpp"
+
+using namespace pretouch;
+
+namespace {
+
+std::string tempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("pretouch_tabletop_" + std::to_string(::getpid()) + "_" + name))
+      .string();
+}
+
+DepthFrame twoBoxes(double noise, double table_z = 0.75) {
+  test::SyntheticScene scene(table_z);
+  scene.add(Box{Vec3(0.75, -0.12, table_z), Vec3(0.81, -0.06, table_z + 0.10)}, false);
+  scene.add(Box{Vec3(0.78, 0.05, table_z), Vec3(0.84, 0.11, table_z + 0.15)}, false);
+  return test::renderFrame(scene, test::lookAt(Vec3(0.3, 0.0, table_z + 0.6), Vec3(0.8, 0.0, table_z + 0.03)),
+                           test::kinectIntrinsics(640), noise, 21);
+}
+
+}  // namespace
+
+TEST(Tabletop, FindsTheTableHeightOnANoisyFrame) {
+  for (const double z : {0.72, 0.75, 0.81}) {
+    const DepthFrame f = twoBoxes(1.5, z);  // 1.5 x the Kinect's axial noise
+    const TabletopSegmentation s = segmentTabletop(f);
+    ASSERT_TRUE(s.table_found);
+    EXPECT_NEAR(-s.table.offset_m, z, 0.01);
+    EXPECT_NEAR(s.table.height(Vec3(0.8, 0.0, z)), 0.0, 0.01);
+    EXPECT_GT(s.table.normal.z(), std::cos(0.02));
+    EXPECT_GT(s.table_pixels.size(), 100000u);
+  }
+}
+
+TEST(Tabletop, SeparatesTwoObjects) {
+  const DepthFrame f = twoBoxes(1.0);
+  const TabletopSegmentation s = segmentTabletop(f);
+  ASSERT_EQ(s.object_pixels.size(), 2u);
+  // The taller box (y > 0) shows more pixels and comes first; every pixel is on its own side.
+  for (std::size_t o = 0; o < 2; ++o)
+    for (int i : s.object_pixels[o]) {
+      const Vec3 w = f.world_T_camera * f.points_camera[i].cast<double>();
+      ASSERT_EQ(w.y() > 0, o == 0) << "object " << o;
+      ASSERT_GT(s.table.height(w), 0.009);
+    }
+}
+
+TEST(Tabletop, NoTableInEmptyOrBrokenFrames) {
+  DepthFrame empty;
+  EXPECT_FALSE(segmentTabletop(empty).table_found);
+  DepthFrame nan;
+  nan.points_camera.assign(640 * 480, Vec3f::Constant(NAN));
+  EXPECT_FALSE(segmentTabletop(nan).table_found);
+  DepthFrame inf = nan;
+  for (auto& p : inf.points_camera) p = Vec3f(INFINITY, 0, 1);
+  EXPECT_FALSE(segmentTabletop(inf).table_found);
+  // A wall facing the camera is not a table.
+  DepthFrame wall = nan;
+  wall.world_T_camera = test::lookAt(Vec3(0, 0, 1), Vec3(1, 0, 1));
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) wall.points_camera[v * 640 + u] = Vec3f((u - 320) / 525.f, (v - 240) / 525.f, 1.0f);
+  EXPECT_FALSE(segmentTabletop(wall).table_found);
+}
+
+TEST(TabletopPcd, OrganisedRoundTripKeepsPixelsAndCamera) {
+  const DepthFrame f = twoBoxes(1.0);
+  const std::string path = tempPath("organised.pcd");
+  saveDepthFramePcd(f, path);
+  const DepthFrame g = loadDepthFramePcd(path, f.origin_world());
+  std::filesystem::remove(path);
+  ASSERT_TRUE(g.organised());
+  ASSERT_EQ(g.intrinsics.width_px, 640);
+  EXPECT_NEAR(g.intrinsics.fx_px, 525.0, 1.0);
+  EXPECT_NEAR(g.intrinsics.cx_px, f.intrinsics.cx_px, 1.0);
+  EXPECT_LT((g.world_T_camera.linear() - f.world_T_camera.linear()).norm(), 1e-3);
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < f.points_camera.size(); ++i) {
+    ASSERT_EQ(f.points_camera[i].allFinite(), g.points_camera[i].allFinite()) << "pixel " << i;
+    if (f.points_camera[i].allFinite())
+      same += (f.world_T_camera * f.points_camera[i].cast<double>() - g.world_T_camera * g.points_camera[i].cast<double>())
+                          .norm() < 1e-4;
+  }
+  EXPECT_EQ(same, f.validCount());
+  EXPECT_NEAR(-segmentTabletop(g).table.offset_m, 0.75, 0.01);
+}
+
+TEST(TabletopPcd, UnorganisedCloudIsProjectedIntoAVirtualCamera) {
+  const DepthFrame f = twoBoxes(0.0);
+  const std::string path = tempPath("flat.pcd");
+  std::ofstream out(path);
+  const auto pts = f.validPointsWorld();
+  out << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " << pts.size() / 7
+      << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << pts.size() / 7 << "\nDATA ascii\n";
+  for (std::size_t i = 0; i + 7 <= pts.size(); i += 7) out << pts[i].x() << " " << pts[i].y() << " " << pts[i].z() << "\n";
+  out.close();
+  const DepthFrame g = loadDepthFramePcd(path, f.origin_world());
+  std::filesystem::remove(path);
+  EXPECT_TRUE(g.organised());
+  EXPECT_GT(g.validCount(), pts.size() / 7 * 8 / 10);  // few points share a pixel
+  const auto s = segmentTabletop(g);
+  ASSERT_TRUE(s.table_found);
+  EXPECT_NEAR(-s.table.offset_m, 0.75, 0.01);
+}
+
+TEST(TabletopPcd, BadFilesGiveClearErrors) {
+  auto expectError = [](const std::string& path, const std::string& needle) {
+    try {
+      loadDepthFramePcd(path, Vec3(0, 0, 1));
+      ADD_FAILURE() << path << ": no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expectError(tempPath("missing.pcd"), "no such file");
+  const std::string garbage = tempPath("garbage.pcd");
+  std::ofstream(garbage) << "this is not a point cloud\n";
+  expectError(garbage, "not a readable PCD");
+  const std::string nofields = tempPath("nofields.pcd");
+  std::ofstream(nofields) << "VERSION 0.7\nFIELDS a b c\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                             "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  expectError(nofields, "no x, y, z");
+  const std::string allnan = tempPath("nan.pcd");
+  std::ofstream(allnan) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+                           "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\nnan nan nan\nnan nan nan\n";
+  expectError(allnan, "no finite point");
+  const std::string behind = tempPath("behind.pcd");
+  std::ofstream(behind) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+                           "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n0 0 1\n";
+  expectError(behind, "centred on the sensor origin");
+  for (const auto& p : {garbage, nofields, allnan, behind}) std::filesystem::remove(p);
+}
