@@ -29,3 +29,8 @@ loop:
   best_effort_grasp: false
   probe_backoff_m: 0.05
   probe_overshoot_m: 0.02
+
+# Shape priors, applied in this order after the depth model (Section IV; decay 4.0 /m each).
+priors:
+  - name: occlusion
+  - name: transparency

@@ -26,6 +26,7 @@ struct PluginOptions {
 /// Each subcommand registers itself; `run` holds its exit code once CLI11 has parsed.
 void addPluginsCommand(CLI::App& app, int& exit_code);
 void addValidateCommand(CLI::App& app, int& exit_code);
+void addPerceiveCommand(CLI::App& app, int& exit_code);
 
 /// Prints every diagnostic of a ConfigError, one per line, to stderr.
 void printDiagnostics(const ConfigError& e);

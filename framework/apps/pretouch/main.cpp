@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   int exit_code = kExitOk;
   addPluginsCommand(app, exit_code);
   addValidateCommand(app, exit_code);
+  addPerceiveCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
