@@ -12,3 +12,10 @@ target_link_libraries(pretouch_priors_testing INTERFACE pretouch_priors_common)
 
 # Tests of the framework's tabletop segmentation and PCD frames, on these synthetic scenes.
 pretouch_add_plugin_test(test_tabletop SOURCES test_tabletop.cpp LIBRARIES pretouch_priors_testing)
+
+# The issue's scene check on the simulated world; skips itself when sim or kinect is missing.
+pretouch_add_plugin_test(test_scene_priors SOURCES test_scene_priors.cpp LIBRARIES pretouch_priors_common)
+if(TARGET test_scene_priors)
+  target_compile_definitions(test_scene_priors PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(test_scene_priors pretouch_occlusion pretouch_transparency)
+endif()

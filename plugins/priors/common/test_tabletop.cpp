@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 #include "pretouch/core/error.hpp"
 #include "pretouch/perception/tabletop.hpp"
 #include "synthetic_scene.hpp"
@@ -13,7 +15,8 @@ using namespace pretouch;
 namespace {
 
 std::string tempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("pretouch_tabletop_" + std::to_string(::getpid()) + "_" + name))
+  return (std::filesystem::temp_directory_path() /
+          ("pretouch_tabletop_" + std::to_string(::getpid()) + "_" + name))
       .string();
 }
 
@@ -21,8 +24,9 @@ DepthFrame twoBoxes(double noise, double table_z = 0.75) {
   test::SyntheticScene scene(table_z);
   scene.add(Box{Vec3(0.75, -0.12, table_z), Vec3(0.81, -0.06, table_z + 0.10)}, false);
   scene.add(Box{Vec3(0.78, 0.05, table_z), Vec3(0.84, 0.11, table_z + 0.15)}, false);
-  return test::renderFrame(scene, test::lookAt(Vec3(0.3, 0.0, table_z + 0.6), Vec3(0.8, 0.0, table_z + 0.03)),
-                           test::kinectIntrinsics(640), noise, 21);
+  return test::renderFrame(
+      scene, test::lookAt(Vec3(0.3, 0.0, table_z + 0.6), Vec3(0.8, 0.0, table_z + 0.03)),
+      test::kinectIntrinsics(640), noise, 21);
 }
 
 }  // namespace
@@ -65,7 +69,8 @@ TEST(Tabletop, NoTableInEmptyOrBrokenFrames) {
   DepthFrame wall = nan;
   wall.world_T_camera = test::lookAt(Vec3(0, 0, 1), Vec3(1, 0, 1));
   for (int v = 0; v < 480; ++v)
-    for (int u = 0; u < 640; ++u) wall.points_camera[v * 640 + u] = Vec3f((u - 320) / 525.f, (v - 240) / 525.f, 1.0f);
+    for (int u = 0; u < 640; ++u)
+      wall.points_camera[v * 640 + u] = Vec3f((u - 320) / 525.f, (v - 240) / 525.f, 1.0f);
   EXPECT_FALSE(segmentTabletop(wall).table_found);
 }
 
@@ -84,8 +89,9 @@ TEST(TabletopPcd, OrganisedRoundTripKeepsPixelsAndCamera) {
   for (std::size_t i = 0; i < f.points_camera.size(); ++i) {
     ASSERT_EQ(f.points_camera[i].allFinite(), g.points_camera[i].allFinite()) << "pixel " << i;
     if (f.points_camera[i].allFinite())
-      same += (f.world_T_camera * f.points_camera[i].cast<double>() - g.world_T_camera * g.points_camera[i].cast<double>())
-                          .norm() < 1e-4;
+      same += (f.world_T_camera * f.points_camera[i].cast<double>() -
+               g.world_T_camera * g.points_camera[i].cast<double>())
+                  .norm() < 1e-4;
   }
   EXPECT_EQ(same, f.validCount());
   EXPECT_NEAR(-segmentTabletop(g).table.offset_m, 0.75, 0.01);
@@ -98,7 +104,8 @@ TEST(TabletopPcd, UnorganisedCloudIsProjectedIntoAVirtualCamera) {
   const auto pts = f.validPointsWorld();
   out << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " << pts.size() / 7
       << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << pts.size() / 7 << "\nDATA ascii\n";
-  for (std::size_t i = 0; i + 7 <= pts.size(); i += 7) out << pts[i].x() << " " << pts[i].y() << " " << pts[i].z() << "\n";
+  for (std::size_t i = 0; i + 7 <= pts.size(); i += 7)
+    out << pts[i].x() << " " << pts[i].y() << " " << pts[i].z() << "\n";
   out.close();
   const DepthFrame g = loadDepthFramePcd(path, f.origin_world());
   std::filesystem::remove(path);
@@ -123,16 +130,19 @@ TEST(TabletopPcd, BadFilesGiveClearErrors) {
   std::ofstream(garbage) << "this is not a point cloud\n";
   expectError(garbage, "not a readable PCD");
   const std::string nofields = tempPath("nofields.pcd");
-  std::ofstream(nofields) << "VERSION 0.7\nFIELDS a b c\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
-                             "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  std::ofstream(nofields)
+      << "VERSION 0.7\nFIELDS a b c\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n";
   expectError(nofields, "no x, y, z");
   const std::string allnan = tempPath("nan.pcd");
-  std::ofstream(allnan) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
-                           "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\nnan nan nan\nnan nan nan\n";
+  std::ofstream(allnan)
+      << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\nnan nan nan\nnan nan nan\n";
   expectError(allnan, "no finite point");
   const std::string behind = tempPath("behind.pcd");
-  std::ofstream(behind) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
-                           "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n0 0 1\n";
+  std::ofstream(behind)
+      << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+         "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n0 0 1\n";
   expectError(behind, "centred on the sensor origin");
   for (const auto& p : {garbage, nofields, allnan, behind}) std::filesystem::remove(p);
 }

@@ -1,0 +1,117 @@
+// The coffee press scene through the simulated Kinect: how much of the true object surface the
+// map covers (a true surface cell counts when a p > 0.5 cell lies within one cell of it), with
+// the Kinect model alone and with both priors. Needs the `sim` hardware and `kinect` depth
+// plugins; skips when the build has not got them.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "pretouch/engine/plugin_registry.hpp"
+#include "pretouch/perception/tabletop.hpp"
+#include "pretouch/plugin/depth_sensor.hpp"
+#include "pretouch/plugin/hardware.hpp"
+#include "pretouch/plugin/shape_prior.hpp"
+
+using namespace pretouch;
+
+namespace {
+
+const PluginRegistry& registry() {
+  static PluginRegistry r({PluginRegistry::defaultPluginDir()});
+  return r;
+}
+
+template <class T>
+PluginInstance<T> make(PluginKind kind, const std::string& name, ParamSet params = {}) {
+  const PluginInfo* info = registry().find(kind, name);
+  ParamSet p = ParamSet::defaults(info->schema);
+  for (const auto& [k, v] : params.values()) p.set(k, v);
+  return registry().create<T>(kind, name, p);
+}
+
+/// Fraction of true surface cells (centres within half a cell diagonal of an object surface,
+/// inside `region`) that have a cell with p > 0.5 within one cell.
+double coverage(const GroundTruth& truth, const OccupancyMap& map, const Box& region) {
+  const double r = map.resolution();
+  std::size_t surface = 0, covered = 0;
+  for (double x = region.min_m.x(); x < region.max_m.x(); x += r)
+    for (double y = region.min_m.y(); y < region.max_m.y(); y += r)
+      for (double z = region.min_m.z(); z < region.max_m.z(); z += r) {
+        const Vec3 c(x, y, z);
+        if (truth.distanceToObjects(c) > 0.87 * r) continue;
+        ++surface;
+        bool hit = false;
+        for (int i = -1; i <= 1 && !hit; ++i)
+          for (int j = -1; j <= 1 && !hit; ++j)
+            for (int k = -1; k <= 1 && !hit; ++k)
+              hit = map.probability(c + r * Vec3(i, j, k)) > 0.5;
+        covered += hit;
+      }
+  return surface ? static_cast<double>(covered) / surface : 0.0;
+}
+
+struct SceneRun {
+  double kinect_only = 0, with_priors = 0;
+};
+
+SceneRun runScene(const std::string& scene_file, const Box& region) {
+  ParamSet hp;
+  hp.set("scene", scene_file);
+  auto hw = make<Hardware>(PluginKind::hardware, "sim", hp);
+  auto kinect = make<DepthSensor>(PluginKind::depth_sensor, "kinect");
+  auto occlusion = make<ShapePrior>(PluginKind::shape_prior, "occlusion");
+  auto transparency = make<ShapePrior>(PluginKind::shape_prior, "transparency");
+  HardwareContext ctx;
+  ctx.depth = &kinect.get();
+  ctx.seed = 1;
+  EXPECT_EQ(hw->configure(ctx), HardwareStatus::ok) << hw->lastError();
+  EXPECT_EQ(hw->activate(), HardwareStatus::ok) << hw->lastError();
+  EXPECT_EQ(hw->beginTrial(1), HardwareStatus::ok) << hw->lastError();
+  const DepthFrame frame = hw->captureDepth();
+  const GroundTruth* truth = hw->groundTruth();
+  EXPECT_NE(truth, nullptr);
+  OccupancyMap map;
+  kinect->integrate(frame, Box{}, map);
+  SceneRun out;
+  out.kinect_only = coverage(*truth, map, region);
+  const TabletopSegmentation seg = segmentTabletop(frame);
+  EXPECT_TRUE(seg.table_found);
+  occlusion->apply(frame, seg, map);
+  transparency->apply(frame, seg, map);
+  out.with_priors = coverage(*truth, map, region);
+  hw->deactivate();
+  return out;
+}
+
+std::string sceneFile(const std::string& name) {
+  return (std::filesystem::path(PRETOUCH_SOURCE_DIR) / "configs" / "scenes" / name).string();
+}
+
+bool haveSimAndKinect() {
+  return registry().find(PluginKind::hardware, "sim") &&
+         registry().find(PluginKind::depth_sensor, "kinect");
+}
+
+}  // namespace
+
+TEST(ScenePriors, CoffeePressMostlyCoveredWithPriors) {
+  if (!haveSimAndKinect()) GTEST_SKIP() << "the sim and kinect plugins are not built";
+  const std::string scene = sceneFile("coffee_press.yaml");
+  if (!std::filesystem::exists(scene)) GTEST_SKIP() << scene << " does not exist";
+  // The region of the object above the table: the whole workspace of the default config.
+  const SceneRun r = runScene(scene, Box{Vec3(0.30, -0.40, 0.60), Vec3(1.10, 0.40, 1.10)});
+  std::cout << "coffee press surface cells covered: Kinect alone " << r.kinect_only
+            << ", with priors " << r.with_priors << "\n";
+  EXPECT_GT(r.with_priors, 0.5);
+  EXPECT_GT(r.with_priors, r.kinect_only + 0.1);
+}
+
+TEST(ScenePriors, JuiceBottleNeckCovered) {
+  if (!haveSimAndKinect()) GTEST_SKIP() << "the sim and kinect plugins are not built";
+  const std::string scene = sceneFile("juice_bottle.yaml");
+  if (!std::filesystem::exists(scene)) GTEST_SKIP() << scene << " does not exist";
+  const SceneRun r = runScene(scene, Box{Vec3(0.30, -0.40, 0.60), Vec3(1.10, 0.40, 1.10)});
+  std::cout << "juice bottle surface cells covered: Kinect alone " << r.kinect_only
+            << ", with priors " << r.with_priors << "\n";
+  EXPECT_GT(r.with_priors, r.kinect_only);
+}
