@@ -41,3 +41,7 @@ loop:
 
 pretouch_sensor:
   name: seashell
+# Shape priors, applied in this order after the depth model (Section IV; decay 4.0 /m each).
+priors:
+  - name: occlusion
+  - name: transparency

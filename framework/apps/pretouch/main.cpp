@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   addPluginsCommand(app, exit_code);
   addValidateCommand(app, exit_code);
   addRunCommand(app, exit_code);
+  addPerceiveCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
