@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pretouch/perception/tabletop.hpp"
+
 namespace fs = std::filesystem;
 
 namespace pretouch {
@@ -116,8 +118,13 @@ class TrialRunner {
     r_.cells_after_depth = map_.cellsAbove(0.5 + 1e-9);
 
     t = Clock::now();
-    if (!o_.segmenter) throw Error("no tabletop segmentation available in this build");
-    seg_ = o_.segmenter(frame);
+    if (o_.segmenter) {
+      seg_ = o_.segmenter(frame);
+    } else {
+      TabletopParams tp;
+      tp.workspace = c_.workspace;
+      seg_ = segmentTabletop(frame, tp);
+    }
     r_.setup_times.segment_s = since(t);
     if (!seg_.table_found)
       throw Error("no table found in the depth frame; is the camera looking at the table?");
