@@ -2,6 +2,7 @@
 
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <fstream>
 #include <unordered_map>
@@ -57,6 +58,56 @@ std::size_t OccupancyMap::applyScan(const CellKeySet& free, const CellKeySet& oc
   }
   tree_->updateInnerOccupancy();
   return n;
+}
+
+std::size_t OccupancyMap::applyScanCells(const std::vector<ScanCell>& cells) {
+  if (cells.empty()) return 0;
+  octomap::OcTree& t = *tree_;
+  const float l_hit = t.getProbHitLog(), l_miss = t.getProbMissLog();
+  constexpr unsigned kDepth = 16;  // OcTreeKey has 16 bits per axis.
+  if (t.getRoot() == nullptr) {
+    // The root is protected in octomap: a zero update through updateNode creates it (and the
+    // first cell's path, which the loop below then visits like any other).
+    t.updateNode(cells[0].key, 0.0f, true);
+  }
+  // path[d]: the node at depth d on the way to the previous key (path[kDepth] its leaf).
+  std::array<octomap::OcTreeNode*, kDepth + 1> path{};
+  std::array<bool, kDepth + 1> just_created{};
+  path[0] = t.getRoot();
+  bool have_prev = false;
+  CellKey prev;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const CellKey& k = cells[i].key;
+    unsigned shared = 0;  // Depth of the deepest node shared with the previous key's path.
+    if (have_prev) {
+      const unsigned diff = static_cast<unsigned>((k[0] ^ prev[0]) | (k[1] ^ prev[1]) | (k[2] ^ prev[2])) & 0xffffu;
+      shared = diff == 0 ? kDepth : static_cast<unsigned>(__builtin_clz(diff)) - 16u;
+      // Leaving the subtrees below `shared`: refresh their inner nodes bottom-up.
+      for (unsigned d = kDepth - 1; d > shared; --d) path[d]->updateOccupancyChildren();
+    }
+    // Descend as octomap's updateNodeRecurs does: create missing children, expand pruned nodes.
+    for (unsigned d = shared; d < kDepth; ++d) {
+      octomap::OcTreeNode* node = path[d];
+      const unsigned bit = kDepth - 1 - d;
+      const unsigned pos = ((k[0] >> bit) & 1u) | (((k[1] >> bit) & 1u) << 1) | (((k[2] >> bit) & 1u) << 2);
+      bool created = false;
+      if (!t.nodeChildExists(node, pos)) {
+        if (!t.nodeHasChildren(node) && !just_created[d]) {
+          t.expandNode(node);
+        } else {
+          t.createNodeChild(node, pos);
+          created = true;
+        }
+      }
+      path[d + 1] = t.getNodeChild(node, pos);
+      just_created[d + 1] = created;
+    }
+    t.updateNodeLogOdds(path[kDepth], cells[i].occupied ? l_hit : l_miss);
+    prev = k;
+    have_prev = true;
+  }
+  for (int d = static_cast<int>(kDepth) - 1; d >= 0; --d) path[d]->updateOccupancyChildren();
+  return cells.size();
 }
 
 namespace {

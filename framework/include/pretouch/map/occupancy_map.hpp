@@ -42,6 +42,12 @@ using CellKey = octomap::OcTreeKey;
 /// A set of cells (std::unordered_set: OctoMap's own KeySet is a tr1 set without initializer lists).
 using CellKeySet = std::unordered_set<octomap::OcTreeKey, octomap::OcTreeKey::KeyHash>;
 
+/// One cell of a bulk scan update: a hit (occupied) or a miss.
+struct ScanCell {
+  CellKey key;
+  bool occupied = false;
+};
+
 /// The probabilistic occupancy grid of the scene over `octomap::OcTree`. Cells nobody has written
 /// are unknown (p = 0.5). Not thread-safe for writes; const methods may run concurrently while
 /// nobody writes. Move-only (the tree can be large).
@@ -67,6 +73,14 @@ class PRETOUCH_API OccupancyMap {
   /// `occupied` gets a miss (occupied wins, as in OctoMap's insertPointCloud). Returns the number
   /// of cells updated.
   std::size_t applyScan(const CellKeySet& free, const CellKeySet& occupied);
+  /// The same update as applyScan, for callers that have already made the cells unique and
+  /// resolved occupied-over-free (a depth sensor's ray caster): each key must appear at most
+  /// once (a repeated key is updated twice). Any order is correct; keys in Morton (octree
+  /// depth-first) order are fastest, because the descent from the root is shared with the
+  /// previous key and only the inner nodes on the touched paths are refreshed (no pass over the
+  /// whole tree). Leaf values equal those of octomap's updateNode with the map's p_hit / p_miss
+  /// and clamping. Returns the number of cells updated.
+  std::size_t applyScanCells(const std::vector<ScanCell>& cells);
   /// One update with an explicit inverse-model probability per cell (pretouch sensors): each
   /// key's log-odds moves by logit(p), clamped. Keys repeated in the list are applied once, with
   /// the probability furthest from 0.5.

@@ -1,0 +1,2 @@
+add_executable(bench_kinect bench_kinect.cpp)
+target_link_libraries(bench_kinect PRIVATE pretouch_kinect_core benchmark::benchmark)

@@ -1,0 +1,426 @@
+// The inverse model: OctoMap's beam model (insertPointCloud with discretize = true), computed
+// on a cropped key box with per-thread bit marks instead of hash sets.
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <limits>
+#include <thread>
+#include <vector>
+
+#include "pretouch/core/error.hpp"
+#include "pretouch/kinect/kinect_sensor.hpp"
+
+namespace pretouch::kinect {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Spreads 3 bits to positions 0, 3, 6 (Morton interleave, x lowest as in octomap's child index).
+constexpr unsigned spread3(unsigned v) { return (v & 1u) | ((v & 2u) << 2) | ((v & 4u) << 4); }
+std::uint64_t spread13(std::uint64_t v) {
+  std::uint64_t out = 0;
+  for (unsigned b = 0; b < 13; ++b) out |= ((v >> b) & 1u) << (3 * b);
+  return out;
+}
+
+struct KeyBox {
+  std::array<int, 3> lo{}, hi{};  // inclusive key ranges
+  bool contains(const CellKey& k) const {
+    return k[0] >= lo[0] && k[0] <= hi[0] && k[1] >= lo[1] && k[1] <= hi[1] && k[2] >= lo[2] && k[2] <= hi[2];
+  }
+};
+
+// 8 x 8 x 8 cells; bit i of the 512 is the cell whose local Morton code is i.
+struct Block {
+  std::array<std::uint64_t, 8> free{};
+  std::array<std::uint64_t, 8> occupied{};
+};
+
+// One thread's cell marks over the key box: a dense index of blocks, blocks made on demand.
+class Marks {
+ public:
+  Marks(const std::array<int, 3>& block_lo, const std::array<int, 3>& blocks_n)
+      : lo_(block_lo), n_(blocks_n),
+        index_(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1) {}
+
+  void mark(const CellKey& k, bool occupied) {
+    const std::size_t e = entry((k[0] >> 3) - lo_[0], (k[1] >> 3) - lo_[1], (k[2] >> 3) - lo_[2]);
+    int& b = index_[e];
+    if (b < 0) {
+      b = static_cast<int>(blocks_.size());
+      blocks_.emplace_back();
+    }
+    const unsigned m = spread3(k[0] & 7u) | (spread3(k[1] & 7u) << 1) | (spread3(k[2] & 7u) << 2);
+    (occupied ? blocks_[b].occupied : blocks_[b].free)[m >> 6] |= std::uint64_t(1) << (m & 63u);
+  }
+  std::size_t entry(int bx, int by, int bz) const {
+    return static_cast<std::size_t>(bx) + static_cast<std::size_t>(n_[0]) * (by + static_cast<std::size_t>(n_[1]) * bz);
+  }
+  std::vector<int>& index() { return index_; }
+  std::vector<Block>& blocks() { return blocks_; }
+
+ private:
+  std::array<int, 3> lo_, n_;
+  std::vector<int> index_;
+  std::vector<Block> blocks_;
+};
+
+struct RayEnd {
+  octomap::point3d end;  // cell centre of the endpoint, or the max-range end
+  bool occupied_end = false;
+};
+
+// Runs fn(t) on `threads` threads (t = 0 on the caller's), rethrowing the first exception.
+template <class Fn>
+void parallel(int threads, Fn fn) {
+  std::vector<std::exception_ptr> errors(threads);
+  auto guarded = [&](int t) {
+    try {
+      fn(t);
+    } catch (...) {
+      errors[t] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(guarded, t);
+  guarded(0);
+  for (auto& th : pool) th.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+// Ray walker with octomap's computeRayKeys semantics (Amanatides-Woo on the tree's float
+// coordinates), started at the entry into the clip box instead of at the origin.
+class Walker {
+ public:
+  Walker(const octomap::OcTree& tree, const octomap::point3d& origin, bool origin_ok, const KeyBox& box)
+      : tree_(tree), origin_(origin), origin_ok_(origin_ok), box_(box) {
+    if (origin_ok_) key_origin_ = tree.coordToKey(origin);
+    const double res = tree.getResolution();
+    for (int i = 0; i < 3; ++i) {
+      // The key box's outer faces, one cell further out so that rounding at the entry point
+      // cannot drop a cell of the box.
+      lo_[i] = tree.keyToCoord(static_cast<octomap::key_type>(box.lo[i])) - 1.5 * res;
+      hi_[i] = tree.keyToCoord(static_cast<octomap::key_type>(box.hi[i])) + 1.5 * res;
+    }
+  }
+
+  template <class Emit>
+  void walk(const octomap::point3d& end, Emit emit) const {
+    if (!origin_ok_) return;
+    CellKey key_end;
+    if (!tree_.coordToKeyChecked(end, key_end)) return;
+    if (key_origin_ == key_end) return;
+    octomap::point3d direction = end - origin_;
+    const float length = static_cast<float>(direction.norm());
+    direction /= length;
+
+    // Slab clipping of [0, length] against the clip box.
+    double t0 = 0.0, t1 = length;
+    for (int i = 0; i < 3; ++i) {
+      const double o = origin_(i), d = direction(i);
+      if (d == 0.0) {
+        if (o < lo_[i] || o > hi_[i]) return;
+        continue;
+      }
+      double ta = (lo_[i] - o) / d, tb = (hi_[i] - o) / d;
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      if (t0 > t1) return;
+    }
+
+    const double res = tree_.getResolution();
+    CellKey current = key_origin_;
+    if (t0 > 0.0) {
+      const double p[3] = {origin_(0) + t0 * direction(0), origin_(1) + t0 * direction(1), origin_(2) + t0 * direction(2)};
+      if (!tree_.coordToKeyChecked(p[0], p[1], p[2], current)) return;
+    }
+    int step[3];
+    double t_max[3], t_delta[3];
+    for (int i = 0; i < 3; ++i) {
+      const float d = direction(i);
+      step[i] = d > 0.0f ? 1 : (d < 0.0f ? -1 : 0);
+      if (step[i] != 0) {
+        double border = tree_.keyToCoord(current[i]);
+        border += static_cast<float>(step[i] * res * 0.5);
+        t_max[i] = (border - origin_(i)) / d;
+        t_delta[i] = res / std::fabs(d);
+      } else {
+        t_max[i] = std::numeric_limits<double>::max();
+        t_delta[i] = std::numeric_limits<double>::max();
+      }
+    }
+    if (t0 > 0.0) {
+      // A cell entered mid-ray: octomap adds it unless it is the end cell or ends past the ray.
+      if (current == key_end) return;
+      if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return;
+    }
+    if (box_.contains(current)) emit(current);
+    for (;;) {
+      unsigned dim;
+      if (t_max[0] < t_max[1])
+        dim = t_max[0] < t_max[2] ? 0 : 2;
+      else
+        dim = t_max[1] < t_max[2] ? 1 : 2;
+      const double t_enter = t_max[dim];
+      current[dim] = static_cast<octomap::key_type>(current[dim] + step[dim]);
+      t_max[dim] += t_delta[dim];
+      if (current == key_end) return;
+      if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return;
+      if (t_enter > t1) return;  // left the clip box
+      if (box_.contains(current)) emit(current);
+    }
+  }
+
+ private:
+  const octomap::OcTree& tree_;
+  octomap::point3d origin_;
+  bool origin_ok_;
+  CellKey key_origin_;
+  KeyBox box_;
+  double lo_[3], hi_[3];
+};
+
+bool isEmptyBox(const Box& b) { return b.min_m == b.max_m; }
+
+}  // namespace
+
+octomap::point3d sensorOriginWorld(const DepthFrame& frame) {
+  const Vec3 o = frame.origin_world();
+  return octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z()));
+}
+
+namespace {
+// The one place a camera point becomes a world point, shared by worldPoints() and integrate().
+inline bool toWorld(const Pose& T, const Vec3f& pc, octomap::point3d* out) {
+  if (!pc.allFinite() || !(pc.z() > 0.0f)) return false;
+  const Vec3 w = T * pc.cast<double>();
+  *out = octomap::point3d(static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(w.z()));
+  return std::isfinite((*out)(0)) && std::isfinite((*out)(1)) && std::isfinite((*out)(2));
+}
+}  // namespace
+
+octomap::Pointcloud worldPoints(const DepthFrame& frame) {
+  octomap::Pointcloud cloud;
+  cloud.reserve(frame.points_camera.size());
+  octomap::point3d p;
+  for (const auto& pc : frame.points_camera)
+    if (toWorld(frame.world_T_camera, pc, &p)) cloud.push_back(p);
+  return cloud;
+}
+
+ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_world, OccupancyMap& map,
+                                  IntegrateTimings* timings) const {
+  ScanStats stats;
+  stats.points_in = frame.points_camera.size();
+  if (frame.points_camera.empty()) return stats;
+  if (!frame.world_T_camera.matrix().allFinite())
+    throw Error("kinect integrate: the frame's camera pose is not finite; check the capture's pose");
+  const bool crop = !isEmptyBox(workspace_world);
+  if (crop && !((workspace_world.min_m.array() <= workspace_world.max_m.array()).all() &&
+                workspace_world.min_m.allFinite() && workspace_world.max_m.allFinite()))
+    throw Error("kinect integrate: the workspace box needs finite min_m <= max_m on every axis "
+                "(or min_m == max_m for no crop)");
+
+  const auto t_start = Clock::now();
+  const octomap::OcTree& tree = *map.tree();
+  const double maxrange = options_.integration_max_range_m;
+  const int threads = std::max(1, options_.threads);
+  const octomap::point3d origin = sensorOriginWorld(frame);
+  CellKey key_origin;
+  const bool origin_ok = tree.coordToKeyChecked(origin, key_origin);
+
+  // ---- pass 1: endpoints to cell centres, roughly unique (a lossy cache per thread: a
+  // repeated endpoint only costs a repeated ray, never a different result) ----
+  struct Part {
+    std::vector<RayEnd> ends;
+    std::size_t used = 0;
+    std::array<int, 3> lo{{1 << 30, 1 << 30, 1 << 30}}, hi{{-1, -1, -1}};
+  };
+  std::vector<Part> parts(threads);
+  const std::size_t n = frame.points_camera.size();
+  parallel(threads, [&](int t) {
+    Part& part = parts[t];
+    const std::size_t begin = n * t / threads, end = n * (t + 1) / threads;
+    constexpr std::size_t kCache = 1 << 14;
+    std::vector<std::uint64_t> cache(kCache, ~std::uint64_t(0));
+    part.ends.reserve((end - begin) / 4);
+    octomap::point3d p;
+    for (std::size_t i = begin; i < end; ++i) {
+      if (!toWorld(frame.world_T_camera, frame.points_camera[i], &p)) continue;
+      CellKey k;
+      if (!tree.coordToKeyChecked(p, k)) continue;
+      const std::uint64_t packed = std::uint64_t(k[0]) | (std::uint64_t(k[1]) << 16) | (std::uint64_t(k[2]) << 32);
+      std::uint64_t& slot = cache[(packed * 0x9e3779b97f4a7c15ULL) >> 50];
+      if (slot == packed) continue;
+      slot = packed;
+      RayEnd r;
+      const octomap::point3d centre = tree.keyToCoord(k);
+      if (maxrange < 0.0 || (centre - origin).norm() <= maxrange) {
+        r.end = centre;
+        r.occupied_end = true;
+      } else {
+        const octomap::point3d direction = (centre - origin).normalized();
+        r.end = origin + direction * static_cast<float>(maxrange);
+      }
+      part.ends.push_back(r);
+      if (!crop) {
+        CellKey ke;
+        if (tree.coordToKeyChecked(r.end, ke))
+          for (int a = 0; a < 3; ++a) part.lo[a] = std::min<int>(part.lo[a], ke[a]), part.hi[a] = std::max<int>(part.hi[a], ke[a]);
+      }
+    }
+  });
+  std::vector<RayEnd> ends;
+  {
+    std::size_t total = 0;
+    for (auto& p : parts) total += p.ends.size();
+    ends.reserve(total);
+    for (auto& p : parts) ends.insert(ends.end(), p.ends.begin(), p.ends.end());
+  }
+
+  // ---- the key box ----
+  KeyBox box;
+  if (crop) {
+    CellKey a, b;
+    auto clampKey = [&](const Vec3& x, CellKey* k) {
+      const Vec3 lim = Vec3::Constant(tree.getNodeSize(0) / 2.0 * 0.999999);
+      const Vec3 c = x.cwiseMax(-lim).cwiseMin(lim);
+      tree.coordToKeyChecked(c.x(), c.y(), c.z(), *k);
+    };
+    clampKey(workspace_world.min_m, &a);
+    clampKey(workspace_world.max_m, &b);
+    for (int i = 0; i < 3; ++i) box.lo[i] = a[i], box.hi[i] = b[i];
+  } else {
+    box.lo = parts[0].lo;
+    box.hi = parts[0].hi;
+    for (auto& p : parts)
+      for (int a = 0; a < 3; ++a) box.lo[a] = std::min(box.lo[a], p.lo[a]), box.hi[a] = std::max(box.hi[a], p.hi[a]);
+    if (origin_ok)
+      for (int a = 0; a < 3; ++a)
+        box.lo[a] = std::min<int>(box.lo[a], key_origin[a]), box.hi[a] = std::max<int>(box.hi[a], key_origin[a]);
+    if (box.hi[0] < 0) {  // no usable endpoint
+      if (timings) timings->keys_s = secondsSince(t_start);
+      return stats;
+    }
+    for (int a = 0; a < 3; ++a)  // walks may overshoot their end cell by one through rounding
+      box.lo[a] = std::max(box.lo[a] - 1, 0), box.hi[a] = std::min(box.hi[a] + 1, 65535);
+  }
+  std::array<int, 3> block_lo, blocks_n;
+  double block_count = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    block_lo[a] = box.lo[a] >> 3;
+    blocks_n[a] = (box.hi[a] >> 3) - block_lo[a] + 1;
+    block_count *= blocks_n[a];
+  }
+  if (block_count > double(1 << 24))
+    throw Error("kinect integrate: the scan spans " + std::to_string(static_cast<long long>(block_count) * 512) +
+                " cells; give a workspace box or set integration_max_range_m to bound the update");
+
+  // ---- pass 2: ray walks, marks per thread ----
+  std::vector<Marks> marks;
+  marks.reserve(threads);
+  for (int t = 0; t < threads; ++t) marks.emplace_back(block_lo, blocks_n);
+  std::vector<std::size_t> used(threads, 0);
+  const Walker walker(tree, origin, origin_ok, box);
+  parallel(threads, [&](int t) {
+    Marks& m = marks[t];
+    for (std::size_t i = t; i < ends.size(); i += threads) {
+      const RayEnd& r = ends[i];
+      walker.walk(r.end, [&m](const CellKey& k) { m.mark(k, false); });
+      if (r.occupied_end) {
+        CellKey k;
+        if (tree.coordToKeyChecked(r.end, k) && box.contains(k)) {
+          m.mark(k, true);
+          ++used[t];
+        }
+      }
+    }
+  });
+  for (auto u : used) stats.points_used += u;
+  const auto t_keys = Clock::now();
+  if (timings) timings->keys_s = std::chrono::duration<double>(t_keys - t_start).count();
+
+  // ---- merge: OR the threads' blocks into the first, then emit in Morton order ----
+  Marks& into = marks[0];
+  for (int t = 1; t < threads; ++t) {
+    auto& idx = marks[t].index();
+    auto& blocks = marks[t].blocks();
+    for (std::size_t e = 0; e < idx.size(); ++e) {
+      if (idx[e] < 0) continue;
+      int& dst = into.index()[e];
+      if (dst < 0) {
+        dst = static_cast<int>(into.blocks().size());
+        into.blocks().push_back(blocks[idx[e]]);
+        continue;
+      }
+      Block& d = into.blocks()[dst];
+      const Block& s = blocks[idx[e]];
+      for (int w = 0; w < 8; ++w) d.free[w] |= s.free[w], d.occupied[w] |= s.occupied[w];
+    }
+  }
+  struct Entry {
+    std::uint64_t morton;
+    int block;
+    std::array<int, 3> b;
+  };
+  std::vector<Entry> order;
+  order.reserve(into.blocks().size());
+  for (int bz = 0; bz < blocks_n[2]; ++bz)
+    for (int by = 0; by < blocks_n[1]; ++by)
+      for (int bx = 0; bx < blocks_n[0]; ++bx) {
+        const int b = into.index()[into.entry(bx, by, bz)];
+        if (b < 0) continue;
+        const std::array<int, 3> abs{bx + block_lo[0], by + block_lo[1], bz + block_lo[2]};
+        order.push_back({spread13(abs[0]) | (spread13(abs[1]) << 1) | (spread13(abs[2]) << 2), b, abs});
+      }
+  std::sort(order.begin(), order.end(), [](const Entry& a, const Entry& b) { return a.morton < b.morton; });
+  static const auto local = [] {
+    std::array<std::array<std::uint8_t, 3>, 512> l{};
+    for (unsigned x = 0; x < 8; ++x)
+      for (unsigned y = 0; y < 8; ++y)
+        for (unsigned z = 0; z < 8; ++z) {
+          const unsigned m = spread3(x) | (spread3(y) << 1) | (spread3(z) << 2);
+          l[m] = {static_cast<std::uint8_t>(x), static_cast<std::uint8_t>(y), static_cast<std::uint8_t>(z)};
+        }
+    return l;
+  }();
+  std::vector<ScanCell> cells;
+  cells.reserve(into.blocks().size() * 128);
+  for (const Entry& e : order) {
+    const Block& blk = into.blocks()[e.block];
+    for (unsigned w = 0; w < 8; ++w) {
+      const std::uint64_t occ = blk.occupied[w];
+      std::uint64_t any = blk.free[w] | occ;
+      while (any) {
+        const unsigned bit = static_cast<unsigned>(__builtin_ctzll(any));
+        any &= any - 1;
+        const auto& l = local[w * 64 + bit];
+        ScanCell c;
+        c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]), static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
+                        static_cast<octomap::key_type>(e.b[2] * 8 + l[2]));
+        c.occupied = (occ >> bit) & 1u;
+        if (c.occupied)
+          ++stats.occupied_cells;
+        else
+          ++stats.free_cells;
+        cells.push_back(c);
+      }
+    }
+  }
+  const auto t_merge = Clock::now();
+  if (timings) timings->merge_s = std::chrono::duration<double>(t_merge - t_keys).count();
+
+  stats.cells_updated = map.applyScanCells(cells);
+  if (timings) timings->apply_s = secondsSince(t_merge);
+  return stats;
+}
+
+}  // namespace pretouch::kinect
