@@ -96,7 +96,8 @@ DepthFrame readPcd(const std::string& path) {
   f.intrinsics.height_px = static_cast<int>(height);
   f.world_T_camera = Pose::Identity();
   f.world_T_camera.translation() = Vec3(vp[0], vp[1], vp[2]);
-  f.world_T_camera.linear() = Eigen::Quaterniond(vp[3], vp[4], vp[5], vp[6]).normalized().toRotationMatrix();
+  f.world_T_camera.linear() =
+      Eigen::Quaterniond(vp[3], vp[4], vp[5], vp[6]).normalized().toRotationMatrix();
   return f;
 }
 
@@ -118,6 +119,7 @@ struct Figures {
   ScanStats last_stats;
   std::unique_ptr<octomap::OcTree> stock_discrete, stock_raw;
   std::unique_ptr<OccupancyMap> plugin_map;
+  double existing_map_median_s = -1;
 };
 Figures& figures() {
   static Figures f;
@@ -142,8 +144,12 @@ void stock(benchmark::State& state, bool discretize) {
   }
   state.counters["points"] = static_cast<double>(cloud.size());
 }
-void BM_insertPointCloud_discretized(benchmark::State& state) { stock(state, true); }
-void BM_insertPointCloud(benchmark::State& state) { stock(state, false); }
+void BM_insertPointCloud_discretized(benchmark::State& state) {
+  stock(state, true);
+}
+void BM_insertPointCloud(benchmark::State& state) {
+  stock(state, false);
+}
 
 void BM_kinect_integrate(benchmark::State& state) {
   const Setup& s = setup();
@@ -163,6 +169,22 @@ void BM_kinect_integrate(benchmark::State& state) {
     figures().plugin_map = std::move(map);  // the old map is freed here, outside the timing
     state.ResumeTiming();
   }
+}
+
+// Steady state: the map already holds earlier frames, so cells exist and nothing is allocated.
+void BM_kinect_integrate_existing_map(benchmark::State& state) {
+  const Setup& s = setup();
+  const KinectSensor sensor(s.options);
+  OccupancyMap map;
+  sensor.integrate(s.frame, s.workspace, map);
+  std::vector<double> times;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    sensor.integrate(s.frame, s.workspace, map);
+    times.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  std::sort(times.begin(), times.end());
+  figures().existing_map_median_s = times[times.size() / 2];
 }
 
 struct Agreement {
@@ -210,11 +232,22 @@ int main(int argc, char** argv) {
     return 2;
   }
   benchmark::RegisterBenchmark("insertPointCloud/discretize", BM_insertPointCloud_discretized)
-      ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+      ->Iterations(1)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   benchmark::RegisterBenchmark("insertPointCloud/raw", BM_insertPointCloud)
-      ->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+      ->Iterations(1)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   benchmark::RegisterBenchmark("kinect_integrate/workspace", BM_kinect_integrate)
-      ->Iterations(iterations)->Unit(benchmark::kMillisecond)->UseRealTime();
+      ->Iterations(iterations)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("kinect_integrate/workspace_existing_map",
+                               BM_kinect_integrate_existing_map)
+      ->Iterations(iterations)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   int bargc = static_cast<int>(rest.size());
   benchmark::Initialize(&bargc, rest.data());
   benchmark::RunSpecifiedBenchmarks();
@@ -222,7 +255,17 @@ int main(int argc, char** argv) {
 
   Figures& f = figures();
   if (f.plugin_s.empty() || !f.stock_discrete || !f.stock_raw) {
-    std::cerr << "bench_kinect: run all three benchmarks (no --benchmark_filter) for the summary\n";
+    if (!f.plugin_s.empty())
+      std::printf(
+          "kinect integrate: last run keys %.2f ms, merge %.2f ms, apply %.2f ms; rays %zu, steps "
+          "%zu, %zu cells\n",
+          1e3 * f.last_timings.keys_s, 1e3 * f.last_timings.merge_s, 1e3 * f.last_timings.apply_s,
+          f.last_timings.rays, f.last_timings.steps, f.last_stats.cells_updated);
+    std::printf("  cpu: keys %.2f ms (busiest thread %.2f), merge %.2f ms, apply %.2f ms\n",
+                1e3 * f.last_timings.keys_cpu_s, 1e3 * f.last_timings.keys_cpu_max_s,
+                1e3 * f.last_timings.merge_cpu_s, 1e3 * f.last_timings.apply_cpu_s);
+    std::cerr
+        << "bench_kinect: run all three benchmarks (no --benchmark_filter) for the summary line\n";
     return 1;
   }
   std::vector<double> p = f.plugin_s;
@@ -234,21 +277,35 @@ int main(int argc, char** argv) {
   const double agreement = double(g.same_value) / g.cells;
   std::printf("\nframe: %s, %zu valid points of %zu\n", s.source.c_str(), s.frame.validCount(),
               s.frame.points_camera.size());
-  std::printf("workspace: [%.3f %.3f %.3f] - [%.3f %.3f %.3f] m, %zu cells of 5 mm\n", s.workspace.min_m.x(),
-              s.workspace.min_m.y(), s.workspace.min_m.z(), s.workspace.max_m.x(), s.workspace.max_m.y(),
-              s.workspace.max_m.z(), g.cells);
+  std::printf("workspace: [%.3f %.3f %.3f] - [%.3f %.3f %.3f] m, %zu cells of 5 mm\n",
+              s.workspace.min_m.x(), s.workspace.min_m.y(), s.workspace.min_m.z(),
+              s.workspace.max_m.x(), s.workspace.max_m.y(), s.workspace.max_m.z(), g.cells);
   std::printf("insertPointCloud discretize=true : %9.1f ms\n", 1e3 * f.stock_discrete_s);
   std::printf("insertPointCloud discretize=false: %9.1f ms\n", 1e3 * f.stock_raw_s);
-  std::printf("kinect integrate (median of %zu) : %9.2f ms (best %.2f, threads %d)\n", p.size(), 1e3 * median,
-              1e3 * p.front(), s.options.threads);
-  std::printf("  last run: keys %.2f ms, merge %.2f ms, apply %.2f ms; %zu free + %zu occupied cells, %zu endpoints in workspace\n",
-              1e3 * f.last_timings.keys_s, 1e3 * f.last_timings.merge_s, 1e3 * f.last_timings.apply_s,
-              f.last_stats.free_cells, f.last_stats.occupied_cells, f.last_stats.points_used);
-  std::printf("agreement with discretized: %.6f same log-odds, %.6f same side of 0.5 (%zu cells known to stock)\n",
-              agreement, double(g.same_side) / g.cells, g.known);
+  std::printf("kinect integrate (median of %zu) : %9.2f ms (best %.2f, threads %d)\n", p.size(),
+              1e3 * median, 1e3 * p.front(), s.options.threads);
+  std::printf(
+      "  last run: keys %.2f ms, merge %.2f ms, apply %.2f ms; %zu free + %zu occupied cells, %zu "
+      "endpoints in workspace\n",
+      1e3 * f.last_timings.keys_s, 1e3 * f.last_timings.merge_s, 1e3 * f.last_timings.apply_s,
+      f.last_stats.free_cells, f.last_stats.occupied_cells, f.last_stats.points_used);
+  std::printf(
+      "  cpu: keys %.2f ms summed over threads (busiest thread %.2f), merge %.2f ms, apply %.2f "
+      "ms\n",
+      1e3 * f.last_timings.keys_cpu_s, 1e3 * f.last_timings.keys_cpu_max_s,
+      1e3 * f.last_timings.merge_cpu_s, 1e3 * f.last_timings.apply_cpu_s);
+  std::printf("kinect integrate into a map that already holds the scene (median): %.2f ms\n",
+              1e3 * f.existing_map_median_s);
+  std::printf("  rays %zu, walk steps in the clip box %zu\n", f.last_timings.rays,
+              f.last_timings.steps);
+  std::printf(
+      "agreement with discretized: %.6f same log-odds, %.6f same side of 0.5 (%zu cells known to "
+      "stock)\n",
+      agreement, double(g.same_side) / g.cells, g.known);
   std::printf("agreement with raw        : %.6f same log-odds, %.6f same side of 0.5\n",
               double(graw.same_value) / graw.cells, double(graw.same_side) / graw.cells);
   std::printf("speedup vs raw: %.1f\n", f.stock_raw_s / median);
-  std::printf("speedup_vs_insertPointCloud_discretized=%.1f agreement=%.6f\n", f.stock_discrete_s / median, agreement);
+  std::printf("speedup_vs_insertPointCloud_discretized=%.1f agreement=%.6f\n",
+              f.stock_discrete_s / median, agreement);
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <ctime>
 #include <exception>
 #include <limits>
 #include <thread>
@@ -19,10 +20,20 @@ namespace pretouch::kinect {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+// CPU time of the calling thread: on a shared machine wall time also counts other people's work.
+double threadCpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 // Spreads 3 bits to positions 0, 3, 6 (Morton interleave, x lowest as in octomap's child index).
-constexpr unsigned spread3(unsigned v) { return (v & 1u) | ((v & 2u) << 2) | ((v & 4u) << 4); }
+constexpr unsigned spread3(unsigned v) {
+  return (v & 1u) | ((v & 2u) << 2) | ((v & 4u) << 4);
+}
 std::uint64_t spread13(std::uint64_t v) {
   std::uint64_t out = 0;
   for (unsigned b = 0; b < 13; ++b) out |= ((v >> b) & 1u) << (3 * b);
@@ -32,7 +43,8 @@ std::uint64_t spread13(std::uint64_t v) {
 struct KeyBox {
   std::array<int, 3> lo{}, hi{};  // inclusive key ranges
   bool contains(const CellKey& k) const {
-    return k[0] >= lo[0] && k[0] <= hi[0] && k[1] >= lo[1] && k[1] <= hi[1] && k[2] >= lo[2] && k[2] <= hi[2];
+    return k[0] >= lo[0] && k[0] <= hi[0] && k[1] >= lo[1] && k[1] <= hi[1] && k[2] >= lo[2] &&
+           k[2] <= hi[2];
   }
 };
 
@@ -46,21 +58,29 @@ struct Block {
 class Marks {
  public:
   Marks(const std::array<int, 3>& block_lo, const std::array<int, 3>& blocks_n)
-      : lo_(block_lo), n_(blocks_n),
-        index_(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1) {}
+      : lo_(block_lo), n_(blocks_n), index_(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1) {}
 
-  void mark(const CellKey& k, bool occupied) {
-    const std::size_t e = entry((k[0] >> 3) - lo_[0], (k[1] >> 3) - lo_[1], (k[2] >> 3) - lo_[2]);
-    int& b = index_[e];
-    if (b < 0) {
-      b = static_cast<int>(blocks_.size());
-      blocks_.emplace_back();
+  void mark(const CellKey& k, bool occupied) { mark(k[0], k[1], k[2], occupied); }
+  [[gnu::always_inline]] inline void mark(unsigned kx, unsigned ky, unsigned kz, bool occupied) {
+    const int bx = static_cast<int>(kx >> 3) - lo_[0], by = static_cast<int>(ky >> 3) - lo_[1],
+              bz = static_cast<int>(kz >> 3) - lo_[2];
+    // Rays move cell by cell: most marks land in the block of the previous one.
+    if (bx != last_[0] || by != last_[1] || bz != last_[2] || last_block_ < 0) {
+      int& b = index_[entry(bx, by, bz)];
+      if (b < 0) {
+        b = static_cast<int>(blocks_.size());
+        blocks_.emplace_back();
+      }
+      last_ = {bx, by, bz};
+      last_block_ = b;
     }
-    const unsigned m = spread3(k[0] & 7u) | (spread3(k[1] & 7u) << 1) | (spread3(k[2] & 7u) << 2);
-    (occupied ? blocks_[b].occupied : blocks_[b].free)[m >> 6] |= std::uint64_t(1) << (m & 63u);
+    const unsigned m = spread3(kx & 7u) | (spread3(ky & 7u) << 1) | (spread3(kz & 7u) << 2);
+    Block& blk = blocks_[last_block_];
+    (occupied ? blk.occupied : blk.free)[m >> 6] |= std::uint64_t(1) << (m & 63u);
   }
   std::size_t entry(int bx, int by, int bz) const {
-    return static_cast<std::size_t>(bx) + static_cast<std::size_t>(n_[0]) * (by + static_cast<std::size_t>(n_[1]) * bz);
+    return static_cast<std::size_t>(bx) +
+           static_cast<std::size_t>(n_[0]) * (by + static_cast<std::size_t>(n_[1]) * bz);
   }
   std::vector<int>& index() { return index_; }
   std::vector<Block>& blocks() { return blocks_; }
@@ -69,6 +89,8 @@ class Marks {
   std::array<int, 3> lo_, n_;
   std::vector<int> index_;
   std::vector<Block> blocks_;
+  std::array<int, 3> last_{{-1, -1, -1}};
+  int last_block_ = -1;
 };
 
 struct RayEnd {
@@ -99,7 +121,8 @@ void parallel(int threads, Fn fn) {
 // coordinates), started at the entry into the clip box instead of at the origin.
 class Walker {
  public:
-  Walker(const octomap::OcTree& tree, const octomap::point3d& origin, bool origin_ok, const KeyBox& box)
+  Walker(const octomap::OcTree& tree, const octomap::point3d& origin, bool origin_ok,
+         const KeyBox& box)
       : tree_(tree), origin_(origin), origin_ok_(origin_ok), box_(box) {
     if (origin_ok_) key_origin_ = tree.coordToKey(origin);
     const double res = tree.getResolution();
@@ -111,12 +134,14 @@ class Walker {
     }
   }
 
+  /// Emits the ray's cells inside the key box; returns the number of cells walked.
   template <class Emit>
-  void walk(const octomap::point3d& end, Emit emit) const {
-    if (!origin_ok_) return;
+  std::size_t walk(const octomap::point3d& end, Emit emit) const {
+    std::size_t steps = 0;
+    if (!origin_ok_) return steps;
     CellKey key_end;
-    if (!tree_.coordToKeyChecked(end, key_end)) return;
-    if (key_origin_ == key_end) return;
+    if (!tree_.coordToKeyChecked(end, key_end)) return steps;
+    if (key_origin_ == key_end) return steps;
     octomap::point3d direction = end - origin_;
     const float length = static_cast<float>(direction.norm());
     direction /= length;
@@ -126,21 +151,22 @@ class Walker {
     for (int i = 0; i < 3; ++i) {
       const double o = origin_(i), d = direction(i);
       if (d == 0.0) {
-        if (o < lo_[i] || o > hi_[i]) return;
+        if (o < lo_[i] || o > hi_[i]) return steps;
         continue;
       }
       double ta = (lo_[i] - o) / d, tb = (hi_[i] - o) / d;
       if (ta > tb) std::swap(ta, tb);
       t0 = std::max(t0, ta);
       t1 = std::min(t1, tb);
-      if (t0 > t1) return;
+      if (t0 > t1) return steps;
     }
 
     const double res = tree_.getResolution();
     CellKey current = key_origin_;
     if (t0 > 0.0) {
-      const double p[3] = {origin_(0) + t0 * direction(0), origin_(1) + t0 * direction(1), origin_(2) + t0 * direction(2)};
-      if (!tree_.coordToKeyChecked(p[0], p[1], p[2], current)) return;
+      const double p[3] = {origin_(0) + t0 * direction(0), origin_(1) + t0 * direction(1),
+                           origin_(2) + t0 * direction(2)};
+      if (!tree_.coordToKeyChecked(p[0], p[1], p[2], current)) return steps;
     }
     int step[3];
     double t_max[3], t_delta[3];
@@ -159,23 +185,39 @@ class Walker {
     }
     if (t0 > 0.0) {
       // A cell entered mid-ray: octomap adds it unless it is the end cell or ends past the ray.
-      if (current == key_end) return;
-      if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return;
+      if (current == key_end) return steps;
+      if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return steps;
     }
-    if (box_.contains(current)) emit(current);
+    if (box_.contains(current)) emit(current[0], current[1], current[2]);
+    // The incremental phase with everything in registers (an indexed t_max array would live
+    // on the stack and stall on store-to-load forwarding).
+    double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+    const double dx = t_delta[0], dy = t_delta[1], dz = t_delta[2];
+    int cx = current[0], cy = current[1], cz = current[2];
+    const int sx = step[0], sy = step[1], sz = step[2];
+    const int ex = key_end[0], ey = key_end[1], ez = key_end[2];
+    const int lx = box_.lo[0], ly = box_.lo[1], lz = box_.lo[2];
+    const int hx = box_.hi[0], hy = box_.hi[1], hz = box_.hi[2];
+    const double len = length;
     for (;;) {
-      unsigned dim;
-      if (t_max[0] < t_max[1])
-        dim = t_max[0] < t_max[2] ? 0 : 2;
-      else
-        dim = t_max[1] < t_max[2] ? 1 : 2;
-      const double t_enter = t_max[dim];
-      current[dim] = static_cast<octomap::key_type>(current[dim] + step[dim]);
-      t_max[dim] += t_delta[dim];
-      if (current == key_end) return;
-      if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return;
-      if (t_enter > t1) return;  // left the clip box
-      if (box_.contains(current)) emit(current);
+      // Same choice of axis as computeRayKeys, ties included.
+      double t_enter;
+      if (tx < ty) {
+        if (tx < tz) {
+          t_enter = tx, cx += sx, tx += dx;
+        } else {
+          t_enter = tz, cz += sz, tz += dz;
+        }
+      } else if (ty < tz) {
+        t_enter = ty, cy += sy, ty += dy;
+      } else {
+        t_enter = tz, cz += sz, tz += dz;
+      }
+      ++steps;
+      if (cx == ex && cy == ey && cz == ez) return steps;
+      if (std::min(std::min(tx, ty), tz) > len) return steps;
+      if (t_enter > t1) return steps;  // left the clip box
+      if (cx >= lx && cx <= hx && cy >= ly && cy <= hy && cz >= lz && cz <= hz) emit(cx, cy, cz);
     }
   }
 
@@ -188,13 +230,16 @@ class Walker {
   double lo_[3], hi_[3];
 };
 
-bool isEmptyBox(const Box& b) { return b.min_m == b.max_m; }
+bool isEmptyBox(const Box& b) {
+  return b.min_m == b.max_m;
+}
 
 }  // namespace
 
 octomap::point3d sensorOriginWorld(const DepthFrame& frame) {
   const Vec3 o = frame.origin_world();
-  return octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()), static_cast<float>(o.z()));
+  return octomap::point3d(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                          static_cast<float>(o.z()));
 }
 
 namespace {
@@ -202,7 +247,8 @@ namespace {
 inline bool toWorld(const Pose& T, const Vec3f& pc, octomap::point3d* out) {
   if (!pc.allFinite() || !(pc.z() > 0.0f)) return false;
   const Vec3 w = T * pc.cast<double>();
-  *out = octomap::point3d(static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(w.z()));
+  *out = octomap::point3d(static_cast<float>(w.x()), static_cast<float>(w.y()),
+                          static_cast<float>(w.z()));
   return std::isfinite((*out)(0)) && std::isfinite((*out)(1)) && std::isfinite((*out)(2));
 }
 }  // namespace
@@ -216,18 +262,20 @@ octomap::Pointcloud worldPoints(const DepthFrame& frame) {
   return cloud;
 }
 
-ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_world, OccupancyMap& map,
-                                  IntegrateTimings* timings) const {
+ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_world,
+                                  OccupancyMap& map, IntegrateTimings* timings) const {
   ScanStats stats;
   stats.points_in = frame.points_camera.size();
   if (frame.points_camera.empty()) return stats;
   if (!frame.world_T_camera.matrix().allFinite())
-    throw Error("kinect integrate: the frame's camera pose is not finite; check the capture's pose");
+    throw Error(
+        "kinect integrate: the frame's camera pose is not finite; check the capture's pose");
   const bool crop = !isEmptyBox(workspace_world);
   if (crop && !((workspace_world.min_m.array() <= workspace_world.max_m.array()).all() &&
                 workspace_world.min_m.allFinite() && workspace_world.max_m.allFinite()))
-    throw Error("kinect integrate: the workspace box needs finite min_m <= max_m on every axis "
-                "(or min_m == max_m for no crop)");
+    throw Error(
+        "kinect integrate: the workspace box needs finite min_m <= max_m on every axis "
+        "(or min_m == max_m for no crop)");
 
   const auto t_start = Clock::now();
   const octomap::OcTree& tree = *map.tree();
@@ -245,8 +293,10 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
     std::array<int, 3> lo{{1 << 30, 1 << 30, 1 << 30}}, hi{{-1, -1, -1}};
   };
   std::vector<Part> parts(threads);
+  std::vector<double> cpu(threads, 0.0);
   const std::size_t n = frame.points_camera.size();
   parallel(threads, [&](int t) {
+    const double c0 = threadCpu_s();
     Part& part = parts[t];
     const std::size_t begin = n * t / threads, end = n * (t + 1) / threads;
     constexpr std::size_t kCache = 1 << 14;
@@ -257,7 +307,8 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
       if (!toWorld(frame.world_T_camera, frame.points_camera[i], &p)) continue;
       CellKey k;
       if (!tree.coordToKeyChecked(p, k)) continue;
-      const std::uint64_t packed = std::uint64_t(k[0]) | (std::uint64_t(k[1]) << 16) | (std::uint64_t(k[2]) << 32);
+      const std::uint64_t packed =
+          std::uint64_t(k[0]) | (std::uint64_t(k[1]) << 16) | (std::uint64_t(k[2]) << 32);
       std::uint64_t& slot = cache[(packed * 0x9e3779b97f4a7c15ULL) >> 50];
       if (slot == packed) continue;
       slot = packed;
@@ -274,9 +325,12 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
       if (!crop) {
         CellKey ke;
         if (tree.coordToKeyChecked(r.end, ke))
-          for (int a = 0; a < 3; ++a) part.lo[a] = std::min<int>(part.lo[a], ke[a]), part.hi[a] = std::max<int>(part.hi[a], ke[a]);
+          for (int a = 0; a < 3; ++a)
+            part.lo[a] = std::min<int>(part.lo[a], ke[a]),
+            part.hi[a] = std::max<int>(part.hi[a], ke[a]);
       }
     }
+    cpu[t] += threadCpu_s() - c0;
   });
   std::vector<RayEnd> ends;
   {
@@ -302,10 +356,12 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
     box.lo = parts[0].lo;
     box.hi = parts[0].hi;
     for (auto& p : parts)
-      for (int a = 0; a < 3; ++a) box.lo[a] = std::min(box.lo[a], p.lo[a]), box.hi[a] = std::max(box.hi[a], p.hi[a]);
+      for (int a = 0; a < 3; ++a)
+        box.lo[a] = std::min(box.lo[a], p.lo[a]), box.hi[a] = std::max(box.hi[a], p.hi[a]);
     if (origin_ok)
       for (int a = 0; a < 3; ++a)
-        box.lo[a] = std::min<int>(box.lo[a], key_origin[a]), box.hi[a] = std::max<int>(box.hi[a], key_origin[a]);
+        box.lo[a] = std::min<int>(box.lo[a], key_origin[a]),
+        box.hi[a] = std::max<int>(box.hi[a], key_origin[a]);
     if (box.hi[0] < 0) {  // no usable endpoint
       if (timings) timings->keys_s = secondsSince(t_start);
       return stats;
@@ -321,20 +377,24 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
     block_count *= blocks_n[a];
   }
   if (block_count > double(1 << 24))
-    throw Error("kinect integrate: the scan spans " + std::to_string(static_cast<long long>(block_count) * 512) +
+    throw Error("kinect integrate: the scan spans " +
+                std::to_string(static_cast<long long>(block_count) * 512) +
                 " cells; give a workspace box or set integration_max_range_m to bound the update");
 
   // ---- pass 2: ray walks, marks per thread ----
   std::vector<Marks> marks;
   marks.reserve(threads);
   for (int t = 0; t < threads; ++t) marks.emplace_back(block_lo, blocks_n);
-  std::vector<std::size_t> used(threads, 0);
+  std::vector<std::size_t> used(threads, 0), steps(threads, 0);
   const Walker walker(tree, origin, origin_ok, box);
   parallel(threads, [&](int t) {
+    const double c0 = threadCpu_s();
     Marks& m = marks[t];
     for (std::size_t i = t; i < ends.size(); i += threads) {
       const RayEnd& r = ends[i];
-      walker.walk(r.end, [&m](const CellKey& k) { m.mark(k, false); });
+      steps[t] += walker.walk(
+          r.end, [&m](int x, int y, int z)
+                     __attribute__((always_inline)) { m.mark(x, y, z, false); });
       if (r.occupied_end) {
         CellKey k;
         if (tree.coordToKeyChecked(r.end, k) && box.contains(k)) {
@@ -343,11 +403,22 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
         }
       }
     }
+    cpu[t] += threadCpu_s() - c0;
   });
   for (auto u : used) stats.points_used += u;
+  if (timings) {
+    timings->rays = ends.size();
+    timings->keys_cpu_s = 0;
+    timings->keys_cpu_max_s = 0;
+    for (double c : cpu)
+      timings->keys_cpu_s += c, timings->keys_cpu_max_s = std::max(timings->keys_cpu_max_s, c);
+    timings->steps = 0;
+    for (auto st : steps) timings->steps += st;
+  }
   const auto t_keys = Clock::now();
   if (timings) timings->keys_s = std::chrono::duration<double>(t_keys - t_start).count();
 
+  const double merge_cpu0 = threadCpu_s();
   // ---- merge: OR the threads' blocks into the first, then emit in Morton order ----
   Marks& into = marks[0];
   for (int t = 1; t < threads; ++t) {
@@ -379,16 +450,19 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
         const int b = into.index()[into.entry(bx, by, bz)];
         if (b < 0) continue;
         const std::array<int, 3> abs{bx + block_lo[0], by + block_lo[1], bz + block_lo[2]};
-        order.push_back({spread13(abs[0]) | (spread13(abs[1]) << 1) | (spread13(abs[2]) << 2), b, abs});
+        order.push_back(
+            {spread13(abs[0]) | (spread13(abs[1]) << 1) | (spread13(abs[2]) << 2), b, abs});
       }
-  std::sort(order.begin(), order.end(), [](const Entry& a, const Entry& b) { return a.morton < b.morton; });
+  std::sort(order.begin(), order.end(),
+            [](const Entry& a, const Entry& b) { return a.morton < b.morton; });
   static const auto local = [] {
     std::array<std::array<std::uint8_t, 3>, 512> l{};
     for (unsigned x = 0; x < 8; ++x)
       for (unsigned y = 0; y < 8; ++y)
         for (unsigned z = 0; z < 8; ++z) {
           const unsigned m = spread3(x) | (spread3(y) << 1) | (spread3(z) << 2);
-          l[m] = {static_cast<std::uint8_t>(x), static_cast<std::uint8_t>(y), static_cast<std::uint8_t>(z)};
+          l[m] = {static_cast<std::uint8_t>(x), static_cast<std::uint8_t>(y),
+                  static_cast<std::uint8_t>(z)};
         }
     return l;
   }();
@@ -404,7 +478,8 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
         any &= any - 1;
         const auto& l = local[w * 64 + bit];
         ScanCell c;
-        c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]), static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
+        c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]),
+                        static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
                         static_cast<octomap::key_type>(e.b[2] * 8 + l[2]));
         c.occupied = (occ >> bit) & 1u;
         if (c.occupied)
@@ -416,10 +491,17 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
     }
   }
   const auto t_merge = Clock::now();
-  if (timings) timings->merge_s = std::chrono::duration<double>(t_merge - t_keys).count();
+  const double apply_cpu0 = threadCpu_s();
+  if (timings) {
+    timings->merge_s = std::chrono::duration<double>(t_merge - t_keys).count();
+    timings->merge_cpu_s = apply_cpu0 - merge_cpu0;
+  }
 
   stats.cells_updated = map.applyScanCells(cells);
-  if (timings) timings->apply_s = secondsSince(t_merge);
+  if (timings) {
+    timings->apply_s = secondsSince(t_merge);
+    timings->apply_cpu_s = threadCpu_s() - apply_cpu0;
+  }
   return stats;
 }
 

@@ -17,22 +17,28 @@ ParamSchema KinectSensor::schema() {
   return {
       intParam("width_px", d.width_px, 1, 4096, "Image width in pixels"),
       intParam("height_px", d.height_px, 1, 4096, "Image height in pixels"),
-      realParam("fx_px", d.fx_px, "px", 1.0, 1e5, "Focal length along x (Kinect v1: 525 px at 640 x 480)"),
+      realParam("fx_px", d.fx_px, "px", 1.0, 1e5,
+                "Focal length along x (Kinect v1: 525 px at 640 x 480)"),
       realParam("fy_px", d.fy_px, "px", 1.0, 1e5, "Focal length along y"),
       realParam("cx_px", d.cx_px, "px", -1e4, 1e4, "Principal point x (pixel centres at integers)"),
       realParam("cy_px", d.cy_px, "px", -1e4, 1e4, "Principal point y"),
-      realParam("min_range_m", d.min_range_m, "m", 0.0, 100.0, "No return at a depth nearer than this"),
+      realParam("min_range_m", d.min_range_m, "m", 0.0, 100.0,
+                "No return at a depth nearer than this"),
       realParam("max_range_m", d.max_range_m, "m", 0.0, 100.0, "No return at a depth beyond this"),
       boolParam("noise", o.noise, "Axial and lateral depth noise (Nguyen, Izadi, Lovell 2012)"),
-      boolParam("quantise_disparity", o.quantise_disparity, "Quantise depth through disparity steps"),
-      realParam("baseline_m", o.baseline_m, "m", 1e-3, 1.0, "Projector-camera baseline for disparity"),
-      realParam("disparity_step_px", o.disparity_step_px, "px", 1e-4, 10.0, "Disparity quantisation step"),
+      boolParam("quantise_disparity", o.quantise_disparity,
+                "Quantise depth through disparity steps"),
+      realParam("baseline_m", o.baseline_m, "m", 1e-3, 1.0,
+                "Projector-camera baseline for disparity"),
+      realParam("disparity_step_px", o.disparity_step_px, "px", 1e-4, 10.0,
+                "Disparity quantisation step"),
       realParam("specular_return_probability", o.specular_return_probability, "", 0.0, 1.0,
                 "Chance that a transparent surface still returns its depth (a specular highlight)"),
       realParam("max_incidence_deg", o.max_incidence_deg, "deg", 0.0, 90.0,
                 "Hits more grazing than this angle to the surface normal give no return"),
-      realParam("integration_max_range_m", o.integration_max_range_m, "m", -1.0, 1000.0,
-                "Euclidean range beyond which a point only clears space up to this range; < 0: no limit"),
+      realParam(
+          "integration_max_range_m", o.integration_max_range_m, "m", -1.0, 1000.0,
+          "Euclidean range beyond which a point only clears space up to this range; < 0: no limit"),
       intParam("threads", o.threads, 1, 64, "Worker threads for rendering and ray walks"),
   };
 }
@@ -74,15 +80,18 @@ KinectSensor::KinectSensor(const KinectOptions& options) : options_(options) {
   if (options_.threads < 1) options_.threads = 1;
 }
 
-DepthFrame KinectSensor::render(const GroundTruth& world, const Pose& world_T_camera, std::uint64_t seed) const {
+DepthFrame KinectSensor::render(const GroundTruth& world, const Pose& world_T_camera,
+                                std::uint64_t seed) const {
   const KinectOptions& o = options_;
   const CameraIntrinsics& in = o.intrinsics;
   DepthFrame frame;
   frame.intrinsics = in;
   frame.world_T_camera = world_T_camera;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  frame.points_camera.assign(static_cast<std::size_t>(in.width_px) * in.height_px, Vec3f::Constant(nan));
-  if (!world_T_camera.matrix().allFinite()) throw Error("kinect render: the camera pose is not finite");
+  frame.points_camera.assign(static_cast<std::size_t>(in.width_px) * in.height_px,
+                             Vec3f::Constant(nan));
+  if (!world_T_camera.matrix().allFinite())
+    throw Error("kinect render: the camera pose is not finite");
 
   const Eigen::Matrix3d R = world_T_camera.linear();
   const Vec3 origin = world_T_camera.translation();
@@ -114,11 +123,13 @@ DepthFrame KinectSensor::render(const GroundTruth& world, const Pose& world_T_ca
       if (sigma > 1.01 * base_sigma) {
         hit = cast(u + sigma * ju, v + sigma * jv, &ray_z);
         if (!hit.hit) return;
-        theta = std::acos(std::min(1.0, std::abs(hit.normal.dot((hit.point_m - origin).normalized()))));
+        theta =
+            std::acos(std::min(1.0, std::abs(hit.normal.dot((hit.point_m - origin).normalized()))));
       }
     }
     if (hit.material.transparent &&
-        !(o.specular_return_probability > 0 && uniform01(seed, pixel, kSpecular) < o.specular_return_probability))
+        !(o.specular_return_probability > 0 &&
+          uniform01(seed, pixel, kSpecular) < o.specular_return_probability))
       return;
     if (theta > max_incidence) return;
     double z = hit.distance_m * ray_z;
@@ -133,10 +144,12 @@ DepthFrame KinectSensor::render(const GroundTruth& world, const Pose& world_T_ca
       normalPair(seed, pixel, kAxial, &a, &b);
       z += sigma * a;
     }
-    if (o.quantise_disparity && z > 0) z = quantiseDepth_m(z, focal, o.baseline_m, o.disparity_step_px);
+    if (o.quantise_disparity && z > 0)
+      z = quantiseDepth_m(z, focal, o.baseline_m, o.disparity_step_px);
     if (!(z >= in.min_range_m && z <= in.max_range_m)) return;
-    frame.points_camera[pixel] = Vec3f(static_cast<float>((u - in.cx_px) / in.fx_px * z),
-                                       static_cast<float>((v - in.cy_px) / in.fy_px * z), static_cast<float>(z));
+    frame.points_camera[pixel] =
+        Vec3f(static_cast<float>((u - in.cx_px) / in.fx_px * z),
+              static_cast<float>((v - in.cy_px) / in.fy_px * z), static_cast<float>(z));
   };
 
   // Rows interleaved between threads (neighbouring rows cost about the same).
@@ -152,7 +165,8 @@ DepthFrame KinectSensor::render(const GroundTruth& world, const Pose& world_T_ca
   return frame;
 }
 
-ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_world, OccupancyMap& map) const {
+ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_world,
+                                  OccupancyMap& map) const {
   return integrate(frame, workspace_world, map, nullptr);
 }
 

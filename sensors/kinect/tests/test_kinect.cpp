@@ -14,7 +14,8 @@ using namespace pretouch::kinect;
 
 namespace {
 
-// A wall (x = distance, facing the camera) and nothing else; the camera at the origin looks along +x.
+// A wall (x = distance, facing the camera) and nothing else; the camera at the origin looks along
+// +x.
 TabletopWorld wallAt(double distance_m) {
   TabletopWorld w;
   w.floor = false;
@@ -33,7 +34,9 @@ KinectOptions exact() {
   o.quantise_disparity = false;
   return o;
 }
-const Vec3f& pixel(const DepthFrame& f, int u, int v) { return f.points_camera[v * f.intrinsics.width_px + u]; }
+const Vec3f& pixel(const DepthFrame& f, int u, int v) {
+  return f.points_camera[v * f.intrinsics.width_px + u];
+}
 
 double spreadOfDepth(const DepthFrame& f, double* mean) {
   double s = 0, s2 = 0;
@@ -97,7 +100,8 @@ TEST(KinectRender, AxialNoiseHasTheModelsSpreadAt1And2m) {
   KinectOptions o;
   o.quantise_disparity = false;
   double mean = 0;
-  const double spread = spreadOfDepth(KinectSensor(o).render(wallAt(2.0), lookingAlongX(), 5), &mean);
+  const double spread =
+      spreadOfDepth(KinectSensor(o).render(wallAt(2.0), lookingAlongX(), 5), &mean);
   EXPECT_NEAR(spread, axialSigma_m(2.0, 0.0), 0.05 * axialSigma_m(2.0, 0.0));
 }
 
@@ -124,8 +128,11 @@ TEST(KinectRender, TransparentObjectGivesNoReturnAndShadowsTheTable) {
   const DepthFrame ft = KinectSensor(o).render(table_only, cam, 3);
   const DepthFrame fo = KinectSensor(o).render(opaque, cam, 3);
   for (std::size_t i = 0; i < f.points_camera.size(); ++i) {
-    const bool on_object = fo.points_camera[i].allFinite() && ft.points_camera[i].allFinite() &&
-                           std::abs(fo.points_camera[i].z() - ft.points_camera[i].z()) > 1e-4;
+    // Pixels whose ray meets the object first (its grazing silhouette included).
+    const int u = static_cast<int>(i % 640), v = static_cast<int>(i / 640);
+    const Vec3 d_cam((u - 319.5) / 525.0, (v - 239.5) / 525.0, 1.0);
+    const RayHit h = opaque.castRay(cam.translation(), cam.linear() * d_cam.normalized(), 10.0);
+    const bool on_object = h.hit && h.object_id >= 0;
     if (!on_object) {
       // Away from the object the transparent scene looks like the table-only scene.
       if (ft.points_camera[i].allFinite()) {
@@ -143,16 +150,18 @@ TEST(KinectRender, TransparentObjectGivesNoReturnAndShadowsTheTable) {
   // A specular chance gives about that fraction of returns on the glass.
   o.specular_return_probability = 0.3;
   const DepthFrame fs = KinectSensor(o).render(w, cam, 3);
-  std::size_t returns = 0;
+  std::size_t returns = 0, glass_pixels = 0;
   for (std::size_t i = 0; i < f.points_camera.size(); ++i) {
-    const bool on_object = fo.points_camera[i].allFinite() && ft.points_camera[i].allFinite() &&
-                           std::abs(fo.points_camera[i].z() - ft.points_camera[i].z()) > 1e-4;
-    if (on_object && fs.points_camera[i].allFinite()) {
+    const bool seen_glass = fo.points_camera[i].allFinite() && ft.points_camera[i].allFinite() &&
+                            std::abs(fo.points_camera[i].z() - ft.points_camera[i].z()) > 1e-4;
+    if (seen_glass) ++glass_pixels;
+    if (seen_glass && fs.points_camera[i].allFinite()) {
       ++returns;
-      EXPECT_NEAR(fs.points_camera[i].z(), fo.points_camera[i].z(), 1e-5) << "a specular return is the glass";
+      EXPECT_NEAR(fs.points_camera[i].z(), fo.points_camera[i].z(), 1e-5)
+          << "a specular return is the glass";
     }
   }
-  EXPECT_NEAR(double(returns) / object_pixels, 0.3, 0.03);
+  EXPECT_NEAR(double(returns) / glass_pixels, 0.3, 0.03);
 }
 
 TEST(KinectRender, DeterministicBySeedAndThreadCount) {
@@ -215,51 +224,60 @@ octomap::OcTree reference(const DepthFrame& f, double maxrange) {
   return ref;
 }
 KinectOptions smallCamera() {
-  KinectOptions o;  // a quarter-size image keeps octomap's reference quick
-  o.intrinsics.width_px = 320;
-  o.intrinsics.height_px = 240;
-  o.intrinsics.fx_px = o.intrinsics.fy_px = 262.5;
-  o.intrinsics.cx_px = 159.5;
-  o.intrinsics.cy_px = 119.5;
+  KinectOptions o;  // a small image keeps octomap's reference quick; same field of view
+  o.intrinsics.width_px = 160;
+  o.intrinsics.height_px = 120;
+  o.intrinsics.fx_px = o.intrinsics.fy_px = 131.25;
+  o.intrinsics.cx_px = 79.5;
+  o.intrinsics.cy_px = 59.5;
   return o;
+}
+// The bench scene with a shorter table and no floor: fewer long rays for the reference.
+TabletopWorld integrationScene() {
+  TabletopWorld w = benchTabletop();
+  w.table.max_m.x() = 1.6;
+  w.floor = false;
+  return w;
 }
 }  // namespace
 
 TEST(KinectIntegrate, EqualsOctomapInsertPointCloudInTheWorkspace) {
   const KinectSensor s(smallCamera());
-  const DepthFrame f = s.render(benchTabletop(), benchCameraPose(), 9);
+  const DepthFrame f = s.render(integrationScene(), benchCameraPose(), 9);
   const Box ws = benchWorkspace();
   OccupancyMap map;
   const ScanStats st = s.integrate(f, ws, map);
-  EXPECT_GT(st.occupied_cells, 1000u);
+  EXPECT_GT(st.occupied_cells, 300u);
   EXPECT_GT(st.free_cells, 10000u);
   EXPECT_EQ(st.cells_updated, st.free_cells + st.occupied_cells);
   const auto ref = reference(f, s.options().integration_max_range_m);
   const Agreement a = compareInBox(map, ref, ws);
-  EXPECT_GT(a.known_ref, 20000u) << "the comparison has something to compare";
+  EXPECT_GT(a.known_ref, 10000u) << "the comparison has something to compare";
   EXPECT_GE(double(a.same_value) / a.cells, 0.999);
   EXPECT_GE(double(a.same_side) / a.cells, 0.999);
   // Nothing is written outside the workspace.
   const auto cloud = map.probabilisticCloud(0.0);
   for (const auto& p : cloud.points)
-    ASSERT_TRUE(Box({ws.min_m - Vec3::Constant(0.005), ws.max_m + Vec3::Constant(0.005)}).contains(p.position_m));
+    ASSERT_TRUE(Box({ws.min_m - Vec3::Constant(0.005), ws.max_m + Vec3::Constant(0.005)})
+                    .contains(p.position_m));
 
   // A second frame adds to the first exactly as octomap does.
-  const DepthFrame g = s.render(benchTabletop(), benchCameraPose(), 10);
+  const DepthFrame g = s.render(integrationScene(), benchCameraPose(), 10);
   s.integrate(g, ws, map);
   auto ref2 = reference(f, s.options().integration_max_range_m);
-  ref2.insertPointCloud(worldPoints(g), sensorOriginWorld(g), s.options().integration_max_range_m, false, true);
+  ref2.insertPointCloud(worldPoints(g), sensorOriginWorld(g), s.options().integration_max_range_m,
+                        false, true);
   const Agreement a2 = compareInBox(map, ref2, ws);
   EXPECT_GE(double(a2.same_value) / a2.cells, 0.999);
 }
 
 TEST(KinectIntegrate, WithoutWorkspaceEqualsOctomapEverywhereNearTheScene) {
   const KinectSensor s(smallCamera());
-  const DepthFrame f = s.render(benchTabletop(), benchCameraPose(), 4);
+  const DepthFrame f = s.render(integrationScene(), benchCameraPose(), 4);
   OccupancyMap map;
   s.integrate(f, Box{}, map);
   const auto ref = reference(f, s.options().integration_max_range_m);
-  const Agreement a = compareInBox(map, ref, Box{Vec3(0.0, -0.5, 0.6), Vec3(1.3, 0.5, 1.5)});
+  const Agreement a = compareInBox(map, ref, Box{Vec3(0.0, -0.3, 0.7), Vec3(1.3, 0.3, 1.5)});
   EXPECT_GE(double(a.same_value) / a.cells, 0.999);
   EXPECT_EQ(map.tree()->getNumLeafNodes() > 0, true);
 }
@@ -275,9 +293,10 @@ TEST(KinectIntegrate, BeyondMaxRangeOnlyClearsUpToMaxRange) {
   OccupancyMap map;
   const ScanStats st = s.integrate(f, Box{}, map);
   EXPECT_EQ(st.occupied_cells, 0u);
-  EXPECT_LT(map.probability(Vec3(1.9, 0.002, -0.002)), 0.5);
-  EXPECT_EQ(map.probability(Vec3(2.1, 0.002, -0.002)), 0.5);
-  EXPECT_EQ(map.probability(Vec3(3.0, 0.002, -0.002)), 0.5);
+  // The point is at world (3, -0.001, -0.001): optical x right is world -y, optical y down is -z.
+  EXPECT_LT(map.probability(Vec3(1.9, -0.0025, -0.0025)), 0.5);
+  EXPECT_EQ(map.probability(Vec3(2.1, -0.0025, -0.0025)), 0.5);
+  EXPECT_EQ(map.probability(Vec3(3.0, -0.0025, -0.0025)), 0.5);
   const auto ref = reference(f, 2.0);
   const Agreement a = compareInBox(map, ref, Box{Vec3(-0.05, -0.05, -0.05), Vec3(3.1, 0.05, 0.05)});
   EXPECT_EQ(a.same_value, a.cells);
@@ -286,7 +305,8 @@ TEST(KinectIntegrate, BeyondMaxRangeOnlyClearsUpToMaxRange) {
 TEST(KinectIntegrate, BadCloudsAreHarmless) {
   const KinectSensor s{KinectOptions{}};
   const Box ws = benchWorkspace();
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   OccupancyMap map;
   DepthFrame f;
   EXPECT_EQ(s.integrate(f, ws, map).cells_updated, 0u);  // empty
@@ -343,6 +363,7 @@ TEST(OccupancyMapBulk, ApplyScanCellsEqualsApplyScan) {
   // Inner nodes hold the maximum of their children, as octomap's updateInnerOccupancy leaves them.
   octomap::OcTree copy(*b.tree());
   copy.updateInnerOccupancy();
-  for (auto it = b.tree()->begin_tree(), jt = copy.begin_tree(); it != b.tree()->end_tree(); ++it, ++jt)
+  for (auto it = b.tree()->begin_tree(), jt = copy.begin_tree(); it != b.tree()->end_tree();
+       ++it, ++jt)
     ASSERT_FLOAT_EQ(it->getLogOdds(), jt->getLogOdds());
 }

@@ -8,22 +8,28 @@ namespace pretouch::kinect {
 
 /// Everything the Kinect models need; the plugin fills it from its parameters (see schema()).
 struct KinectOptions {
-  CameraIntrinsics intrinsics;           ///< 640 x 480, fx = fy = 525 px, range 0.5 - 4 m (depth).
-  bool noise = true;                     ///< Axial and lateral noise on (quantisation is separate).
-  bool quantise_disparity = true;        ///< Depth through disparity d = f b / z in fixed steps.
-  double baseline_m = 0.075;             ///< Projector-camera baseline.
-  double disparity_step_px = 0.125;      ///< 1/8 px sub-pixel disparity steps.
+  CameraIntrinsics intrinsics;       ///< 640 x 480, fx = fy = 525 px, range 0.5 - 4 m (depth).
+  bool noise = true;                 ///< Axial and lateral noise on (quantisation is separate).
+  bool quantise_disparity = true;    ///< Depth through disparity d = f b / z in fixed steps.
+  double baseline_m = 0.075;         ///< Projector-camera baseline.
+  double disparity_step_px = 0.125;  ///< 1/8 px sub-pixel disparity steps.
   double specular_return_probability = 0.01;  ///< Chance that a transparent surface returns depth.
-  double max_incidence_deg = 85.0;       ///< Steeper (grazing) hits give no return.
-  double integration_max_range_m = 4.0;  ///< Euclidean, as octomap's maxrange; < 0: no limit.
+  double max_incidence_deg = 85.0;            ///< Steeper (grazing) hits give no return.
+  double integration_max_range_m = 4.0;       ///< Euclidean, as octomap's maxrange; < 0: no limit.
   int threads = 2;
 };
 
 /// Where the inverse model's time went, for benchmarks.
 struct IntegrateTimings {
-  double keys_s = 0.0;   ///< Endpoints, ray walks and per-thread cell marks.
-  double merge_s = 0.0;  ///< Merging the threads' marks into one ordered cell list.
-  double apply_s = 0.0;  ///< Writing the cells into the map.
+  double keys_s = 0.0;          ///< Endpoints, ray walks and per-thread cell marks.
+  double merge_s = 0.0;         ///< Merging the threads' marks into one ordered cell list.
+  double apply_s = 0.0;         ///< Writing the cells into the map.
+  double keys_cpu_s = 0.0;      ///< CPU time of the key phase, summed over threads.
+  double keys_cpu_max_s = 0.0;  ///< ... of its busiest thread (the wall time on an idle machine).
+  double merge_cpu_s = 0.0;
+  double apply_cpu_s = 0.0;
+  std::size_t rays = 0;   ///< Rays cast (endpoint cells after the per-thread dedupe).
+  std::size_t steps = 0;  ///< Voxel-walk steps inside the clip box, all rays.
 };
 
 /// The Kinect v1 as a DepthSensor.
@@ -53,8 +59,10 @@ class KinectSensor final : public DepthSensor {
   static ParamSchema schema();
   const KinectOptions& options() const { return options_; }
 
-  DepthFrame render(const GroundTruth& world, const Pose& world_T_camera, std::uint64_t seed) const override;
-  ScanStats integrate(const DepthFrame& frame, const Box& workspace_world, OccupancyMap& map) const override;
+  DepthFrame render(const GroundTruth& world, const Pose& world_T_camera,
+                    std::uint64_t seed) const override;
+  ScanStats integrate(const DepthFrame& frame, const Box& workspace_world,
+                      OccupancyMap& map) const override;
   ScanStats integrate(const DepthFrame& frame, const Box& workspace_world, OccupancyMap& map,
                       IntegrateTimings* timings) const;
 

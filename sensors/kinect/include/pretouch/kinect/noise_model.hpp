@@ -14,7 +14,8 @@ inline double axialSigma_m(double z_m, double theta_rad) {
   double s = 0.0012 + 0.0019 * (z_m - 0.4) * (z_m - 0.4);
   constexpr double kSixtyDeg = M_PI / 3.0;
   if (theta_rad > kSixtyDeg) {
-    const double rest = std::max(M_PI / 2.0 - theta_rad, 1e-3);  // grazing rays are dropped before this
+    const double rest =
+        std::max(M_PI / 2.0 - theta_rad, 1e-3);  // grazing rays are dropped before this
     s += 0.0001 * theta_rad * theta_rad / (std::sqrt(z_m) * rest * rest);
   }
   return s;
@@ -50,11 +51,13 @@ inline std::uint64_t mix64(std::uint64_t x) {
   return x;
 }
 inline double uniform01(std::uint64_t seed, std::uint64_t pixel, std::uint64_t draw) {
-  const std::uint64_t h = mix64(mix64(seed * 0x9e3779b97f4a7c15ULL + pixel) ^ (draw * 0xd1b54a32d192ed03ULL + 1));
+  const std::uint64_t h =
+      mix64(mix64(seed * 0x9e3779b97f4a7c15ULL + pixel) ^ (draw * 0xd1b54a32d192ed03ULL + 1));
   return (static_cast<double>(h >> 11) + 0.5) * (1.0 / 9007199254740992.0);  // (0, 1)
 }
 /// Two independent standard normals (Box-Muller) from draws `draw` and `draw + 1`.
-inline void normalPair(std::uint64_t seed, std::uint64_t pixel, std::uint64_t draw, double* a, double* b) {
+inline void normalPair(std::uint64_t seed, std::uint64_t pixel, std::uint64_t draw, double* a,
+                       double* b) {
   const double r = std::sqrt(-2.0 * std::log(uniform01(seed, pixel, draw)));
   const double phi = 2.0 * M_PI * uniform01(seed, pixel, draw + 1);
   *a = r * std::cos(phi);

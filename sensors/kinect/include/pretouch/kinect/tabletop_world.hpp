@@ -67,8 +67,10 @@ class TabletopWorld final : public GroundTruth {
   double distanceToObjects(const Vec3& p) const override {
     double best = std::numeric_limits<double>::infinity();
     for (const auto& c : cylinders) {
-      const double radial = std::hypot(p.x() - c.base_centre_m.x(), p.y() - c.base_centre_m.y()) - c.radius_m;
-      const double axial = std::max(c.base_centre_m.z() - p.z(), p.z() - c.base_centre_m.z() - c.height_m);
+      const double radial =
+          std::hypot(p.x() - c.base_centre_m.x(), p.y() - c.base_centre_m.y()) - c.radius_m;
+      const double axial =
+          std::max(c.base_centre_m.z() - p.z(), p.z() - c.base_centre_m.z() - c.height_m);
       const double dr = std::max(radial, 0.0), da = std::max(axial, 0.0);
       best = std::min(best, (dr > 0 || da > 0) ? std::hypot(dr, da) : std::max(radial, axial));
     }
@@ -83,7 +85,9 @@ class TabletopWorld final : public GroundTruth {
   bool boxHitsObjects(const Pose& world_T_box, const Box& box) const override {
     for (const auto& c : cylinders) {
       const Vec3 r(c.radius_m, c.radius_m, 0);
-      if (overlaps(world_T_box, box, Box{c.base_centre_m - r, c.base_centre_m + r + Vec3(0, 0, c.height_m)})) return true;
+      if (overlaps(world_T_box, box,
+                   Box{c.base_centre_m - r, c.base_centre_m + r + Vec3(0, 0, c.height_m)}))
+        return true;
     }
     for (const auto& s : boxes)
       if (overlaps(world_T_box, box, s.box)) return true;
@@ -92,7 +96,8 @@ class TabletopWorld final : public GroundTruth {
 
  private:
   static bool slab(const Vec3& o, const Vec3& d, const Box& b, double* t_out, Vec3* n_out) {
-    double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+    double t0 = -std::numeric_limits<double>::infinity(),
+           t1 = std::numeric_limits<double>::infinity();
     int axis = -1;
     for (int i = 0; i < 3; ++i) {
       if (std::abs(d[i]) < 1e-15) {
@@ -110,13 +115,15 @@ class TabletopWorld final : public GroundTruth {
     return true;
   }
 
-  static bool cylinder(const Vec3& o, const Vec3& d, const Cylinder& c, double* t_out, Vec3* n_out) {
+  static bool cylinder(const Vec3& o, const Vec3& d, const Cylinder& c, double* t_out,
+                       Vec3* n_out) {
     const double z0 = c.base_centre_m.z(), z1 = z0 + c.height_m;
     double best = std::numeric_limits<double>::infinity();
     const double ox = o.x() - c.base_centre_m.x(), oy = o.y() - c.base_centre_m.y();
     const double a = d.x() * d.x() + d.y() * d.y();
     if (a > 1e-15) {
-      const double b = 2 * (ox * d.x() + oy * d.y()), cc = ox * ox + oy * oy - c.radius_m * c.radius_m;
+      const double b = 2 * (ox * d.x() + oy * d.y()),
+                   cc = ox * ox + oy * oy - c.radius_m * c.radius_m;
       const double disc = b * b - 4 * a * cc;
       if (disc >= 0) {
         const double t = (-b - std::sqrt(disc)) / (2 * a);
@@ -151,7 +158,8 @@ class TabletopWorld final : public GroundTruth {
       if (axis.squaredNorm() < 1e-12) return false;
       double ra = 0;
       for (int i = 0; i < 3; ++i) ra += std::abs(a_h[i] * r.col(i).dot(axis));
-      const double rb = std::abs(b_h.x() * axis.x()) + std::abs(b_h.y() * axis.y()) + std::abs(b_h.z() * axis.z());
+      const double rb = std::abs(b_h.x() * axis.x()) + std::abs(b_h.y() * axis.y()) +
+                        std::abs(b_h.z() * axis.z());
       return std::abs(t.dot(axis)) > ra + rb;
     };
     for (int i = 0; i < 3; ++i) {
@@ -163,10 +171,12 @@ class TabletopWorld final : public GroundTruth {
   }
 };
 
-/// The benchmark's scene: the table above with one opaque cylinder (r = 5 cm, 20 cm tall) at
-/// (0.8, 0, table top), seen from a head camera at (0, 0, 1.45) about 1 m away.
+/// The benchmark's scene: a table top that fills the whole view (every pixel returns, as in a
+/// close tabletop shot) with one opaque cylinder (r = 5 cm, 20 cm tall) at (0.8, 0, table top),
+/// seen from a head camera at (0, 0, 1.45) about 1 m away.
 inline TabletopWorld benchTabletop() {
   TabletopWorld w;
+  w.table = Box{Vec3(0.3, -2.5, 0.72), Vec3(3.6, 2.5, 0.75)};
   TabletopWorld::Cylinder c;
   c.base_centre_m = Vec3(0.8, 0.0, w.table.max_m.z());
   c.radius_m = 0.05;
@@ -183,6 +193,8 @@ inline Pose benchCameraPose() {
   return p;
 }
 /// 0.6 x 0.6 x 0.3 m around the object, including the table top under it.
-inline Box benchWorkspace() { return Box{Vec3(0.5, -0.3, 0.73), Vec3(1.1, 0.3, 1.03)}; }
+inline Box benchWorkspace() {
+  return Box{Vec3(0.5, -0.3, 0.73), Vec3(1.1, 0.3, 1.03)};
+}
 
 }  // namespace pretouch::kinect
