@@ -6,9 +6,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <ctime>
 #include <exception>
 #include <limits>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -376,10 +378,13 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
     blocks_n[a] = (box.hi[a] >> 3) - block_lo[a] + 1;
     block_count *= blocks_n[a];
   }
-  if (block_count > double(1 << 24))
-    throw Error("kinect integrate: the scan spans " +
-                std::to_string(static_cast<long long>(block_count) * 512) +
+  if (block_count > double(1 << 24)) {
+    // snprintf, not std::to_string: the latter plants a GNU-unique symbol that pins the plugin.
+    char cells[32];
+    std::snprintf(cells, sizeof cells, "%.3g", block_count * 512);
+    throw Error(std::string("kinect integrate: the scan spans ") + cells +
                 " cells; give a workspace box or set integration_max_range_m to bound the update");
+  }
 
   // ---- pass 2: ray walks, marks per thread ----
   std::vector<Marks> marks;
