@@ -20,6 +20,9 @@ hardware:
   params:
     scene: scenes/coffee_press.yaml
 
+depth_sensor:
+  name: kinect           # Kinect v1: 640 x 480, fx = fy = 525; Nguyen-Izadi-Lovell noise; no returns from glass
+
 prior_rule: set          # the paper sets the inferred probability; add_log_odds is the authors' later code
 
 stability:
