@@ -16,6 +16,9 @@ workspace:
 
 prior_rule: set          # the paper sets the inferred probability; add_log_odds is the authors' later code
 
+planner:
+  name: weighted_pca
+
 stability:
   name: knn_mean
   params:

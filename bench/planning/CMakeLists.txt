@@ -1,0 +1,13 @@
+# One decision step of the pretouch loop (probabilistic cloud -> plan -> stability of the best
+# candidate) for each planner. Run: build/bin/bench_planning [--cloud FILE.pcd] [--table_z_m Z]
+if(NOT TARGET pretouch_planner_common OR NOT TARGET pretouch_knn_mean_core OR NOT TARGET pretouch_pad_mass_core)
+  return()
+endif()
+add_executable(bench_planning bench_planning.cpp)
+target_link_libraries(bench_planning PRIVATE pretouch::framework pretouch_planner_common pretouch_knn_mean_core
+                      pretouch_pad_mass_core benchmark::benchmark)
+target_include_directories(bench_planning PRIVATE ${PROJECT_SOURCE_DIR}/plugins/stability/knn_mean)
+if(TARGET pretouch_cgal_hull_core)
+  target_link_libraries(bench_planning PRIVATE pretouch_cgal_hull_core)
+  target_compile_definitions(bench_planning PRIVATE PRETOUCH_BENCH_WITH_HULL=1)
+endif()

@@ -1,0 +1,144 @@
+#include "planner_geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "pretouch/core/error.hpp"
+
+namespace pretouch::planning {
+
+void checkCloud(const ProbabilisticCloud& cloud, const std::string& who) {
+  if (!(cloud.resolution_m > 0.0) || !std::isfinite(cloud.resolution_m))
+    throw Error(who + ": the cloud's resolution_m is " + std::to_string(cloud.resolution_m) +
+                "; it must be the positive cell size the points came from");
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const auto& pt = cloud.points[i];
+    if (!pt.position_m.allFinite() || !std::isfinite(pt.p))
+      throw Error(
+          who + ": cloud point " + std::to_string(i) +
+          " has a non-finite position or probability; pass the cloud the occupancy map produced "
+          "(OccupancyMap::probabilisticCloud) or drop such points first");
+  }
+}
+
+void checkGripper(const GripperModel& g, const std::string& who) {
+  const bool ok = g.max_opening_m > 0.0 && g.min_opening_m >= 0.0 &&
+                  g.min_opening_m <= g.max_opening_m && g.finger_end_x_m > g.finger_start_x_m &&
+                  g.finger_thickness_m > 0.0 && g.finger_height_m > 0.0 &&
+                  (g.palm.max_m.array() > g.palm.min_m.array()).all() && g.pad_length_m > 0.0 &&
+                  g.pad_height_m > 0.0 && g.pregrasp_backoff_m >= 0.0;
+  if (!ok)
+    throw Error(who +
+                ": the gripper model is inconsistent (check palm min < max, finger_start_x_m < "
+                "finger_end_x_m, "
+                "positive finger and pad sizes, 0 <= min_opening_m <= max_opening_m)");
+}
+
+Vec3 tableNormal(const TablePlane& table, const std::string& who) {
+  const double n = table.normal.norm();
+  if (!table.normal.allFinite() || !std::isfinite(table.offset_m) || n < 1e-9)
+    throw Error(who +
+                ": the table plane has a zero or non-finite normal; pass the plane table "
+                "segmentation found");
+  return table.normal / n;
+}
+
+std::array<Box, 3> gripperBoxes(const GripperModel& g, double opening_m) {
+  return {g.palm, g.fingerBox(Finger::left, opening_m), g.fingerBox(Finger::right, opening_m)};
+}
+
+double lowestGripperHeight(const GripperModel& g, double opening_m, const Pose& world_T_tool,
+                           const TablePlane& table) {
+  const Vec3 n = table.normal.normalized();
+  const double offset = table.offset_m / table.normal.norm();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const Box& b : gripperBoxes(g, opening_m))
+    for (int c = 0; c < 8; ++c) {
+      const Vec3 corner((c & 1) ? b.max_m.x() : b.min_m.x(), (c & 2) ? b.max_m.y() : b.min_m.y(),
+                        (c & 4) ? b.max_m.z() : b.min_m.z());
+      lowest = std::min(lowest, n.dot(world_T_tool * corner) + offset);
+    }
+  return lowest;
+}
+
+bool gripperHitsCloud(const GripperModel& g, double opening_m, const Pose& world_T_tool,
+                      const ProbabilisticCloud& cloud, double min_p) {
+  const Pose tool_T_world = world_T_tool.inverse();
+  const auto boxes = gripperBoxes(g, opening_m);
+  for (const auto& pt : cloud.points) {
+    if (pt.p < min_p) continue;
+    const Vec3 q = tool_T_world * pt.position_m;
+    for (const Box& b : boxes)
+      if (b.contains(q)) return true;
+  }
+  return false;
+}
+
+bool findContacts(const ProbabilisticCloud& cloud, const std::vector<int>* indices,
+                  const GripperModel& g, double opening_m, const Pose& world_T_tool,
+                  std::array<Vec3, 2>* contacts_world) {
+  const Pose tool_T_world = world_T_tool.inverse();
+  const Box region = g.closingRegion(opening_m);
+  const double half_len = 0.5 * g.pad_length_m, half_h = 0.5 * g.pad_height_m;
+  struct Seen {
+    Vec3 q, world;
+    bool under_pad;
+  };
+  std::vector<Seen> seen;
+  auto visit = [&](const ProbabilisticPoint& pt) {
+    const Vec3 q = tool_T_world * pt.position_m;
+    if (!region.contains(q)) return;
+    seen.push_back({q, pt.position_m,
+                    std::abs(q.x() - g.pad_centre_x_m) <= half_len && std::abs(q.z()) <= half_h});
+  };
+  if (indices) {
+    for (int i : *indices) visit(cloud.points[static_cast<std::size_t>(i)]);
+  } else {
+    for (const auto& pt : cloud.points) visit(pt);
+  }
+  if (seen.empty()) return false;
+  bool any_under = false;
+  for (const Seen& s : seen) any_under = any_under || s.under_pad;
+  // The pad meets the outermost surface first: the extreme y (left: largest). Many cells of a
+  // flat face tie; of those, the one nearest the pad centre is where the pad lands.
+  const double tie_m = 0.25 * cloud.resolution_m;
+  for (int f = 0; f < 2; ++f) {
+    const double sign = f == 0 ? 1.0 : -1.0;
+    double best_y = -std::numeric_limits<double>::infinity();
+    for (const Seen& s : seen)
+      if (s.under_pad || !any_under) best_y = std::max(best_y, sign * s.q.y());
+    double best_d = std::numeric_limits<double>::infinity();
+    for (const Seen& s : seen) {
+      if (!(s.under_pad || !any_under) || sign * s.q.y() < best_y - tie_m) continue;
+      const double d = std::hypot(s.q.x() - g.pad_centre_x_m, s.q.z());
+      if (d < best_d) best_d = d, (*contacts_world)[f] = s.world;
+    }
+  }
+  return true;
+}
+
+GraspCandidate makeCandidate(const Pose& world_T_tool, const GripperModel& g, double opening_m,
+                             double score, std::string family,
+                             const std::array<Vec3, 2>& contacts_world) {
+  GraspCandidate c;
+  c.world_T_tool = world_T_tool;
+  c.approach_dir = world_T_tool.linear().col(0).normalized();
+  c.closing_axis = world_T_tool.linear().col(1).normalized();
+  c.world_T_pregrasp = world_T_tool;
+  c.world_T_pregrasp.translation() -= g.pregrasp_backoff_m * c.approach_dir;
+  c.opening_m = opening_m;
+  c.score = score;
+  c.family = std::move(family);
+  c.contacts_world = contacts_world;
+  return c;
+}
+
+void rankCandidates(GraspCandidates& candidates, std::size_t max_count) {
+  std::stable_sort(
+      candidates.begin(), candidates.end(),
+      [](const GraspCandidate& a, const GraspCandidate& b) { return a.score > b.score; });
+  if (candidates.size() > max_count) candidates.resize(max_count);
+}
+
+}  // namespace pretouch::planning

@@ -1,0 +1,2 @@
+pretouch_add_plugin(pretouch_pca_baseline KIND grasp_planner SOURCES plugin.cpp LIBRARIES pretouch_planner_common)
+pretouch_add_plugin_test(test_pca_baseline SOURCES test_pca_baseline.cpp LIBRARIES pretouch_planner_common)

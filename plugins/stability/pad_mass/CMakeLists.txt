@@ -1,0 +1,7 @@
+add_library(pretouch_pad_mass_core STATIC pad_mass.cpp)
+set_target_properties(pretouch_pad_mass_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden)
+target_include_directories(pretouch_pad_mass_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pretouch_pad_mass_core PUBLIC pretouch::framework)
+
+pretouch_add_plugin(pretouch_pad_mass KIND stability_metric SOURCES plugin.cpp LIBRARIES pretouch_pad_mass_core)
+pretouch_add_plugin_test(test_pad_mass SOURCES test_pad_mass.cpp LIBRARIES pretouch_pad_mass_core)
