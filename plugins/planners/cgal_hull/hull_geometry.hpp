@@ -30,7 +30,8 @@ struct OrientedBox {
   Vec3 centre() const { return world_R_box * (0.5 * (min_m + max_m)); }
 };
 
-/// Near-minimal-volume oriented bounding box of the points (CGAL oriented_bounding_box).
+/// Near-minimal-volume oriented bounding box of the points (CGAL oriented_bounding_box), which
+/// should be a convex hull's vertices (no hull is rebuilt). Deterministic (fixed seed).
 /// Requires at least one point.
 OrientedBox orientedBoundingBox(const std::vector<Vec3>& points);
 

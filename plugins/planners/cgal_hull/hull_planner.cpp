@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "hull_geometry.hpp"
 #include "planner_geometry.hpp"
@@ -76,6 +77,42 @@ double padMass(const ProbabilisticCloud& cloud, const std::vector<int>& near, co
       mass += std::clamp(pt.p, 0.0, 1.0);
   }
   return mass;
+}
+
+// Points that can be hull vertices. A cell strictly between two others on a lattice line (along
+// x, y or z) lies inside a segment of the cloud and so inside the hull; dropping those keeps the
+// hull (to within the lattice rounding for off-lattice clouds) and leaves CGAL a fraction of the
+// points of a solid object.
+std::vector<Vec3> hullCandidates(const std::vector<Vec3>& pos, double res) {
+  const std::size_t n = pos.size();
+  std::vector<Eigen::Vector3i> idx(n);
+  for (std::size_t i = 0; i < n; ++i)
+    idx[i] = ((pos[i] - pos[0]) / res).array().round().cast<int>();
+  std::vector<char> keep(n, 1);
+  std::unordered_map<std::int64_t, std::pair<int, int>> line;
+  line.reserve(n);
+  for (int d = 0; d < 3; ++d) {
+    const int a = (d + 1) % 3, b = (d + 2) % 3;
+    auto key = [&](std::size_t i) {
+      return (static_cast<std::int64_t>(idx[i][a]) + (1 << 20)) << 22 |
+             (static_cast<std::int64_t>(idx[i][b]) + (1 << 20));
+    };
+    line.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      auto [it, fresh] = line.try_emplace(key(i), idx[i][d], idx[i][d]);
+      if (!fresh)
+        it->second = {std::min(it->second.first, idx[i][d]),
+                      std::max(it->second.second, idx[i][d])};
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& mm = line.at(key(i));
+      if (idx[i][d] != mm.first && idx[i][d] != mm.second) keep[i] = 0;
+    }
+  }
+  std::vector<Vec3> out;
+  for (std::size_t i = 0; i < n; ++i)
+    if (keep[i]) out.push_back(pos[i]);
+  return out;
 }
 
 }  // namespace
@@ -163,7 +200,7 @@ GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& cloud, const Gr
     return out;
 
   auto t0 = Clock::now();
-  const HullMesh hull = convexHull(pos);
+  const HullMesh hull = convexHull(hullCandidates(pos, cloud.resolution_m));
   st.hull_s = since(t0);
   st.hull_triangles = hull.triangles.size();
   if (hull.triangles.empty()) return out;

@@ -15,7 +15,9 @@ OrientedBox orientedBoundingBox(const std::vector<Vec3>& points) {
   pts.reserve(points.size());
   for (const Vec3& p : points) pts.emplace_back(p.x(), p.y(), p.z());
   K::Aff_transformation_3 t;
-  CGAL::oriented_bounding_box(pts, t, CGAL::parameters::use_convex_hull(true));
+  // The input is already the hull's vertex set, so CGAL need not build another hull; a fixed seed
+  // makes the box (CGAL's optimiser is randomised) the same on every run.
+  CGAL::oriented_bounding_box(pts, t, CGAL::parameters::use_convex_hull(false).random_seed(7));
   // t rotates the points so that the box is axis-aligned: its rows are the box axes in world.
   OrientedBox box;
   for (int i = 0; i < 3; ++i)

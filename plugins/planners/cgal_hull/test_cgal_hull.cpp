@@ -83,7 +83,8 @@ TEST(CgalHull, EmptyDegenerateAndTooWideCloudsGiveNoCandidate) {
   for (int i = 0; i < 30; ++i) line.points.push_back({Vec3(0.55 + 0.005 * i, 0.0, 0.7525), 0.97});
   const auto disk = cylinderCloud(0.6, 0.0, 0.75, 0.04, 0.005, true, constantP(0.97));
   const auto wide = boxCloud(0.6, 0.0, 0.75, Vec3(0.12, 0.12, 0.08), true, constantP(0.97));
-  for (const auto* c : {&empty, &one, &line, &disk, &wide})
+  for (const ProbabilisticCloud* c :
+       std::initializer_list<const ProbabilisticCloud*>{&empty, &one, &line, &disk, &wide})
     EXPECT_TRUE(planner().plan(*c, g, kTable).empty());
 }
 

@@ -15,11 +15,13 @@ struct Extent {
 // Per-dimension trim through a weighted histogram (O(n), no sort): a tail of `fraction` of the
 // weight is dropped only when it is spread over more than `span` (a stray cluster of cells, not
 // the object's own end).
-Extent trimmedExtent(const std::vector<double>& v, const std::vector<double>& w, double total_w,
-                     const ClusterBoxOptions& o, double bin_m) {
+Extent trimmedExtent(const std::vector<Vec3>& coords, int dim, const ProbabilisticCloud& cloud,
+                     bool weighted, double total_w, const ClusterBoxOptions& o, double bin_m) {
   Extent e{0, 0, 0, 0};
-  e.all_lo = *std::min_element(v.begin(), v.end());
-  e.all_hi = *std::max_element(v.begin(), v.end());
+  e.all_lo = std::numeric_limits<double>::infinity();
+  e.all_hi = -e.all_lo;
+  for (const Vec3& c : coords)
+    e.all_lo = std::min(e.all_lo, c[dim]), e.all_hi = std::max(e.all_hi, c[dim]);
   e.lo = e.all_lo;
   e.hi = e.all_hi;
   const double range = e.all_hi - e.all_lo;
@@ -28,10 +30,10 @@ Extent trimmedExtent(const std::vector<double>& v, const std::vector<double>& w,
       std::min<std::size_t>(8192, static_cast<std::size_t>(std::ceil(range / bin_m)) + 1);
   const double width = range / static_cast<double>(nb);
   std::vector<double> hist(nb, 0.0);
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    const auto b =
-        std::min<std::size_t>(nb - 1, static_cast<std::size_t>((v[i] - e.all_lo) / width));
-    hist[b] += w[i];
+  for (std::size_t i = 0; i < coords.size(); ++i) {
+    const auto b = std::min<std::size_t>(
+        nb - 1, static_cast<std::size_t>((coords[i][dim] - e.all_lo) / width));
+    hist[b] += weighted ? std::clamp(cloud.points[i].p, 0.0, 1.0) : 1.0;
   }
   const double tail = o.trim_fraction * total_w;
   double acc = 0.0;
@@ -75,17 +77,21 @@ ClusterBox computeClusterBox(const ProbabilisticCloud& cloud, const TablePlane& 
   const Vec3 e1 = basis.col(0), e2 = basis.col(1);
   const Vec3 plane_point = -offset * normal;
 
-  // Plane coordinates (a, b, height) and weights.
-  std::vector<Vec3> abh(n);
-  std::vector<double> w(n);
+  // Plane coordinates (a, b, height), later turned into box coordinates in place.
+  std::vector<Vec3> local;
+  std::vector<Vec3>& abh = box_coords ? *box_coords : local;
+  abh.resize(n);
+  auto weight = [&](std::size_t i) {
+    return o.weighted ? std::clamp(cloud.points[i].p, 0.0, 1.0) : 1.0;
+  };
   double sw = 0.0;
   Vec3 mean = Vec3::Zero();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 d = cloud.points[i].position_m - plane_point;
     abh[i] = Vec3(e1.dot(d), e2.dot(d), normal.dot(d));
-    w[i] = o.weighted ? std::clamp(cloud.points[i].p, 0.0, 1.0) : 1.0;
-    sw += w[i];
-    mean += w[i] * abh[i];
+    const double w = weight(i);
+    sw += w;
+    mean += w * abh[i];
   }
   if (!(sw > 0.0)) {
     box.why_invalid = "the cloud's points have no weight (every p is 0)";
@@ -95,7 +101,7 @@ ClusterBox computeClusterBox(const ProbabilisticCloud& cloud, const TablePlane& 
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 d = abh[i] - mean;
-    cov += w[i] * d * d.transpose();
+    cov += weight(i) * d * d.transpose();
   }
   cov /= sw;
   box.total_weight = sw;
@@ -146,20 +152,14 @@ ClusterBox computeClusterBox(const ProbabilisticCloud& cloud, const TablePlane& 
   world_T_box.translation() = plane_point + mean.x() * e1 + mean.y() * e2;
   box.world_T_box = world_T_box;
 
-  std::vector<double> cu(n), cv(n), cz(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double da = abh[i].x() - mean.x(), db = abh[i].y() - mean.y();
-    cu[i] = major.x() * da + major.y() * db;
-    cv[i] = minor.x() * da + minor.y() * db;
-    cz[i] = abh[i].z();
-  }
-  if (box_coords) {
-    box_coords->resize(n);
-    for (std::size_t i = 0; i < n; ++i) (*box_coords)[i] = Vec3(cu[i], cv[i], cz[i]);
+  for (Vec3& c : abh) {
+    const double da = c.x() - mean.x(), db = c.y() - mean.y();
+    c = Vec3(major.x() * da + major.y() * db, minor.x() * da + minor.y() * db, c.z());
   }
   const double bin = std::max(1e-4, 0.25 * cloud.resolution_m);
-  const Extent eu = trimmedExtent(cu, w, sw, o, bin), ev = trimmedExtent(cv, w, sw, o, bin),
-               ez = trimmedExtent(cz, w, sw, o, bin);
+  const Extent eu = trimmedExtent(abh, 0, cloud, o.weighted, sw, o, bin),
+               ev = trimmedExtent(abh, 1, cloud, o.weighted, sw, o, bin),
+               ez = trimmedExtent(abh, 2, cloud, o.weighted, sw, o, bin);
   box.min_m = Vec3(eu.lo, ev.lo, ez.lo);
   box.max_m = Vec3(eu.hi, ev.hi, ez.hi);
   box.all_min_m = Vec3(eu.all_lo, ev.all_lo, ez.all_lo);

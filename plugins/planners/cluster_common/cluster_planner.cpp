@@ -22,22 +22,44 @@ double since(Clock::time_point t0) {
 // gripper pose the planner tries is aligned with the box axes, so each gripper box is such a box.
 // Queries take every cell the box touches: a blocking point is never missed (the check is
 // conservative by at most one cell).
+// Single precision halves the grid's memory traffic; prefix sums of a few thousand unit
+// weights stay exact to about 1e-3, far below the point-count thresholds they are compared with.
+struct GridCell {
+  float mass = 0, mass_u = 0, mass_v = 0, low_mass = 0;
+};
+struct GridSums {
+  double mass = 0, mass_u = 0, mass_v = 0, low_mass = 0;
+  int blocking = 0;
+};
+
+// Buffers reused from call to call on the same thread, so a plan does not fault in fresh pages
+// for its grid every time (plan() stays const and reentrant: each thread has its own).
+struct Workspace {
+  std::vector<Vec3> coords;
+  std::vector<GridCell> sums;
+  std::vector<int> block, start, points, cell_of, fill, top, near;
+};
+
 class BoxGrid {
  public:
-  struct Sums {
-    double mass = 0, mass_u = 0, mass_v = 0, low_mass = 0;
-    int blocking = 0;
-  };
+  using Sums = GridSums;
 
-  BoxGrid(const std::vector<Vec3>& coords, const ProbabilisticCloud& cloud, bool weighted,
-          double min_p, double cell_m, const Vec3& lo, const Vec3& hi)
-      : lo_(lo), cell_(cell_m) {
+  BoxGrid(Workspace& ws, const std::vector<Vec3>& coords, const ProbabilisticCloud& cloud,
+          bool weighted, double min_p, double cell_m, const Vec3& lo, const Vec3& hi)
+      : lo_(lo),
+        cell_(cell_m),
+        sums_(ws.sums),
+        block_(ws.block),
+        start_(ws.start),
+        points_(ws.points),
+        top_(ws.top) {
     for (int d = 0; d < 3; ++d) n_[d] = static_cast<int>(std::floor((hi[d] - lo[d]) / cell_m)) + 1;
     const std::size_t cells = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
     const std::size_t pn = static_cast<std::size_t>(n_[0] + 1) * (n_[1] + 1) * (n_[2] + 1);
-    sums_.assign(pn, Sums{});
+    sums_.assign(pn, GridCell{});
     block_.assign(pn, 0);
-    std::vector<int> cell_of(coords.size());
+    std::vector<int>& cell_of = ws.cell_of;
+    cell_of.resize(coords.size());
     start_.assign(cells + 1, 0);
     top_.assign(static_cast<std::size_t>(n_[0]) * n_[1], -1);
     for (std::size_t i = 0; i < coords.size(); ++i) {
@@ -49,9 +71,9 @@ class BoxGrid {
       cell_of[i] = c;
       ++start_[static_cast<std::size_t>(c) + 1];
       const double p = cloud.points[i].p, w = weighted ? std::clamp(p, 0.0, 1.0) : 1.0;
-      Sums& s = sums_[prefixIndex(ijk[0] + 1, ijk[1] + 1, ijk[2] + 1)];
-      s.mass += w;
-      s.mass_u += w * coords[i].x();
+      GridCell& s = sums_[prefixIndex(ijk[0] + 1, ijk[1] + 1, ijk[2] + 1)];
+      s.mass += static_cast<float>(w);
+      s.mass_u += static_cast<float>(w * coords[i].x());
       s.mass_v += w * coords[i].y();
       if (p >= min_p)
         ++block_[prefixIndex(ijk[0] + 1, ijk[1] + 1, ijk[2] + 1)];
@@ -63,7 +85,8 @@ class BoxGrid {
     }
     for (std::size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
     points_.resize(coords.size());
-    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    std::vector<int>& fill = ws.fill;
+    fill.assign(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < coords.size(); ++i)
       points_[static_cast<std::size_t>(fill[cell_of[i]]++)] = static_cast<int>(i);
     // Running sums along each axis turn the cell values into prefix sums.
@@ -75,8 +98,8 @@ class BoxGrid {
             const std::size_t prev = d == 0   ? prefixIndex(i - 1, j, k)
                                      : d == 1 ? prefixIndex(i, j - 1, k)
                                               : prefixIndex(i, j, k - 1);
-            Sums& s = sums_[at];
-            const Sums& q = sums_[prev];
+            GridCell& s = sums_[at];
+            const GridCell& q = sums_[prev];
             s.mass += q.mass, s.mass_u += q.mass_u, s.mass_v += q.mass_v, s.low_mass += q.low_mass;
             block_[at] += block_[prev];
           }
@@ -91,7 +114,7 @@ class BoxGrid {
       const int i = (c & 1) ? r[0][1] + 1 : r[0][0], j = (c & 2) ? r[1][1] + 1 : r[1][0],
                 k = (c & 4) ? r[2][1] + 1 : r[2][0];
       const double sg = ((c & 1) ? 1 : -1) * ((c & 2) ? 1 : -1) * ((c & 4) ? 1 : -1);
-      const Sums& s = sums_[prefixIndex(i, j, k)];
+      const GridCell& s = sums_[prefixIndex(i, j, k)];
       out.mass += sg * s.mass, out.mass_u += sg * s.mass_u, out.mass_v += sg * s.mass_v,
           out.low_mass += sg * s.low_mass;
       out.blocking += static_cast<int>(sg) * block_[prefixIndex(i, j, k)];
@@ -147,9 +170,9 @@ class BoxGrid {
   Vec3 lo_;
   double cell_;
   int n_[3];
-  std::vector<Sums> sums_;
-  std::vector<int> block_;
-  std::vector<int> start_, points_, top_;
+  std::vector<GridCell>& sums_;
+  std::vector<int>& block_;
+  std::vector<int>&start_, &points_, &top_;
 };
 
 // One straight approach: the grasp point G = lateral + s * approach for growing s, tool axes
@@ -294,7 +317,8 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   GraspCandidates out;
 
   auto t0 = Clock::now();
-  std::vector<Vec3> coords;
+  thread_local Workspace ws;
+  std::vector<Vec3>& coords = ws.coords;
   st.box = computeClusterBox(cloud, table, o.box, &coords);
   st.box_s = since(t0);
   if (!st.box.valid) return out;
@@ -304,7 +328,7 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
 
   t0 = Clock::now();
   const double res = cloud.resolution_m;
-  const BoxGrid grid(coords, cloud, o.box.weighted, o.collision_min_p, res, box.all_min_m,
+  const BoxGrid grid(ws, coords, cloud, o.box.weighted, o.collision_min_p, res, box.all_min_m,
                      box.all_max_m);
   st.grid_s = since(t0);
 
@@ -415,7 +439,7 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
         ahead.max_m.x() = g.palm.max_m.x() + k * o.step_m;
         Vec3 alo, ahi;
         toBoxFrame(r, tool_from_g + G, ahead, &alo, &ahi);
-        if (grid.query(alo, ahi).mass > 0.0) break;
+        if (grid.query(alo, ahi).mass > 0.01) break;  // above the float sums' noise
         palm_dist = k * o.step_m;
       }
       const double centroid_c =
@@ -451,7 +475,7 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
 
   // ---- contacts for the best poses, then world poses
   t0 = Clock::now();
-  std::vector<int> near;
+  std::vector<int>& near = ws.near;
   for (const ScoredPose& sp : scored) {
     if (out.size() >= o.max_candidates) break;
     const ApproachLine& L = lines[sp.line];
