@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <string>
 
 #include "planner_geometry.hpp"
@@ -32,8 +33,8 @@ struct GridSums {
   int blocking = 0;
 };
 
-// Buffers reused from call to call on the same thread, so a plan does not fault in fresh pages
-// for its grid every time (plan() stays const and reentrant: each thread has its own).
+// Buffers reused from call to call, so a plan does not fault in fresh pages for its grid every
+// time. Each concurrent plan() takes its own from the planner's pool.
 struct Workspace {
   std::vector<Vec3> coords;
   std::vector<GridCell> sums;
@@ -209,6 +210,30 @@ void axisRange(const Vec3& a, const Vec3& lo, const Vec3& hi, double* mn, double
 
 }  // namespace
 
+struct ClusterWorkspacePool {
+  std::mutex mutex;
+  std::vector<std::unique_ptr<Workspace>> idle;
+
+  // A workspace for the duration of one call, returned to the pool when the lease ends.
+  struct Lease {
+    ClusterWorkspacePool& pool;
+    std::unique_ptr<Workspace> ws;
+    explicit Lease(ClusterWorkspacePool& p) : pool(p) {
+      std::lock_guard<std::mutex> lock(pool.mutex);
+      if (!pool.idle.empty()) {
+        ws = std::move(pool.idle.back());
+        pool.idle.pop_back();
+      } else {
+        ws = std::make_unique<Workspace>();
+      }
+    }
+    ~Lease() {
+      std::lock_guard<std::mutex> lock(pool.mutex);
+      pool.idle.push_back(std::move(ws));
+    }
+  };
+};
+
 ParamSchema ClusterPlannerOptions::schema() {
   const ClusterPlannerOptions d;
   return {
@@ -291,9 +316,10 @@ ClusterPlannerOptions ClusterPlannerOptions::fromParams(const ParamSet& p, bool 
 }
 
 ClusterGraspPlanner::ClusterGraspPlanner(const ParamSet& params, bool weighted)
-    : options_(ClusterPlannerOptions::fromParams(params, weighted)) {}
+    : options_(ClusterPlannerOptions::fromParams(params, weighted)),
+      pool_(std::make_unique<ClusterWorkspacePool>()) {}
 ClusterGraspPlanner::ClusterGraspPlanner(ClusterPlannerOptions options)
-    : options_(std::move(options)) {
+    : options_(std::move(options)), pool_(std::make_unique<ClusterWorkspacePool>()) {
   if (options_.feature_weights.size() != 9)
     throw Error("cluster grasp planner: feature_weights needs 9 numbers");
 }
@@ -317,7 +343,8 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   GraspCandidates out;
 
   auto t0 = Clock::now();
-  thread_local Workspace ws;
+  const ClusterWorkspacePool::Lease lease(*pool_);
+  Workspace& ws = *lease.ws;
   std::vector<Vec3>& coords = ws.coords;
   st.box = computeClusterBox(cloud, table, o.box, &coords);
   st.box_s = since(t0);

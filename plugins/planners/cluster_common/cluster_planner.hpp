@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "cluster_box.hpp"
@@ -44,13 +45,16 @@ struct ClusterPlanStats {
   ClusterBox box;
 };
 
+struct ClusterWorkspacePool;
+
 /// The cluster bounding-box planner of Hsiao et al. (2010): a box from 2-D PCA of the points in
 /// the table plane (z up), grasp families aligned with the box (overhead along both axes, side
 /// grasps from four directions, along-axis grasps out to the box edge, high-point grasps), the
 /// palm stepping inward until the gripper would hit occupied cells, and the feature score pushed
 /// through a sigmoid. With `weighted` on, every point counts by its occupancy p (mean, covariance,
 /// point counts), so the box and scores lean toward sensed cells while still covering
-/// hypothesised ones. Immutable after construction; plan() is const and reentrant.
+/// hypothesised ones. Immutable after construction; plan() is const and reentrant (scratch
+/// buffers come from an internal pool, one per concurrent call, reused to spare page faults).
 class ClusterGraspPlanner : public GraspPlanner {
  public:
   ClusterGraspPlanner(const ParamSet& params, bool weighted);
@@ -67,6 +71,7 @@ class ClusterGraspPlanner : public GraspPlanner {
 
  private:
   ClusterPlannerOptions options_;
+  std::unique_ptr<ClusterWorkspacePool> pool_;
 };
 
 }  // namespace pretouch::planning
