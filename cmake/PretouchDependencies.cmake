@@ -12,3 +12,7 @@ if(NOT TARGET pretouch_octomap)
   target_include_directories(pretouch_octomap SYSTEM INTERFACE ${OCTOMAP_INCLUDE_DIRS})
   target_link_libraries(pretouch_octomap INTERFACE ${OCTOMAP_LIBRARIES})
 endif()
+
+# CGAL is found once here (its config adds module paths, e.g. CGAL_Eigen3_support, only in the
+# scope that finds it first); only plugin folders link it.
+find_package(CGAL 5.5 QUIET)
