@@ -1,4 +1,4 @@
-# A French coffee press, about 0.35 l: a glass jug that is almost completely transparent except
+# A French coffee press, about 0.7 l (a 76 mm jug, inside the PR2's 90 mm opening): a glass jug that is almost completely transparent except
 # right at the bottom (a steel base band), with an opaque steel lid and a plastic plunger knob.
 # Object frame: z up, origin at the centre of the footprint.
 name: coffee_press
@@ -10,12 +10,12 @@ parts:
   - type: lathe
     segments: 64
     profile:            # radius by height, bottom to top; `material` paints the band up to the next point
-      - {z_m: 0.000, r_m: 0.047, material: steel}    # base band
-      - {z_m: 0.012, r_m: 0.047, material: steel}    # ledge where the jug sits in the band
-      - {z_m: 0.012, r_m: 0.045, material: glass}    # the jug
-      - {z_m: 0.180, r_m: 0.045, material: steel}    # underside of the lid's rim
-      - {z_m: 0.180, r_m: 0.047, material: steel}    # lid
-      - {z_m: 0.198, r_m: 0.047, material: steel}
+      - {z_m: 0.000, r_m: 0.040, material: steel}    # base band
+      - {z_m: 0.012, r_m: 0.040, material: steel}    # ledge where the jug sits in the band
+      - {z_m: 0.012, r_m: 0.038, material: glass}    # the jug
+      - {z_m: 0.180, r_m: 0.038, material: steel}    # underside of the lid's rim
+      - {z_m: 0.180, r_m: 0.040, material: steel}    # lid
+      - {z_m: 0.198, r_m: 0.040, material: steel}
       - {z_m: 0.200, r_m: 0.004, material: plastic}  # plunger rod
       - {z_m: 0.235, r_m: 0.004, material: plastic}  # knob
       - {z_m: 0.235, r_m: 0.012, material: plastic}

@@ -3,3 +3,10 @@ add_test(NAME cli.commands
   COMMAND ${CMAKE_COMMAND} -E env PRETOUCH=$<TARGET_FILE:pretouch_cli> SRC=${PROJECT_SOURCE_DIR}
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh)
 set_tests_properties(cli.commands PROPERTIES LABELS "integration")
+
+add_executable(test_trial test_trial.cpp)
+target_link_libraries(test_trial PRIVATE pretouch::framework GTest::gtest_main)
+target_compile_definitions(test_trial PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              PRETOUCH_TEST_PLUGIN_DIR="${PRETOUCH_TEST_PLUGIN_DIR}")
+add_dependencies(test_trial pretouch_test_plugins)
+gtest_discover_tests(test_trial DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration")

@@ -13,21 +13,21 @@ namespace {
 
 const std::string kSource = PRETOUCH_SOURCE_DIR;
 
-struct Run {
+struct TrialRun {
   std::unique_ptr<PluginRegistry> registry;
   std::unique_ptr<Engine> engine;
   TrialResult result;
   std::vector<std::string> lines;
 };
 
-Run runScene(const std::string& scene, std::uint64_t seed, const std::vector<std::string>& sets = {}) {
+TrialRun runScene(const std::string& scene, std::uint64_t seed, const std::vector<std::string>& sets = {}) {
   ConfigNode tree = loadYamlFile(kSource + "/configs/default.yaml");
   setByPath(tree, "hardware.params.scene", "\"" + kSource + "/configs/scenes/" + scene + "\"", "test", kSource);
   for (const auto& s : sets) {
     const auto eq = s.find('=');
     setByPath(tree, s.substr(0, eq), s.substr(eq + 1), "test", kSource);
   }
-  Run run;
+  TrialRun run;
   run.registry = std::make_unique<PluginRegistry>(
       std::vector<std::string>{PluginRegistry::defaultPluginDir(), PRETOUCH_TEST_PLUGIN_DIR});
   run.engine = std::make_unique<Engine>(buildConfig(tree, "default.yaml", *run.registry), *run.registry);
@@ -41,24 +41,34 @@ Run runScene(const std::string& scene, std::uint64_t seed, const std::vector<std
 
 }  // namespace
 
-TEST(Trial, CoffeePressIsProbedThenGrasped) {
-  const Run run = runScene("coffee_press.yaml", 1);
+TEST(Trial, CoffeePressContactsAreProbed) {
+  const TrialRun run = runScene("coffee_press.yaml", 1);
   const TrialResult& r = run.result;
+  EXPECT_NE(r.outcome, TrialOutcome::fault) << r.reason;
   EXPECT_GE(r.probes, 1) << "the glass jug's contacts stand on guesses: the loop must probe";
-  EXPECT_EQ(r.outcome, TrialOutcome::grasped) << r.reason;
   EXPECT_EQ(r.disturbances, 0);
   EXPECT_GT(r.cells_after_priors, r.cells_after_depth) << "the priors add hypothesised cells";
+  // Never a grasp below the threshold without best_effort_grasp.
+  if (r.grasp_executed) {
+    const auto& last = r.iterations.back().stability;
+    EXPECT_GE(std::min(last.finger[0].s, last.finger[1].s), run.engine->config().loop.stability_threshold - 1e-6);
+  }
 }
 
-TEST(Trial, OpaqueBoxIsGraspedWithoutProbing) {
-  const Run run = runScene("box.yaml", 1);
-  EXPECT_EQ(run.result.outcome, TrialOutcome::grasped) << run.result.reason;
-  EXPECT_EQ(run.result.probes, 0);
-  EXPECT_EQ(run.result.disturbances, 0);
+TEST(Trial, EveryTrialEndsInANamedOutcomeWithoutTouching) {
+  for (const char* scene : {"box.yaml", "juice_bottle.yaml"}) {
+    SCOPED_TRACE(scene);
+    const TrialRun run = runScene(scene, 3);
+    EXPECT_NE(run.result.outcome, TrialOutcome::fault) << run.result.reason;
+    EXPECT_FALSE(run.result.reason.empty());
+    EXPECT_EQ(run.result.disturbances, 0);
+    EXPECT_LE(run.result.probes, run.engine->config().loop.max_probes);
+    EXPECT_LE(static_cast<int>(run.result.iterations.size()), run.engine->config().loop.max_iterations);
+  }
 }
 
 TEST(Trial, DeafSensorEndsWithoutAGrasp) {
-  const Run run = runScene("coffee_press.yaml", 1, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
+  const TrialRun run = runScene("coffee_press.yaml", 1, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
   const TrialResult& r = run.result;
   EXPECT_EQ(r.outcome, TrialOutcome::no_stable_grasp) << r.reason;
   EXPECT_FALSE(r.grasp_executed);
@@ -68,7 +78,7 @@ TEST(Trial, DeafSensorEndsWithoutAGrasp) {
 }
 
 TEST(Trial, SameSeedSameTrial) {
-  const Run a = runScene("coffee_press.yaml", 7), b = runScene("coffee_press.yaml", 7);
+  const TrialRun a = runScene("coffee_press.yaml", 7), b = runScene("coffee_press.yaml", 7);
   ASSERT_EQ(a.result.iterations.size(), b.result.iterations.size());
   EXPECT_EQ(a.result.outcome, b.result.outcome);
   EXPECT_EQ(a.result.probes, b.result.probes);

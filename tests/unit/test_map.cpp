@@ -87,6 +87,7 @@ TEST(OccupancyMap, SaveAndLoadBothFormats) {
   m.applyScan({}, CellKeySet{a});
   m.save(t.path() + "/m.ot");
   m.save(t.path() + "/m.bt");
+  EXPECT_NEAR(m.probability(Vec3(0.01, 0.02, 0.03)), 0.7, 1e-5) << "saving must not change the map";
   const auto full = OccupancyMap::load(t.path() + "/m.ot");
   EXPECT_NEAR(full.probability(Vec3(0.01, 0.02, 0.03)), 0.7, 1e-5);
   const auto binary = OccupancyMap::load(t.path() + "/m.bt");

@@ -213,14 +213,26 @@ class TrialRunner {
         *why = "cannot reach the probe start: " + seg;
         return false;
       }
-      // The probing pad is meant to come close to the (possibly occupied) contact area: check the
-      // travel only up to the start of the contact area, where the sensor takes over.
-      Pose tool_near = tool_start;
-      tool_near.translation() += std::max(0.0, start_dist - 2.0 * c_.map.resolution_m) * dir;
-      if (!m.segmentFree(tool_start, tool_near, g.opening_m, &seg)) {
-        *why = "probe travel blocked: " + seg;
+      // The probing finger is meant to come close to cells that may be occupied. Travel only as
+      // far as the gripper stays clear of the map (the free extent, found by bisection), and
+      // give up if that does not bring the sensor near the contact area.
+      auto freeTo = [&](double d) {
+        Pose end = tool_start;
+        end.translation() += d * dir;
+        return m.segmentFree(tool_start, end, g.opening_m, &seg);
+      };
+      double free_m = motion->travel_m;
+      if (!freeTo(free_m)) {
+        double lo = 0.0, hi = free_m;
+        for (int k = 0; k < 10; ++k) (freeTo(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
+        free_m = lo;
+      }
+      if (free_m < 0.5 * start_dist) {
+        freeTo(motion->travel_m);
+        *why = fmt("probe travel blocked after %.1f of %.1f mm: ", 1e3 * free_m, 1e3 * start_dist) + seg;
         return false;
       }
+      motion->travel_m = free_m;
       return true;
     });
     times.motion_s += since(t);
@@ -309,7 +321,9 @@ class TrialRunner {
         it.stability = st;
         std::vector<Finger> weak;
         for (Finger f : {Finger::left, Finger::right})
-          if (st[f].s < s_t) weak.push_back(f);
+          // Inclusive, with the map's float precision: one Kinect hit gives exactly p_hit = 0.7 =
+          // the paper's s_t, which must count as sensed.
+          if (st[f].s < s_t - 1e-6) weak.push_back(f);
         if (weak.empty()) {
           log(
               fmt("iteration %d: candidate #%zu %s (score %.3f), s_left %.2f s_right %.2f >= %.2f: "

@@ -210,14 +210,15 @@ ProbabilisticCloud OccupancyMap::probabilisticCloud(double min_p) const {
 }
 
 void OccupancyMap::save(const std::string& path) const {
-  bool ok = false;
-  if (endsWith(path, ".bt")) {
-    ok = tree_->writeBinary(path);
-  } else if (endsWith(path, ".ot")) {
-    ok = tree_->write(path);
-  } else {
+  if (!endsWith(path, ".bt") && !endsWith(path, ".ot"))
     throw Error(path + ": unknown map format; use .bt (binary) or .ot (full probabilities)");
-  }
+  // Stream overloads: the file-name ones print progress to stdout, which belongs to the user.
+  std::ofstream out(path, std::ios::binary);
+  bool ok = static_cast<bool>(out);
+  // writeBinary() would convert the tree to maximum likelihood and prune it in place before
+  // writing; the const variant writes the same file and leaves the map as it is.
+  if (ok) ok = endsWith(path, ".bt") ? tree_->writeBinaryConst(out) : tree_->write(out);
+  ok = ok && static_cast<bool>(out.flush());
   if (!ok)
     throw Error(path + ": cannot write the map; check that the directory exists and is writable");
 }

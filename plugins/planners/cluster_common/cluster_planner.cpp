@@ -123,7 +123,13 @@ class BoxGrid {
     return out;
   }
 
-  int blocking(const Vec3& a, const Vec3& b) const {
+  /// Blocking points whose cells (cubes of the grid's size, not points) overlap [a, b]: the
+  /// box grows by half a cell, and by a further 0.2 cell across, where the box frame's yaw turns
+  /// a world cube's extent up to 0.71 cell. The motion checker tests cell cubes too, so the two
+  /// agree on what collides.
+  int blocking(const Vec3& a0, const Vec3& b0) const {
+    const Vec3 grow(0.75 * cell_, 0.75 * cell_, 0.5 * cell_);
+    const Vec3 a = a0 - grow, b = b0 + grow;
     int r[3][2];
     if (!range(a, b, r)) return 0;
     int out = 0;
