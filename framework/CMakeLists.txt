@@ -4,6 +4,7 @@ add_library(pretouch SHARED
   src/config/config_node.cpp
   src/config/config.cpp
   src/map/occupancy_map.cpp
+  src/map/aperture.cpp
   src/plugin/interfaces.cpp
   src/plugin/plugin_registry.cpp
   src/engine/engine.cpp

@@ -10,3 +10,10 @@ target_compile_definitions(test_trial PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOU
                                               PRETOUCH_TEST_PLUGIN_DIR="${PRETOUCH_TEST_PLUGIN_DIR}")
 add_dependencies(test_trial pretouch_test_plugins)
 gtest_discover_tests(test_trial DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration")
+
+# docs/config-reference.md is generated; this fails when a plugin's parameters changed without
+# regenerating it (build/bin/pretouch plugins --markdown > docs/config-reference.md).
+add_test(NAME docs.config_reference_is_current
+  COMMAND ${CMAKE_COMMAND} -E env PRETOUCH=$<TARGET_FILE:pretouch_cli> REF=${PROJECT_SOURCE_DIR}/docs/config-reference.md
+          bash -c "\"$PRETOUCH\" plugins --markdown 2>/dev/null | diff -u \"$REF\" - && echo 'config reference is current'")
+set_tests_properties(docs.config_reference_is_current PROPERTIES LABELS "integration")

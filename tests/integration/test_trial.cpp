@@ -1,9 +1,9 @@
 // Algorithm 1 end to end on the simulated world with the shipped plugins.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "pretouch/engine/trial.hpp"
 
@@ -20,9 +20,11 @@ struct TrialRun {
   std::vector<std::string> lines;
 };
 
-TrialRun runScene(const std::string& scene, std::uint64_t seed, const std::vector<std::string>& sets = {}) {
+TrialRun runScene(const std::string& scene, std::uint64_t seed,
+                  const std::vector<std::string>& sets = {}) {
   ConfigNode tree = loadYamlFile(kSource + "/configs/default.yaml");
-  setByPath(tree, "hardware.params.scene", "\"" + kSource + "/configs/scenes/" + scene + "\"", "test", kSource);
+  setByPath(tree, "hardware.params.scene", "\"" + kSource + "/configs/scenes/" + scene + "\"",
+            "test", kSource);
   for (const auto& s : sets) {
     const auto eq = s.find('=');
     setByPath(tree, s.substr(0, eq), s.substr(eq + 1), "test", kSource);
@@ -30,7 +32,8 @@ TrialRun runScene(const std::string& scene, std::uint64_t seed, const std::vecto
   TrialRun run;
   run.registry = std::make_unique<PluginRegistry>(
       std::vector<std::string>{PluginRegistry::defaultPluginDir(), PRETOUCH_TEST_PLUGIN_DIR});
-  run.engine = std::make_unique<Engine>(buildConfig(tree, "default.yaml", *run.registry), *run.registry);
+  run.engine =
+      std::make_unique<Engine>(buildConfig(tree, "default.yaml", *run.registry), *run.registry);
   TrialOptions options;
   options.seed = seed;
   options.log = [&](const std::string& l) { run.lines.push_back(l); };
@@ -51,7 +54,8 @@ TEST(Trial, CoffeePressContactsAreProbed) {
   // Never a grasp below the threshold without best_effort_grasp.
   if (r.grasp_executed) {
     const auto& last = r.iterations.back().stability;
-    EXPECT_GE(std::min(last.finger[0].s, last.finger[1].s), run.engine->config().loop.stability_threshold - 1e-6);
+    EXPECT_GE(std::min(last.finger[0].s, last.finger[1].s),
+              run.engine->config().loop.stability_threshold - 1e-6);
   }
 }
 
@@ -63,12 +67,14 @@ TEST(Trial, EveryTrialEndsInANamedOutcomeWithoutTouching) {
     EXPECT_FALSE(run.result.reason.empty());
     EXPECT_EQ(run.result.disturbances, 0);
     EXPECT_LE(run.result.probes, run.engine->config().loop.max_probes);
-    EXPECT_LE(static_cast<int>(run.result.iterations.size()), run.engine->config().loop.max_iterations);
+    EXPECT_LE(static_cast<int>(run.result.iterations.size()),
+              run.engine->config().loop.max_iterations);
   }
 }
 
 TEST(Trial, DeafSensorEndsWithoutAGrasp) {
-  const TrialRun run = runScene("coffee_press.yaml", 1, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
+  const TrialRun run =
+      runScene("coffee_press.yaml", 1, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
   const TrialResult& r = run.result;
   EXPECT_EQ(r.outcome, TrialOutcome::no_stable_grasp) << r.reason;
   EXPECT_FALSE(r.grasp_executed);
@@ -95,9 +101,11 @@ TEST(Trial, SameSeedSameTrial) {
 }
 
 TEST(Trial, RecordWritesTrialAndMaps) {
-  const auto dir = std::filesystem::temp_directory_path() / ("pretouch_record_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("pretouch_record_" + std::to_string(::getpid()));
   ConfigNode tree = loadYamlFile(kSource + "/configs/default.yaml");
-  setByPath(tree, "hardware.params.scene", "\"" + kSource + "/configs/scenes/box.yaml\"", "test", kSource);
+  setByPath(tree, "hardware.params.scene", "\"" + kSource + "/configs/scenes/box.yaml\"", "test",
+            kSource);
   PluginRegistry registry({PluginRegistry::defaultPluginDir()});
   Engine engine(buildConfig(tree, "default.yaml", registry), registry);
   TrialOptions options;
@@ -109,6 +117,7 @@ TEST(Trial, RecordWritesTrialAndMaps) {
   EXPECT_TRUE(std::filesystem::exists(dir / "iter_01_cloud.pcd"));
   std::ifstream in(dir / "trial.json");
   std::string json((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_NE(json.find("\"outcome\": \"" + std::string(toString(r.outcome)) + "\""), std::string::npos);
+  EXPECT_NE(json.find("\"outcome\": \"" + std::string(toString(r.outcome)) + "\""),
+            std::string::npos);
   std::filesystem::remove_all(dir);
 }

@@ -8,7 +8,8 @@
 namespace {
 class SilentSource final : public pretouch::PretouchSource {
  public:
-  pretouch::RawReading read(const pretouch::GroundTruth&, const pretouch::Pose& pose, double stamp_s) override {
+  pretouch::RawReading read(const pretouch::GroundTruth&, const pretouch::Pose& pose,
+                            double stamp_s) override {
     pretouch::RawReading r;
     r.stamp_s = stamp_s;
     r.world_T_sensor = pose;
@@ -42,8 +43,13 @@ class DeafSensor final : public pretouch::PretouchSensor {
   std::unique_ptr<pretouch::PretouchSource> makeSource(std::uint64_t) const override {
     return std::make_unique<SilentSource>();
   }
-  std::unique_ptr<pretouch::PretouchDecoder> makeDecoder() const override { return std::make_unique<DeafDecoder>(); }
-  std::size_t integrate(const pretouch::PretouchMeasurement&, pretouch::OccupancyMap&) const override { return 0; }
+  std::unique_ptr<pretouch::PretouchDecoder> makeDecoder() const override {
+    return std::make_unique<DeafDecoder>();
+  }
+  std::size_t integrate(const pretouch::PretouchMeasurement&,
+                        pretouch::OccupancyMap&) const override {
+    return 0;
+  }
 };
 }  // namespace
 

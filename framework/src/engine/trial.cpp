@@ -229,7 +229,8 @@ class TrialRunner {
       }
       if (free_m < 0.5 * start_dist) {
         freeTo(motion->travel_m);
-        *why = fmt("probe travel blocked after %.1f of %.1f mm: ", 1e3 * free_m, 1e3 * start_dist) + seg;
+        *why = fmt("probe travel blocked after %.1f of %.1f mm: ", 1e3 * free_m, 1e3 * start_dist) +
+               seg;
         return false;
       }
       motion->travel_m = free_m;

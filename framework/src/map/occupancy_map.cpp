@@ -4,6 +4,8 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
+#include <sstream>
 #include <unordered_map>
 
 #include "pretouch/core/error.hpp"
@@ -82,7 +84,8 @@ std::size_t OccupancyMap::applyScanCells(const std::vector<ScanCell>& cells) {
     const CellKey& k = cells[i].key;
     unsigned shared = 0;  // Depth of the deepest node shared with the previous key's path.
     if (have_prev) {
-      const unsigned diff = static_cast<unsigned>((k[0] ^ prev[0]) | (k[1] ^ prev[1]) | (k[2] ^ prev[2])) & 0xffffu;
+      const unsigned diff =
+          static_cast<unsigned>((k[0] ^ prev[0]) | (k[1] ^ prev[1]) | (k[2] ^ prev[2])) & 0xffffu;
       shared = diff == 0 ? kDepth : static_cast<unsigned>(__builtin_clz(diff)) - 16u;
       // Leaving the subtrees below `shared`: refresh their inner nodes bottom-up.
       for (unsigned d = kDepth - 1; d > shared; --d) path[d]->updateOccupancyChildren();
@@ -91,7 +94,8 @@ std::size_t OccupancyMap::applyScanCells(const std::vector<ScanCell>& cells) {
     for (unsigned d = shared; d < kDepth; ++d) {
       octomap::OcTreeNode* node = path[d];
       const unsigned bit = kDepth - 1 - d;
-      const unsigned pos = ((k[0] >> bit) & 1u) | (((k[1] >> bit) & 1u) << 1) | (((k[2] >> bit) & 1u) << 2);
+      const unsigned pos =
+          ((k[0] >> bit) & 1u) | (((k[1] >> bit) & 1u) << 1) | (((k[2] >> bit) & 1u) << 2);
       bool created = false;
       if (!t.nodeChildExists(node, pos)) {
         if (!t.nodeHasChildren(node) && !just_created[d]) {
@@ -217,7 +221,15 @@ void OccupancyMap::save(const std::string& path) const {
   bool ok = static_cast<bool>(out);
   // writeBinary() would convert the tree to maximum likelihood and prune it in place before
   // writing; the const variant writes the same file and leaves the map as it is.
-  if (ok) ok = endsWith(path, ".bt") ? tree_->writeBinaryConst(out) : tree_->write(out);
+  if (ok) {
+    // OctoMap reports " done." on std::cerr after each write; keep the user's stderr for errors.
+    struct QuietCerr {
+      std::ostringstream sink;
+      std::streambuf* saved = std::cerr.rdbuf(sink.rdbuf());
+      ~QuietCerr() { std::cerr.rdbuf(saved); }
+    } quiet;
+    ok = endsWith(path, ".bt") ? tree_->writeBinaryConst(out) : tree_->write(out);
+  }
   ok = ok && static_cast<bool>(out.flush());
   if (!ok)
     throw Error(path + ": cannot write the map; check that the directory exists and is writable");

@@ -1,4 +1,5 @@
 #include "efield_sensor.hpp"
+#include "pretouch/map/aperture.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -212,40 +213,9 @@ std::unique_ptr<PretouchDecoder> EfieldSensor::makeDecoder() const {
 }
 
 std::size_t EfieldSensor::integrate(const PretouchMeasurement& m, OccupancyMap& map) const {
-  if (m.status != PretouchMeasurement::Status::ok) return 0;
-  const Vec3 origin = m.world_T_sensor.translation();
-  const Vec3 z = m.world_T_sensor.linear().col(2).normalized();
-  if (!origin.allFinite() || !z.allFinite()) return 0;
-  const Vec3 u = z.unitOrthogonal(), v = z.cross(u);
-  const double step = 0.25 * map.resolution(), r = aperture_radius_m_;
-  std::vector<Vec3> disc{Vec3::Zero()};
-  if (r > 0) {
-    const int n = static_cast<int>(std::ceil(r / step));
-    for (int i = -n; i <= n; ++i)
-      for (int j = -n; j <= n; ++j) {
-        const double a = i * r / n, b = j * r / n;
-        if (a * a + b * b <= r * r * (1 + 1e-12)) disc.push_back(a * u + b * v);
-      }
-  }
-  CellKeySet keys;
-  auto layer = [&](double depth) {
-    for (const Vec3& d : disc) {
-      CellKey k;
-      if (map.keyOf(origin + depth * z + d, &k)) keys.insert(k);
-    }
-  };
   // The distance estimate assumes a conductor; for a weaker material the surface is nearer than
   // reported, which only matters for detections (dielectrics rarely give one).
-  if (m.detected) {
-    layer(std::clamp(m.distance_m, 0.0, range_m_));
-  } else {
-    const int layers = std::max(1, static_cast<int>(std::ceil(range_m_ / step)));
-    for (int l = 0; l <= layers; ++l) layer(range_m_ * l / layers);
-  }
-  std::vector<std::pair<CellKey, double>> cells;
-  cells.reserve(keys.size());
-  for (const auto& k : keys) cells.emplace_back(k, m.detected ? p_hit_ : p_miss_);
-  return map.applyProbabilities(cells);
+  return integrateApertureMeasurement(m, aperture_radius_m_, range_m_, p_hit_, p_miss_, map);
 }
 
 }  // namespace pretouch::efield

@@ -1,4 +1,5 @@
 #include "pretouch/seashell/seashell_sensor.hpp"
+#include "pretouch/map/aperture.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -194,49 +195,7 @@ std::unique_ptr<PretouchDecoder> SeashellSensor::makeDecoder() const {
 }
 
 std::size_t SeashellSensor::integrate(const PretouchMeasurement& m, OccupancyMap& map) const {
-  if (m.status != PretouchMeasurement::Status::ok) return 0;
-  const Vec3 origin = m.world_T_sensor.translation();
-  const Eigen::Matrix3d axes = m.world_T_sensor.linear();
-  const Vec3 z = axes.col(2).normalized();
-  if (!origin.allFinite() || !z.allFinite()) return 0;
-  const Vec3 u = z.unitOrthogonal(), v = z.cross(u);
-  // Sample the footprint (a grid a quarter cell apart plus its rim) finer than a cell, so every
-  // cell it overlaps is found; the key set then touches each cell once.
-  const double step = 0.25 * map.resolution(), r = aperture_radius_m_;
-  std::vector<Vec3> disc{Vec3::Zero()};
-  if (r > 0) {
-    const int n = static_cast<int>(std::ceil(r / step));
-    for (int i = -n; i <= n; ++i)
-      for (int j = -n; j <= n; ++j) {
-        const double a = i * r / n, b = j * r / n;
-        if (a * a + b * b <= r * r * (1 + 1e-12)) disc.push_back(a * u + b * v);
-      }
-    const int rim = std::max(16, static_cast<int>(std::ceil(2 * M_PI * r / step)));
-    for (int k = 0; k < rim; ++k) {
-      const double phi = 2 * M_PI * k / rim;
-      disc.push_back(r * (std::cos(phi) * u + std::sin(phi) * v));
-    }
-  }
-  CellKeySet keys;
-  auto addLayer = [&](double depth_m) {
-    for (const Vec3& d : disc) {
-      CellKey k;
-      if (map.keyOf(origin + depth_m * z + d, &k)) keys.insert(k);
-    }
-  };
-  double p;
-  if (m.detected) {
-    addLayer(std::clamp(m.distance_m, 0.0, range_m_));
-    p = p_hit_;
-  } else {
-    const int layers = std::max(1, static_cast<int>(std::ceil(range_m_ / step)));
-    for (int l = 0; l <= layers; ++l) addLayer(range_m_ * l / layers);
-    p = p_miss_;
-  }
-  std::vector<std::pair<CellKey, double>> cells;
-  cells.reserve(keys.size());
-  for (const auto& k : keys) cells.emplace_back(k, p);
-  return map.applyProbabilities(cells);
+  return integrateApertureMeasurement(m, aperture_radius_m_, range_m_, p_hit_, p_miss_, map);
 }
 
 }  // namespace pretouch::seashell
