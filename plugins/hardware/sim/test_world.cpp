@@ -88,12 +88,12 @@ TEST(GroundTruthRay, CoffeePressGlassIsSeenThroughAndItsBaseIsNot) {
   ASSERT_TRUE(near_side.hit);
   EXPECT_TRUE(near_side.material.transparent) << near_side.material.name;
   EXPECT_EQ(near_side.material.name, "glass");
-  EXPECT_NEAR(near_side.point_m.x(), 0.7 - 0.045, 2e-4);  // tessellated circle, 64 segments
+  EXPECT_NEAR(near_side.point_m.x(), 0.7 - 0.038, 2e-4);  // the jug radius; 64-segment circle
   // Continue just past the glass: the far side of the jug, glass again, at the other radius.
   const RayHit far_side = w.castRay(near_side.point_m + 1e-6 * d, d, 2.0);
   ASSERT_TRUE(far_side.hit);
   EXPECT_TRUE(far_side.material.transparent);
-  EXPECT_NEAR(far_side.point_m.x(), 0.7 + 0.045, 2e-4);
+  EXPECT_NEAR(far_side.point_m.x(), 0.7 + 0.038, 2e-4);
   EXPECT_LT(far_side.normal.x(), -0.99);  // faces the ray's origin
   const auto through = w.castRayThrough(o, d, 2.0);
   ASSERT_EQ(through.size(), 2u);
