@@ -44,6 +44,7 @@ loop:
   best_effort_grasp: false
   probe_backoff_m: 0.05
   probe_overshoot_m: 0.02
+  probe_obstacle_min_p: 0.69   # during a probe only sensed cells block (one Kinect hit = 0.7)
 
 pretouch_sensor:
   name: seashell

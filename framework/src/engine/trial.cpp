@@ -213,9 +213,18 @@ class TrialRunner {
         *why = "cannot reach the probe start: " + seg;
         return false;
       }
-      // The probing finger is meant to come close to cells that may be occupied. Travel only as
-      // far as the gripper stays clear of the map (the free extent, found by bisection), and
-      // give up if that does not bring the sensor near the contact area.
+      // The probing finger is meant to enter cells that are only hypothesised: during the travel
+      // only sensed cells block. Travel as far as the gripper stays clear of those (the free
+      // extent, found by bisection), and give up if that does not bring the sensor near the
+      // contact area.
+      struct Threshold {
+        MotionChecker& m;
+        double saved;
+        Threshold(MotionChecker& mc, double p) : m(mc), saved(mc.obstacleThreshold()) {
+          m.setObstacleThreshold(p);
+        }
+        ~Threshold() { m.setObstacleThreshold(saved); }
+      } sensed_only(m, c_.loop.probe_obstacle_min_p);
       auto freeTo = [&](double d) {
         Pose end = tool_start;
         end.translation() += d * dir;

@@ -119,6 +119,29 @@ std::size_t CollisionScene::poseChecks() const {
   return impl_->pose_checks;
 }
 
+namespace {
+// FCL's OcTree over the live map tree with the current obstacle threshold.
+void rebuildOctree(CollisionScene::Impl& s) {
+  s.octree_obj.reset();
+  if (s.tree && s.tree->size() > 0) {
+    auto octree = std::make_shared<fcl::OcTreed>(s.tree);
+    const double p = s.opt.obstacle_min_p;
+    octree->setFreeThres(p);
+    octree->setOccupancyThres(std::min(p + 1e-9, 1.0 - 1e-12));
+    s.occupied_log_odds = octomap::logodds(octree->getOccupancyThres());
+    s.octree_obj = std::make_unique<fcl::CollisionObjectd>(octree);
+    s.octree_obj->computeAABB();
+  }
+}
+}  // namespace
+
+void CollisionScene::setObstacleThreshold(double min_p) {
+  if (!(min_p > 0.0 && min_p < 1.0))
+    throw Error("ompl_fcl: an obstacle threshold must lie strictly between 0 and 1.");
+  impl_->opt.obstacle_min_p = min_p;
+  rebuildOctree(*impl_);
+}
+
 void CollisionScene::setEnvironment(const OccupancyMap& map, const TablePlane& table,
                                     const GripperModel& gripper) {
   Impl& s = *impl_;
@@ -139,16 +162,7 @@ void CollisionScene::setEnvironment(const OccupancyMap& map, const TablePlane& t
   // at or below it count as free, so FCL prunes whole free subtrees (an inner node carries the
   // largest log-odds of its children) and no cell is left "uncertain".
   s.tree = map.tree();
-  s.octree_obj.reset();
-  if (s.tree && s.tree->size() > 0) {
-    auto octree = std::make_shared<fcl::OcTreed>(s.tree);
-    const double p = s.opt.obstacle_min_p;
-    octree->setFreeThres(p);
-    octree->setOccupancyThres(std::min(p + 1e-9, 1.0 - 1e-12));
-    s.occupied_log_odds = octomap::logodds(octree->getOccupancyThres());
-    s.octree_obj = std::make_unique<fcl::CollisionObjectd>(octree);
-    s.octree_obj->computeAABB();
-  }
+  rebuildOctree(s);
 
   // The table: a box whose top face lies in the plane, below it by its thickness.
   const double ex = table.extent_x_m > 0.0 ? table.extent_x_m : s.opt.table_default_extent_m;

@@ -46,6 +46,8 @@ class CollisionScene {
   void setEnvironment(const OccupancyMap& map, const TablePlane& table,
                       const GripperModel& gripper);
   bool ready() const;
+  /// Cells with p above `min_p` are obstacles from now on (the map stays as set).
+  void setObstacleThreshold(double min_p);
   const CollisionSceneOptions& options() const;
   const GripperModel& gripper() const;
 
@@ -72,8 +74,9 @@ class CollisionScene {
   /// Map cells above the obstacle threshold when setEnvironment ran.
   std::size_t obstacleCells() const;
 
+  struct Impl;  ///< Implementation detail (FCL objects stay out of this header).
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

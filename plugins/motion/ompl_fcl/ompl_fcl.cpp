@@ -209,6 +209,14 @@ void OmplFclMotionChecker::setEnvironment(const OccupancyMap& map, const TablePl
   scene_.setEnvironment(map, table, gripper);
 }
 
+double OmplFclMotionChecker::obstacleThreshold() const {
+  return scene_.options().obstacle_min_p;
+}
+
+void OmplFclMotionChecker::setObstacleThreshold(double min_p) {
+  scene_.setObstacleThreshold(min_p);
+}
+
 bool OmplFclMotionChecker::segmentFree(const Pose& from, const Pose& to, double opening_m,
                                        std::string* why) {
   if (!scene_.ready()) throw Error("ompl_fcl: call setEnvironment before segmentFree.");

@@ -32,6 +32,8 @@ class OmplFclMotionChecker final : public MotionChecker {
                       double opening_m) override;
   bool segmentFree(const Pose& world_T_from, const Pose& world_T_to, double opening_m,
                    std::string* why) override;
+  double obstacleThreshold() const override;
+  void setObstacleThreshold(double min_p) override;
 
   /// The collision side, for tests and benchmarks.
   CollisionScene& scene() { return scene_; }

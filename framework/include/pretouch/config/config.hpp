@@ -34,7 +34,10 @@ struct LoopConfig {
   double probe_backoff_m = 0.05;        ///< Pretouch pose stands this far from the contact area.
   double probe_overshoot_m = 0.02;      ///< Travel past the contact area.
   double probe_speed_m_per_s = 0.0047;  ///< About 0.2 mm per sensor update at 23 Hz.
-  int max_candidates = 5;               ///< Candidates tried per iteration when one is unreachable.
+  /// While a probe travels, only cells above this block it: sensed ones (one Kinect hit gives
+  /// 0.7), not the priors' hypotheses (at most p0 < 0.7), which the probe is there to test.
+  double probe_obstacle_min_p = 0.69;
+  int max_candidates = 5;  ///< Candidates tried per iteration when one is unreachable.
 };
 
 /// A research comparison: each variant overrides parts of the base config; each runs on every

@@ -12,7 +12,7 @@ namespace pretouch {
 
 /// Bumped whenever a header under pretouch/plugin/ or pretouch/core/ changes in a way that breaks
 /// binary compatibility. The host refuses a library built against another number.
-inline constexpr std::uint32_t kPluginAbiVersion = 1;
+inline constexpr std::uint32_t kPluginAbiVersion = 2;
 
 #define PRETOUCH_STRINGIFY_IMPL(x) #x
 #define PRETOUCH_STRINGIFY(x) PRETOUCH_STRINGIFY_IMPL(x)

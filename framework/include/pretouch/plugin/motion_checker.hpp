@@ -28,6 +28,11 @@ class PRETOUCH_API MotionChecker : public Plugin {
   /// A collision-free path for the gripper (at `opening_m`) from `start` to `goal`.
   virtual MotionPlan planPath(const Pose& world_T_start, const Pose& world_T_goal,
                               double opening_m) = 0;
+  /// Cells with p above this are obstacles (the plugin's configured value until changed). The
+  /// trial raises it while a pretouch probe enters uncertain space, where only sensed cells must
+  /// be avoided: hypothesised cells are what the probe is there to test.
+  virtual double obstacleThreshold() const = 0;
+  virtual void setObstacleThreshold(double min_p) = 0;
   /// Whether the straight segment is free; if not, `why` says where it collides.
   virtual bool segmentFree(const Pose& world_T_from, const Pose& world_T_to, double opening_m,
                            std::string* why) = 0;
