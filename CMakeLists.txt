@@ -28,6 +28,10 @@ if(CCACHE_PROGRAM)
 endif()
 
 if(PRETOUCH_SANITIZE)
+  # -O1 without debug info: CGAL and PCL translation units under ASan take minutes at -O2 -g, and
+  # the symbol table still names every frame of a report.
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -DNDEBUG")
+  set(CMAKE_C_FLAGS_RELEASE "-O1 -DNDEBUG")
   add_compile_options(-fsanitize=${PRETOUCH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${PRETOUCH_SANITIZE})
 endif()
