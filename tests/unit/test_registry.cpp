@@ -60,8 +60,9 @@ TEST(Registry, MissingSymbol) {
 
 TEST(Registry, AbiMismatch) {
   const auto msg = inspectError(lib("pretouch_test_bad_abi"));
-  EXPECT_TRUE(contains(
-      msg, "libpretouch_test_bad_abi.so: built for plugin ABI 999, this host speaks ABI " + std::to_string(kPluginAbiVersion)))
+  EXPECT_TRUE(
+      contains(msg, "libpretouch_test_bad_abi.so: built for plugin ABI 999, this host speaks ABI " +
+                        std::to_string(kPluginAbiVersion)))
       << msg;
 }
 

@@ -343,7 +343,8 @@ DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_
   unsigned int data_idx = 0;
   if (reader.readHeader(path, header, origin4, orientation, version, data_type, data_idx) != 0)
     throw Error(path + ": not a readable PCD file (bad or truncated header)");
-  if (header.fields.empty()) throw Error(path + ": not a readable PCD file (no FIELDS in its header)");
+  if (header.fields.empty())
+    throw Error(path + ": not a readable PCD file (no FIELDS in its header)");
   bool has[3] = {false, false, false};
   for (const auto& f : header.fields)
     for (int a = 0; a < 3; ++a)
