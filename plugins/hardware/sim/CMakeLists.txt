@@ -27,4 +27,6 @@ pretouch_add_plugin(pretouch_sim KIND hardware SOURCES plugin.cpp LIBRARIES pret
 pretouch_add_plugin_test(test_sim
   SOURCES test_world.cpp test_loaders.cpp test_judge.cpp
   LIBRARIES pretouch_sim_core Threads::Threads)
-target_compile_definitions(test_sim PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PRETOUCH_CMAKE_COMMAND="${CMAKE_COMMAND}")
+if(TARGET test_sim)
+  target_compile_definitions(test_sim PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PRETOUCH_CMAKE_COMMAND="${CMAKE_COMMAND}")
+endif()
