@@ -14,6 +14,9 @@
 #ifndef PRETOUCH_SEASHELL_WIRE_PROTOCOL_H
 #define PRETOUCH_SEASHELL_WIRE_PROTOCOL_H
 
+/* The definitions below are aligned by hand as a table. */
+/* clang-format off */
+
 #define SEASHELL_SAMPLE_PERIOD_US 28u          /* per channel: about 35.7 kHz */
 #define SEASHELL_CHANNELS 2u                   /* 0 = sensing (cavity), 1 = reference */
 #define SEASHELL_CHANNEL_SENSING 0u
@@ -82,5 +85,7 @@
 
 #define SEASHELL_FLAG_NEXT_REFERENCE 0x01u     /* the next trigger converts the reference channel */
 #define SEASHELL_FLAG_SAMPLE_PENDING 0x02u     /* a sample waits in the SPI register */
+
+/* clang-format on */
 
 #endif /* PRETOUCH_SEASHELL_WIRE_PROTOCOL_H */
