@@ -204,8 +204,6 @@ class TrialRunner {
     if (!e_.motion) return true;
     Pose tool_start = g.world_T_tool;
     tool_start.translation() += motion->world_T_sensor_start.translation() - pad;
-    Pose tool_end = tool_start;
-    tool_end.translation() += motion->travel_m * dir;
     const auto t = Clock::now();
     bool ok = e_.motion.call([&](MotionChecker& m) {
       std::string seg;
