@@ -148,32 +148,27 @@ void decisionStep(benchmark::State& state, const World& world, Plan plan) {
 void registerAll() {
   for (const World& w : worlds()) {
     const World* wp = &w;
-    benchmark::RegisterBenchmark(("step/weighted_pca/" + w.name).c_str(), [wp](
-                                                                              benchmark::State& s) {
-      const ClusterGraspPlanner p(ParamSet::defaults(ClusterPlannerOptions::schema()), true);
-      decisionStep(s, *wp,
-                   [&](const ProbabilisticCloud& c, const GripperModel& g, const TablePlane& t,
-                       std::map<std::string, double>& st) {
-                     ClusterPlanStats ps;
-                     auto r = p.plan(c, g, t, &ps);
-                     st["box_ms"] = ps.box_s * 1e3, st["grid_ms"] = ps.grid_s * 1e3,
-                     st["search_ms"] = ps.search_s * 1e3, st["contacts_ms"] = ps.contacts_s * 1e3;
-                     return r;
-                   });
-    })->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("step/pca_baseline/" + w.name).c_str(), [wp](
-                                                                              benchmark::State& s) {
-      const ClusterGraspPlanner p(ParamSet::defaults(ClusterPlannerOptions::schema()), false);
-      decisionStep(s, *wp,
-                   [&](const ProbabilisticCloud& c, const GripperModel& g, const TablePlane& t,
-                       std::map<std::string, double>& st) {
-                     ClusterPlanStats ps;
-                     auto r = p.plan(c, g, t, &ps);
-                     st["box_ms"] = ps.box_s * 1e3, st["grid_ms"] = ps.grid_s * 1e3,
-                     st["search_ms"] = ps.search_s * 1e3, st["contacts_ms"] = ps.contacts_s * 1e3;
-                     return r;
-                   });
-    })->Unit(benchmark::kMillisecond);
+    // The two cluster planners differ only in whether points count by their probability.
+    for (const auto& [name, weighted] : {std::pair<const char*, bool>{"weighted_pca", true},
+                                         std::pair<const char*, bool>{"pca_baseline", false}}) {
+      const bool wt = weighted;
+      benchmark::RegisterBenchmark(
+          ("step/" + std::string(name) + "/" + w.name).c_str(),
+          [wp, wt](benchmark::State& s) {
+            const ClusterGraspPlanner p(ParamSet::defaults(ClusterPlannerOptions::schema()), wt);
+            decisionStep(s, *wp,
+                         [&](const ProbabilisticCloud& c, const GripperModel& g,
+                             const TablePlane& t, std::map<std::string, double>& st) {
+                           ClusterPlanStats ps;
+                           auto r = p.plan(c, g, t, &ps);
+                           st["box_ms"] = ps.box_s * 1e3, st["grid_ms"] = ps.grid_s * 1e3,
+                           st["search_ms"] = ps.search_s * 1e3,
+                           st["contacts_ms"] = ps.contacts_s * 1e3;
+                           return r;
+                         });
+          })
+          ->Unit(benchmark::kMillisecond);
+    }
 #ifdef PRETOUCH_BENCH_WITH_HULL
     benchmark::RegisterBenchmark(("step/cgal_hull/" + w.name).c_str(), [wp](benchmark::State& s) {
       const HullGraspPlanner p(ParamSet::defaults(HullPlannerOptions::schema()));
