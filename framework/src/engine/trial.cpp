@@ -106,18 +106,22 @@ class TrialRunner {
     expectOk(hw.call([&](Hardware& h) { return h.activate(); }), "activate");
     expectOk(hw.call([&](Hardware& h) { return h.beginTrial(o_.seed); }), "beginTrial");
 
-    auto t = Clock::now();
-    const DepthFrame frame = hw.call([&](Hardware& h) { return h.captureDepth(); });
-    r_.setup_times.capture_s = since(t);
+    // Several frames, as the sensor streams them; segmentation and priors use the last.
+    DepthFrame frame;
+    ScanStats scan;
+    for (int k = 0; k < c_.loop.depth_frames; ++k) {
+      auto t = Clock::now();
+      frame = hw.call([&](Hardware& h) { return h.captureDepth(); });
+      r_.setup_times.capture_s += since(t);
+      t = Clock::now();
+      scan = e_.depth_sensor.call(
+          [&](DepthSensor& d) { return d.integrate(frame, c_.workspace, map_); });
+      r_.setup_times.integrate_s += since(t);
+    }
     r_.frame_returns = frame.validCount();
-
-    t = Clock::now();
-    const ScanStats scan = e_.depth_sensor.call(
-        [&](DepthSensor& d) { return d.integrate(frame, c_.workspace, map_); });
-    r_.setup_times.integrate_s = since(t);
     r_.cells_after_depth = map_.cellsAbove(0.5 + 1e-9);
 
-    t = Clock::now();
+    auto t = Clock::now();
     if (o_.segmenter) {
       seg_ = o_.segmenter(frame);
     } else {
@@ -135,16 +139,17 @@ class TrialRunner {
     r_.setup_times.priors_s = since(t);
     r_.cells_after_priors = map_.cellsAbove(0.5 + 1e-9);
     log(
-        fmt("depth: %zu returns, %zu points used, %zu cells updated; table at z = %.3f m, %zu "
+        fmt("depth: %d frame%s, %zu returns, %zu points used, %zu cells updated (last frame); "
+            "table at z = %.3f m, %zu "
             "object(s); "
             "cells p>0.5: %zu after depth, %zu after priors (capture %.0f ms, integrate %.0f ms, "
             "segment %.0f ms, "
             "priors %.0f ms)",
-            r_.frame_returns, scan.points_used, scan.cells_updated,
-            -seg_.table.offset_m / seg_.table.normal.z(), seg_.object_pixels.size(),
-            r_.cells_after_depth, r_.cells_after_priors, 1e3 * r_.setup_times.capture_s,
-            1e3 * r_.setup_times.integrate_s, 1e3 * r_.setup_times.segment_s,
-            1e3 * r_.setup_times.priors_s));
+            c_.loop.depth_frames, c_.loop.depth_frames == 1 ? "" : "s", r_.frame_returns,
+            scan.points_used, scan.cells_updated, -seg_.table.offset_m / seg_.table.normal.z(),
+            seg_.object_pixels.size(), r_.cells_after_depth, r_.cells_after_priors,
+            1e3 * r_.setup_times.capture_s, 1e3 * r_.setup_times.integrate_s,
+            1e3 * r_.setup_times.segment_s, 1e3 * r_.setup_times.priors_s));
   }
 
   void expectOk(HardwareStatus s, const char* what) {
@@ -187,7 +192,9 @@ class TrialRunner {
     const Eigen::Matrix3d R = g.world_T_tool.linear();
     const Vec3 dir = (R * GripperModel::closingDirection(f)).normalized();
     const Vec3 pad = g.padCentreWorld(c_.gripper, f);
-    const Vec3 target = fs.contact_centroid_m;
+    const Vec3 target = c_.loop.probe_target == "knn_centroid"
+                            ? fs.contact_centroid_m
+                            : g.contacts_world[f == Finger::left ? 0 : 1];
     // The gripper straddles the object at the grasp pose and moves along the closing axis, so the
     // probing finger cannot start farther out than where its pad already is.
     const double available = (target - pad).dot(dir);
@@ -201,20 +208,27 @@ class TrialRunner {
     motion->world_T_sensor_start.linear() = frameFromZ(dir, g.approach_dir);
     // The sensor rides on the pad: its line of travel passes through the target.
     motion->world_T_sensor_start.translation() = target - start_dist * dir;
+    // A probe repeated where one already ran tells nothing new: the map there already holds
+    // what the sensor said. Passing over it lets the loop try another candidate.
+    const double same_m = 1.5 * map_.resolution();
+    for (const ProbeMotion& done : probed_)
+      if ((done.target_m - target).norm() < same_m && done.direction.dot(dir) > 0.95) {
+        *why = "already probed there (within " + fmt("%.1f", 1e3 * same_m) + " mm)";
+        return false;
+      }
     if (!e_.motion) return true;
     Pose tool_start = g.world_T_tool;
     tool_start.translation() += motion->world_T_sensor_start.translation() - pad;
+    Pose pre_start = tool_start;
+    pre_start.translation() -= c_.gripper.pregrasp_backoff_m * g.approach_dir;
     const auto t = Clock::now();
     bool ok = e_.motion.call([&](MotionChecker& m) {
       std::string seg;
-      if (!m.segmentFree(g.world_T_tool, tool_start, g.opening_m, &seg)) {
-        *why = "cannot reach the probe start: " + seg;
-        return false;
-      }
-      // The probing finger is meant to enter cells that are only hypothesised: during the travel
-      // only sensed cells block. Travel as far as the gripper stays clear of those (the free
-      // extent, found by bisection), and give up if that does not bring the sensor near the
-      // contact area.
+      // The probing finger is meant to enter cells that are only hypothesised: on the way to the
+      // probe start and while travelling, only sensed cells block. The gripper comes to the start
+      // the way it would come to the grasp (pregrasp, then straight along the approach), then
+      // travels as far as it stays clear of sensed cells (the free extent, found by bisection);
+      // the probe is given up if that does not bring the sensor near the contact area.
       struct Threshold {
         MotionChecker& m;
         double saved;
@@ -223,6 +237,11 @@ class TrialRunner {
         }
         ~Threshold() { m.setObstacleThreshold(saved); }
       } sensed_only(m, c_.loop.probe_obstacle_min_p);
+      if (!m.segmentFree(g.world_T_pregrasp, pre_start, g.opening_m, &seg) ||
+          !m.segmentFree(pre_start, tool_start, g.opening_m, &seg)) {
+        *why = "cannot reach the probe start: " + seg;
+        return false;
+      }
       auto freeTo = [&](double d) {
         Pose end = tool_start;
         end.translation() += d * dir;
@@ -232,7 +251,9 @@ class TrialRunner {
       if (!freeTo(free_m)) {
         double lo = 0.0, hi = free_m;
         for (int k = 0; k < 10; ++k) (freeTo(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
-        free_m = lo;
+        // The blocking cells are cubes around sensed points; the surface they stand for lies
+        // inside them, so the sensor may go on to the cube's middle (it detects before that).
+        free_m = std::min(free_m, lo + 0.5 * map_.resolution());
       }
       if (free_m < 0.5 * start_dist) {
         freeTo(motion->travel_m);
@@ -304,6 +325,10 @@ class TrialRunner {
           e_.planner.call([&](GraspPlanner& p) { return p.plan(cloud, c_.gripper, seg_.table); });
       it.times.plan_s = since(t);
       it.candidates = cands.size();
+      it.ranking.assign(
+          cands.begin(),
+          cands.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(
+                              cands.size(), static_cast<std::size_t>(c_.loop.max_candidates))));
       if (e_.motion)
         e_.motion.call([&](MotionChecker& m) {
           m.setEnvironment(map_, seg_.table, c_.gripper);
@@ -379,6 +404,7 @@ class TrialRunner {
           ProbeRecord rec = probe(motion);
           it.times.probe_s += since(t);
           ++r_.probes;
+          probed_.push_back(motion);
           log(
               fmt("iteration %d: candidate #%zu %s, s_%s %.2f < %.2f: probe toward %s: %s after "
                   "%.1f mm, %d estimates, "
@@ -442,6 +468,7 @@ class TrialRunner {
   OccupancyMap map_;
   TabletopSegmentation seg_;
   TrialResult r_;
+  std::vector<ProbeMotion> probed_;  ///< Every probe run so far.
   bool done_ = false;
 };
 
@@ -501,6 +528,13 @@ void writeTrialJson(const TrialResult& r, const std::string& path) {
     nlohmann::json ji{{"index", it.index},           {"cloud_points", it.cloud_points},
                       {"cloud_mass", it.cloud_mass}, {"candidates", it.candidates},
                       {"rejected", it.rejected},     {"times", toJson(it.times)}};
+    ji["ranking"] = nlohmann::json::array();
+    for (const auto& g : it.ranking)
+      ji["ranking"].push_back(
+          {{"family", g.family},
+           {"score", g.score},
+           {"grasp", toJson(g.world_T_tool)},
+           {"contacts_m", {toJson(g.contacts_world[0]), toJson(g.contacts_world[1])}}});
     if (it.has_candidate) {
       const auto& g = it.candidate;
       ji["candidate"] = {

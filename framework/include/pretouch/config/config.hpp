@@ -37,6 +37,13 @@ struct LoopConfig {
   /// While a probe travels, only cells above this block it: sensed ones (one Kinect hit gives
   /// 0.7), not the priors' hypotheses (at most p0 < 0.7), which the probe is there to test.
   double probe_obstacle_min_p = 0.69;
+  /// Where a probe aims: "contact" (the cell the planner expects the pad to meet first, so the
+  /// sensor faces the part of the surface the finger would reach first) or "knn_centroid" (the
+  /// paper's: the centroid of the k cells the stability metric weighed).
+  std::string probe_target = "contact";
+  /// Depth frames integrated before the priors (the Kinect gives 30 per second): repeated hits
+  /// raise a sensed cell from p_hit toward the clamp, and the priors start from that (p0).
+  int depth_frames = 1;
   int max_candidates = 5;  ///< Candidates tried per iteration when one is unreachable.
 };
 

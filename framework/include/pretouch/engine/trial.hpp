@@ -36,6 +36,7 @@ struct IterationRecord {
   std::size_t cloud_points = 0;  ///< Object cells with p > 0.5 the planner saw.
   double cloud_mass = 0;         ///< Their summed probability.
   std::size_t candidates = 0;
+  GraspCandidates ranking;  ///< The candidates the loop considered this round, best first.
   bool has_candidate = false;
   GraspCandidate candidate;  ///< The best reachable candidate.
   StabilityResult stability;
