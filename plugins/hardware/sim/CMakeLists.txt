@@ -25,8 +25,8 @@ target_compile_definitions(pretouch_sim_core PRIVATE PRETOUCH_SIM_SOURCE_CONFIG_
 
 pretouch_add_plugin(pretouch_sim KIND hardware SOURCES plugin.cpp LIBRARIES pretouch_sim_core)
 pretouch_add_plugin_test(test_sim
-  SOURCES test_world.cpp test_loaders.cpp test_judge.cpp
-  LIBRARIES pretouch_sim_core Threads::Threads)
+  SOURCES test_world.cpp test_loaders.cpp test_judge.cpp test_render.cpp
+  LIBRARIES pretouch_sim_core pretouch_kinect_core Threads::Threads)
 if(TARGET test_sim)
   target_compile_definitions(test_sim PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PRETOUCH_CMAKE_COMMAND="${CMAKE_COMMAND}")
 endif()
