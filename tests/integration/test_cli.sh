@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Checks `pretouch --version`, `plugins` and `validate` as a user sees them.
+# Checks `pretouch --version`, `plugins`, `validate` and `plot` as a user sees them.
 set -u
 fail=0
 check() {  # check <description> <condition...>
@@ -37,6 +37,61 @@ check "an unknown plugin is reported" grep -qF "$tmp/typo.yaml:6:9: planner.name
 "$PRETOUCH" validate "$tmp/missing.yaml" >/dev/null 2>"$tmp/err2.txt"
 check "a missing file exits 2" test $? -eq 2
 check "a missing file is named" grep -q "cannot read config file" "$tmp/err2.txt"
+
+# `plot`: a recorded trial drawn as DIR/trial.svg.
+rec="$tmp/rec"
+"$PRETOUCH" run "$SRC/configs/default.yaml" --set loop.max_iterations=2 --record "$rec" >"$tmp/run.txt" 2>&1
+check "a recorded trial runs" test $? -eq 0
+"$PRETOUCH" plot "$rec" >"$tmp/plot.txt" 2>&1
+check "plot of a record exits 0" test $? -eq 0
+check "plot writes trial.svg" test -s "$rec/trial.svg"
+# Well-formed XML with one panel per iteration of trial.json, and a probe arrow for each probe.
+python3 - "$rec" >"$tmp/svgcheck.txt" 2>&1 <<'PY'
+import json, sys, xml.dom.minidom
+d = sys.argv[1]
+t = json.load(open(d + "/trial.json"))
+doc = xml.dom.minidom.parse(d + "/trial.svg")
+assert doc.documentElement.tagName == "svg", "root is not <svg>"
+def cls(e): return e.getAttribute("class").split()
+panels = [g for g in doc.getElementsByTagName("g") if "panel" in cls(g)]
+n = len(t["iterations"])
+assert n >= 1 and len(panels) == n, f"{len(panels)} panels for {n} iterations"
+for it, g in zip(t["iterations"], panels):
+    assert g.getAttribute("id") == f"iteration-{it['index']}", g.getAttribute("id")
+    probes = [l for l in g.getElementsByTagName("line") if "probe" in cls(l)]
+    # One arrow per probe in each of the two views.
+    assert len(probes) == 2 * len(it["probes"]), f"{len(probes)} arrows for {len(it['probes'])} probes"
+    cloud = [p for p in g.getElementsByTagName("path") if p.parentNode.getAttribute("class") == "cloud"]
+    assert (it["cloud_points"] > 0) == (len(cloud) > 0), "cloud drawn iff the record has one"
+    if "candidate" in it:
+        assert len([c for c in g.getElementsByTagName("circle") if "contact" in cls(c)]) == 4
+assert sum(len(i["probes"]) for i in t["iterations"]) > 0, "the default trial probes"
+last = panels[-1].getElementsByTagName("text")[0].firstChild.data
+assert t["outcome"] in last, "the last panel names the outcome: " + last
+print("svg ok:", n, "panels")
+PY
+check "trial.svg is well-formed, one panel per iteration, probe arrows" test $? -eq 0
+cat "$tmp/svgcheck.txt"
+"$PRETOUCH" plot "$rec" --max-points 50 --out "$tmp/small.svg" >/dev/null 2>&1
+check "--max-points makes a smaller picture" test "$(stat -c %s "$tmp/small.svg")" -lt "$(stat -c %s "$rec/trial.svg")"
+
+plot_fails() {  # plot_fails <description> <dir> <expected message>
+  "$PRETOUCH" plot "$2" >/dev/null 2>"$tmp/plot_err.txt"
+  local rc=$?
+  check "plot of $1 exits 2 (got $rc)" test $rc -eq 2
+  check "plot of $1 says: $3" grep -qF -- "$3" "$tmp/plot_err.txt"
+}
+plot_fails "a missing directory" "$tmp/nowhere" "no such directory"
+mkdir -p "$tmp/empty"
+plot_fails "a directory without trial.json" "$tmp/empty" "trial.json: cannot read the trial record"
+mkdir -p "$tmp/badjson"; printf '{"outcome": "grasped", "iterations": [' >"$tmp/badjson/trial.json"
+plot_fails "malformed JSON" "$tmp/badjson" "not valid JSON"
+mkdir -p "$tmp/nofield"; printf '{"outcome": "grasped", "seed": 1, "iterations": [{"index": 1}]}' >"$tmp/nofield/trial.json"
+plot_fails "a record without a field" "$tmp/nofield" "iterations[0].probes is missing"
+cp -r "$rec" "$tmp/nopcd"; rm "$tmp/nopcd/iter_01_cloud.pcd"
+plot_fails "a record without its cloud" "$tmp/nopcd" "iter_01_cloud.pcd: cannot read"
+cp -r "$rec" "$tmp/cutpcd"; head -c 2000 "$rec/iter_01_cloud.pcd" >"$tmp/cutpcd/iter_01_cloud.pcd"
+plot_fails "a truncated cloud" "$tmp/cutpcd" "iter_01_cloud.pcd:"
 
 cat "$tmp/err.txt"
 exit $fail

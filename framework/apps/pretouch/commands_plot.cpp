@@ -142,22 +142,30 @@ TrialRecord readTrialJson(const fs::path& path) {
   TrialRecord t;
   t.outcome = r.text(j, "outcome", "trial");
   t.reason = j.contains("reason") && j["reason"].is_string() ? j["reason"].get<std::string>() : "";
-  t.seed = static_cast<std::uint64_t>(r.number(j, "seed", "trial"));
+  const json& seed = r.field(j, "seed", "trial");
+  if (!seed.is_number_unsigned()) r.fail("trial.seed", "is not a non-negative integer");
+  t.seed = seed.get<std::uint64_t>();
   const json& its = r.field(j, "iterations", "trial");
   if (!its.is_array()) r.fail("trial.iterations", "is not a list");
   for (std::size_t i = 0; i < its.size(); ++i) {
     const json& ji = its[i];
     const std::string w = "iterations[" + std::to_string(i) + "]";
     IterationRecord it;
-    it.index = static_cast<int>(r.number(ji, "index", w));
-    if (it.index < 0 || it.index > 9999) r.fail(w + ".index", "is out of range");
-    it.candidates =
-        ji.contains("candidates") && ji["candidates"].is_number() ? ji["candidates"].get<int>() : 0;
-    // The rejected candidates (a list of reasons) or their count.
-    if (ji.is_object() && ji.contains("rejected"))
-      it.rejected = ji["rejected"].is_array()    ? static_cast<int>(ji["rejected"].size())
-                    : ji["rejected"].is_number() ? ji["rejected"].get<int>()
-                                                 : 0;
+    const double index = r.number(ji, "index", w);
+    if (!(index >= 0 && index <= 9999) || index != std::floor(index))
+      r.fail(w + ".index", "is not an iteration number (0-9999)");
+    it.index = static_cast<int>(index);
+    // Counts for the subtitle only: tolerate their absence; the rejected candidates may be a
+    // list of reasons or a count.
+    auto count = [&](const char* key) {
+      if (!ji.contains(key)) return 0;
+      const json& v = ji[key];
+      if (v.is_array()) return static_cast<int>(std::min<std::size_t>(v.size(), 1'000'000));
+      if (v.is_number()) return static_cast<int>(std::clamp(v.get<double>(), 0.0, 1e6));
+      return 0;
+    };
+    it.candidates = count("candidates");
+    it.rejected = count("rejected");
     if (ji.is_object() && ji.contains("candidate")) {
       const json& c = ji["candidate"];
       const std::string wc = w + ".candidate";
@@ -472,6 +480,17 @@ void drawOverlay(Svg& s, const View& v, const IterationRecord& it, const std::st
   s.o << "</g>\n";
 }
 
+/// At most `n` bytes of `s` (cut at a space where possible), "..." marking the cut; the full
+/// text is in trial.json.
+std::string shorten(const std::string& s, std::size_t n) {
+  if (s.size() <= n) return s;
+  std::size_t cut = s.rfind(' ', n);
+  if (cut == std::string::npos || cut < n / 2) cut = n;
+  // Do not split a UTF-8 sequence.
+  while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;
+  return s.substr(0, cut) + " ...";
+}
+
 std::string iterationTitle(const IterationRecord& it) {
   std::string t = "iteration " + std::to_string(it.index) + ": ";
   if (it.has_candidate)
@@ -487,6 +506,7 @@ std::string iterationTitle(const IterationRecord& it) {
 Box plotBounds(const TrialRecord& t) {
   Box b{Vec3::Constant(1e9), Vec3::Constant(-1e9)};
   auto grow = [&](const Vec3& p) {
+    if (!(p.cwiseAbs().maxCoeff() < 100.0)) return;  // not a place on a table
     b.min_m = b.min_m.cwiseMin(p);
     b.max_m = b.max_m.cwiseMax(p);
   };
@@ -557,7 +577,7 @@ std::string renderSvg(const TrialRecord& t) {
   const int cols = std::clamp(n, 1, 3);
   const int rows = std::max(1, (n + cols - 1) / cols);
   const double header_h = 92;
-  const double width = std::max(cols * panel_w + 20, 720.0),
+  const double width = std::max(cols * panel_w + 20, 780.0),
                height = header_h + rows * panel_h + 10;
 
   Svg s;
@@ -592,7 +612,7 @@ std::string renderSvg(const TrialRecord& t) {
   // Header: what the trial was, the colour bar and the legend.
   s.text(10, 20,
          "pretouch trial, seed " + std::to_string(t.seed) + ": " + t.outcome +
-             (t.reason.empty() ? "" : " (" + t.reason + ")"),
+             (t.reason.empty() ? "" : " (" + shorten(t.reason, 90) + ")"),
          "font-size=\"14\" font-weight=\"bold\"");
   s.text(10, 38,
          "Probabilistic cloud after each iteration, one scale for all views; front: seen from "
