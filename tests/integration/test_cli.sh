@@ -75,6 +75,34 @@ cat "$tmp/svgcheck.txt"
 "$PRETOUCH" plot "$rec" --max-points 50 --out "$tmp/small.svg" >/dev/null 2>&1
 check "--max-points makes a smaller picture" test "$(stat -c %s "$tmp/small.svg")" -lt "$(stat -c %s "$rec/trial.svg")"
 
+# The marks at the probes' ends: a detection (orange dot), nothing (cross), a touch (red cross).
+cp -r "$rec" "$tmp/marks"
+python3 - "$tmp/marks/trial.json" <<'PY'
+import json, sys
+t = json.load(open(sys.argv[1]))
+it = t["iterations"][0]
+base = it["probes"][0] if it["probes"] else None
+assert base, "the default trial's first iteration probes"
+def probe(detected, disturbed):
+    p = dict(base, skipped="", detected=detected, disturbed=disturbed, travelled_m=0.02)
+    p["detection_m"] = p["start"]["position_m"] if detected else [0, 0, 0]
+    return p
+it["probes"] = [probe(True, False), probe(False, False), probe(False, True)]
+json.dump(t, open(sys.argv[1], "w"))
+PY
+"$PRETOUCH" plot "$tmp/marks" >/dev/null 2>&1
+check "plot of hand-made probe outcomes exits 0" test $? -eq 0
+python3 - "$tmp/marks/trial.svg" <<'PY'
+import sys, xml.dom.minidom
+g = [g for g in xml.dom.minidom.parse(sys.argv[1]).getElementsByTagName("g") if g.getAttribute("class") == "panel"][0]
+dots = [c for c in g.getElementsByTagName("circle") if c.getAttribute("class") == "detection"]
+crosses = [p for p in g.getElementsByTagName("path") if p.getAttribute("class") in ("nothing", "touched")]
+kinds = sorted(p.getAttribute("class") for p in crosses)
+assert len(dots) == 2, f"{len(dots)} detection marks, expected one per view"
+assert kinds == ["nothing", "nothing", "touched", "touched"], kinds
+PY
+check "a detection, a miss and a touch are each marked in both views" test $? -eq 0
+
 plot_fails() {  # plot_fails <description> <dir> <expected message>
   "$PRETOUCH" plot "$2" >/dev/null 2>"$tmp/plot_err.txt"
   local rc=$?

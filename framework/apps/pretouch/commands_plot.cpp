@@ -402,8 +402,7 @@ void drawAxes(Svg& s, const View& v, const std::string& title) {
   const double cx = v.x0 - 44, cy = v.y0 + h / 2;
   s.o << "<text x=\"" << num(cx) << "\" y=\"" << num(cy) << "\" text-anchor=\"middle\" "
       << "transform=\"rotate(-90 " << num(cx) << " " << num(cy) << ")\">"
-      << (v.kind == View::front ? "world z (mm)" : "world x (mm), away from the robot")
-      << "</text>\n";
+      << (v.kind == View::front ? "world z (mm)" : "world x (mm), forward") << "</text>\n";
 }
 
 void drawCloud(Svg& s, const View& v, const std::vector<CloudPoint>& cloud, double cell_px,
@@ -426,10 +425,12 @@ void drawCloud(Svg& s, const View& v, const std::vector<CloudPoint>& cloud, doub
   s.o << "</g>\n";
 }
 
-void drawCross(Svg& s, double x, double y, double r, const std::string& colour) {
-  s.o << "<path d=\"M" << num(x - r) << " " << num(y - r) << "L" << num(x + r) << " " << num(y + r)
-      << "M" << num(x - r) << " " << num(y + r) << "L" << num(x + r) << " " << num(y - r)
-      << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
+void drawCross(Svg& s, double x, double y, double r, const std::string& colour,
+               const std::string& cls = "") {
+  s.o << "<path" << (cls.empty() ? "" : " class=\"" + cls + "\"") << " d=\"M" << num(x - r) << " "
+      << num(y - r) << "L" << num(x + r) << " " << num(y + r) << "M" << num(x - r) << " "
+      << num(y + r) << "L" << num(x + r) << " " << num(y - r) << "\" stroke=\"" << colour
+      << "\" stroke-width=\"2\"/>\n";
 }
 
 void drawOverlay(Svg& s, const View& v, const IterationRecord& it, const std::string& clip) {
@@ -468,13 +469,13 @@ void drawOverlay(Svg& s, const View& v, const IterationRecord& it, const std::st
     s.line(v.px(a), v.py(a), v.px(b), v.py(b),
            "class=\"probe\" stroke=\"#1f4e99\" stroke-width=\"2\" marker-end=\"url(#head-blue)\"");
     if (p.disturbed) {
-      drawCross(s, v.px(b), v.py(b), 6, "#e01010");
+      drawCross(s, v.px(b), v.py(b), 6, "#e01010", "touched");
     } else if (p.detected) {
       const Vec3& d = p.detection_m;
       s.o << "<circle class=\"detection\" cx=\"" << num(v.px(d)) << "\" cy=\"" << num(v.py(d))
           << "\" r=\"4.5\" fill=\"#ff8c00\" stroke=\"#000\" stroke-width=\"1\"/>\n";
     } else {
-      drawCross(s, v.px(b), v.py(b), 5, "#1f4e99");
+      drawCross(s, v.px(b), v.py(b), 5, "#1f4e99", "nothing");
     }
   }
   s.o << "</g>\n";
