@@ -712,6 +712,9 @@ struct Options {
 
 void plot(const Options& o) {
   const fs::path dir(o.dir);
+  if (fs::is_regular_file(dir))
+    throw BadInput(o.dir + ": is a file; pass the directory that `pretouch run --record` wrote (" +
+                   dir.parent_path().string() + "?)");
   if (!fs::is_directory(dir))
     throw BadInput(o.dir +
                    ": no such directory; record a trial first with `pretouch run CONFIG --record " +
