@@ -31,6 +31,9 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree filters segmentat
 target_include_directories(pretouch SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(pretouch PRIVATE pcl_common pcl_search pcl_kdtree pcl_filters pcl_segmentation
                                        pcl_sample_consensus pcl_io)
+# Where an install puts the plugins, relative to the prefix (defaultPluginDir looks there too).
+set_source_files_properties(src/plugin/plugin_registry.cpp PROPERTIES COMPILE_DEFINITIONS
+  PRETOUCH_INSTALL_PLUGIN_RELDIR="${PRETOUCH_INSTALL_PLUGINDIR}")
 target_link_options(pretouch PRIVATE "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/pretouch.map")
 set_property(TARGET pretouch APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pretouch.map)
 set_target_properties(pretouch PROPERTIES

@@ -1,5 +1,6 @@
 // The contract every plugin must keep, checked on every plugin the build ships. A plugin author
-// gets these checks for free by putting a library in the plugin directory.
+// gets these checks for free by putting a library in the plugin directory, or by pointing
+// PRETOUCH_PLUGIN_PATH at their own (`--gtest_filter='*my_plugin*'` runs only theirs).
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -20,7 +21,7 @@ using namespace pretouch;
 namespace {
 
 const PluginRegistry& registry() {
-  static PluginRegistry r({PluginRegistry::defaultPluginDir()});
+  static PluginRegistry r(PluginRegistry::trustedDirs());
   return r;
 }
 

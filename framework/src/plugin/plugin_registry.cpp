@@ -158,10 +158,15 @@ PluginRegistry::PluginRegistry(const std::vector<std::string>& directories)
 PluginRegistry::~PluginRegistry() = default;
 
 std::string PluginRegistry::defaultPluginDir() {
-  const fs::path exe = boost::dll::program_location();
-  return (exe.parent_path().parent_path() / "lib" / "pretouch" / "plugins")
-      .lexically_normal()
-      .string();
+  const fs::path root = boost::dll::program_location().parent_path().parent_path();
+  const fs::path dir = (root / "lib" / "pretouch" / "plugins").lexically_normal();
+#ifdef PRETOUCH_INSTALL_PLUGIN_RELDIR
+  // An install with a multiarch libdir (lib/x86_64-linux-gnu under /usr) puts them there.
+  std::error_code ec;
+  const fs::path installed = (root / PRETOUCH_INSTALL_PLUGIN_RELDIR).lexically_normal();
+  if (!fs::is_directory(dir, ec) && fs::is_directory(installed, ec)) return installed.string();
+#endif
+  return dir.string();
 }
 
 std::vector<std::string> PluginRegistry::trustedDirs() {
