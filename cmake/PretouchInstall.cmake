@@ -1,7 +1,8 @@
 # Install rules: `cmake --install build --prefix P` gives P/bin/pretouch, P/lib/libpretouch.so,
 # P/lib/pretouch/plugins/*.so, P/include/pretouch/, P/share/pretouch/configs/ and the CMake
-# package P/lib/cmake/pretouch (find_package(pretouch) -> pretouch::framework and
-# pretouch_add_plugin()).
+# package P/lib/cmake/pretouch (find_package(pretouch) -> pretouch::framework,
+# pretouch_add_plugin(), pretouch_PLUGIN_DIR, pretouch_CONFIG_DIR). tests/install/ checks it with
+# the out-of-tree example docs/examples/optical_proximity/.
 include(CMakePackageConfigHelpers)
 set(PRETOUCH_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/pretouch)
 set(PRETOUCH_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/pretouch/plugins)
