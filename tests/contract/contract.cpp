@@ -95,17 +95,20 @@ TEST_P(AnyPlugin, DeclaresAUsableSchemaAndCreatesWithDefaults) {
       const double d = static_cast<double>(std::get<std::int64_t>(s.default_value));
       EXPECT_TRUE(d >= s.min && d <= s.max) << "default outside its own range";
     }
-    if (s.type == pretouch::ParamType::boolean)
+    if (s.type == pretouch::ParamType::boolean) {
       EXPECT_TRUE(std::holds_alternative<bool>(s.default_value));
+    }
     if (s.type == pretouch::ParamType::string || s.type == pretouch::ParamType::path) {
       ASSERT_TRUE(std::holds_alternative<std::string>(s.default_value));
-      if (!s.choices.empty())
+      if (!s.choices.empty()) {
         EXPECT_NE(
             std::find(s.choices.begin(), s.choices.end(), std::get<std::string>(s.default_value)),
             s.choices.end());
+      }
     }
-    if (s.type == pretouch::ParamType::real_list)
+    if (s.type == pretouch::ParamType::real_list) {
       EXPECT_TRUE(std::holds_alternative<std::vector<double>>(s.default_value));
+    }
   }
   auto obj = registry().createRaw(kind, info->name, ParamSet::defaults(info->schema));
   EXPECT_NE(obj.get(), nullptr);
@@ -169,7 +172,9 @@ TEST_P(PlannerContract, CandidatesAreRankedWellFormedAndCollisionFree) {
   for (std::size_t i = 0; i < cands.size(); ++i) {
     const auto& c = cands[i];
     SCOPED_TRACE("candidate " + std::to_string(i) + " " + c.family);
-    if (i > 0) EXPECT_LE(c.score, cands[i - 1].score);
+    if (i > 0) {
+      EXPECT_LE(c.score, cands[i - 1].score);
+    }
     EXPECT_TRUE(unit(c.approach_dir));
     EXPECT_TRUE(unit(c.closing_axis));
     EXPECT_NEAR(c.approach_dir.dot(c.closing_axis), 0.0, 1e-6);
@@ -220,8 +225,9 @@ TEST_P(DepthContract, RendersDeterministicallyAndIntegrates) {
   ASSERT_TRUE(a.organised());
   ASSERT_EQ(a.points_camera.size(), b.points_camera.size());
   for (std::size_t i = 0; i < a.points_camera.size(); ++i)
-    if (a.points_camera[i].allFinite() || b.points_camera[i].allFinite())
+    if (a.points_camera[i].allFinite() || b.points_camera[i].allFinite()) {
       ASSERT_EQ(a.points_camera[i], b.points_camera[i]) << "same seed, same frame";
+    }
   EXPECT_GT(a.validCount(), 1000u);
   OccupancyMap map;
   const auto stats = d.call([&](DepthSensor& s) { return s.integrate(a, Box{}, map); });

@@ -51,6 +51,17 @@ TEST(Trial, CoffeePressContactsAreProbed) {
   EXPECT_GE(r.probes, 1) << "the glass jug's contacts stand on guesses: the loop must probe";
   EXPECT_EQ(r.disturbances, 0);
   EXPECT_GT(r.cells_after_priors, r.cells_after_depth) << "the priors add hypothesised cells";
+  // A probe is never run twice at the same spot: the second would tell nothing new.
+  std::vector<ProbeMotion> run_probes;
+  for (const auto& it : r.iterations)
+    for (const auto& p : it.probes)
+      if (p.skipped.empty()) run_probes.push_back(p.motion);
+  EXPECT_EQ(static_cast<int>(run_probes.size()), r.probes);
+  for (std::size_t i = 0; i < run_probes.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      EXPECT_FALSE((run_probes[i].target_m - run_probes[j].target_m).norm() < 0.0075 &&
+                   run_probes[i].direction.dot(run_probes[j].direction) > 0.95)
+          << "probes " << j + 1 << " and " << i + 1 << " aim at the same spot";
   // Never a grasp below the threshold without best_effort_grasp.
   if (r.grasp_executed) {
     const auto& last = r.iterations.back().stability;

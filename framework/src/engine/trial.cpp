@@ -251,9 +251,7 @@ class TrialRunner {
       if (!freeTo(free_m)) {
         double lo = 0.0, hi = free_m;
         for (int k = 0; k < 10; ++k) (freeTo(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
-        // The blocking cells are cubes around sensed points; the surface they stand for lies
-        // inside them, so the sensor may go on to the cube's middle (it detects before that).
-        free_m = std::min(free_m, lo + 0.5 * map_.resolution());
+        free_m = lo;
       }
       if (free_m < 0.5 * start_dist) {
         freeTo(motion->travel_m);
