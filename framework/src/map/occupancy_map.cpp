@@ -1,5 +1,8 @@
 #include "pretouch/map/occupancy_map.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -222,11 +225,30 @@ void OccupancyMap::save(const std::string& path) const {
   // writeBinary() would convert the tree to maximum likelihood and prune it in place before
   // writing; the const variant writes the same file and leaves the map as it is.
   if (ok) {
-    // OctoMap reports " done." on std::cerr after each write; keep the user's stderr for errors.
-    struct QuietCerr {
+    // OctoMap reports " done." on std::cerr after each write, and Debian's library, built without
+    // NDEBUG, prints "Writing N nodes..." with fprintf(stderr) for .ot files; keep the user's
+    // stderr for errors. (Saving is not meant to run beside other threads that report errors.)
+    struct QuietStderr {
       std::ostringstream sink;
       std::streambuf* saved = std::cerr.rdbuf(sink.rdbuf());
-      ~QuietCerr() { std::cerr.rdbuf(saved); }
+      int saved_fd = -1;
+      QuietStderr() {
+        std::fflush(stderr);
+        const int null_fd = ::open("/dev/null", O_WRONLY);
+        if (null_fd >= 0) {
+          saved_fd = ::dup(2);
+          if (saved_fd >= 0) ::dup2(null_fd, 2);
+          ::close(null_fd);
+        }
+      }
+      ~QuietStderr() {
+        std::cerr.rdbuf(saved);
+        if (saved_fd >= 0) {
+          std::fflush(stderr);
+          ::dup2(saved_fd, 2);
+          ::close(saved_fd);
+        }
+      }
     } quiet;
     ok = endsWith(path, ".bt") ? tree_->writeBinaryConst(out) : tree_->write(out);
   }
