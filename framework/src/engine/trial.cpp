@@ -191,13 +191,18 @@ class TrialRunner {
                  std::string* why, StageTimes& times) {
     const Eigen::Matrix3d R = g.world_T_tool.linear();
     const Vec3 dir = (R * GripperModel::closingDirection(f)).normalized();
-    const Vec3 pad = g.padCentreWorld(c_.gripper, f);
-    const Vec3 target = c_.loop.probe_target == "knn_centroid"
-                            ? fs.contact_centroid_m
-                            : g.contacts_world[f == Finger::left ? 0 : 1];
+    // The sensor travels along the closing axis from where it sits on the finger at the grasp;
+    // the gripper keeps the grasp's depth (pulling it back to put the sensor on the planned
+    // contact would leave the fingertip nearer the surface than the sensor). The aim is the
+    // point of that line nearest the planned contact (or the k-NN centroid, as in the paper).
+    const Vec3 sensor = g.world_T_tool * c_.gripper.sensorPoint(f, g.opening_m);
+    const Vec3 aim = c_.loop.probe_target == "knn_centroid"
+                         ? fs.contact_centroid_m
+                         : g.contacts_world[f == Finger::left ? 0 : 1];
     // The gripper straddles the object at the grasp pose and moves along the closing axis, so the
-    // probing finger cannot start farther out than where its pad already is.
-    const double available = (target - pad).dot(dir);
+    // probing finger cannot start farther out than where it already is.
+    const double available = (aim - sensor).dot(dir);
+    const Vec3 target = sensor + available * dir;
     const double start_dist = std::max(0.0, std::min(c_.loop.probe_backoff_m, available));
     motion->finger = f;
     motion->direction = dir;
@@ -206,7 +211,6 @@ class TrialRunner {
     motion->speed_m_per_s = c_.loop.probe_speed_m_per_s;
     motion->world_T_sensor_start = Pose::Identity();
     motion->world_T_sensor_start.linear() = frameFromZ(dir, g.approach_dir);
-    // The sensor rides on the pad: its line of travel passes through the target.
     motion->world_T_sensor_start.translation() = target - start_dist * dir;
     // A probe repeated where one already ran tells nothing new: the map there already holds
     // what the sensor said. Passing over it lets the loop try another candidate.
@@ -218,7 +222,7 @@ class TrialRunner {
       }
     if (!e_.motion) return true;
     Pose tool_start = g.world_T_tool;
-    tool_start.translation() += motion->world_T_sensor_start.translation() - pad;
+    tool_start.translation() += motion->world_T_sensor_start.translation() - sensor;
     Pose pre_start = tool_start;
     pre_start.translation() -= c_.gripper.pregrasp_backoff_m * g.approach_dir;
     const auto t = Clock::now();
@@ -276,6 +280,8 @@ class TrialRunner {
         const PretouchMeasurement m = decoder->push(reading);
         if (m.status != PretouchMeasurement::Status::ok) return false;
         ++rec.measurements;
+        if (rec.nearest_estimate_m < 0 || m.distance_m < rec.nearest_estimate_m)
+          rec.nearest_estimate_m = m.distance_m;
         rec.cells_updated +=
             e_.pretouch_sensor.call([&](PretouchSensor& s) { return s.integrate(m, map_); });
         return m.detected;
@@ -403,15 +409,19 @@ class TrialRunner {
           it.times.probe_s += since(t);
           ++r_.probes;
           probed_.push_back(motion);
-          log(
-              fmt("iteration %d: candidate #%zu %s, s_%s %.2f < %.2f: probe toward %s: %s after "
-                  "%.1f mm, %d estimates, "
-                  "%zu cells updated",
-                  it.index, k + 1, g.family.c_str(), toString(f), st[f].s, s_t,
-                  mm(motion.target_m).c_str(),
-                  rec.result.detected ? ("surface at " + mm(rec.result.detection_point_m)).c_str()
-                                      : "nothing",
-                  1e3 * rec.result.travelled_m, rec.measurements, rec.cells_updated));
+          log(fmt(
+              "iteration %d: candidate #%zu %s, s_%s %.2f < %.2f: probe toward %s: %s after "
+              "%.1f mm, %d estimates, "
+              "%zu cells updated",
+              it.index, k + 1, g.family.c_str(), toString(f), st[f].s, s_t,
+              mm(motion.target_m).c_str(),
+              rec.result.detected
+                  ? ("surface at " + mm(rec.result.detection_point_m)).c_str()
+                  : (rec.nearest_estimate_m < 0
+                         ? std::string("nothing")
+                         : fmt("nothing (nearest estimate %.1f mm)", 1e3 * rec.nearest_estimate_m))
+                        .c_str(),
+              1e3 * rec.result.travelled_m, rec.measurements, rec.cells_updated));
           if (rec.result.disturbed) {
             probes.push_back(rec);
             it.probes = probes;
@@ -556,6 +566,7 @@ void writeTrialJson(const TrialResult& r, const std::string& path) {
                               {"travelled_m", p.result.travelled_m},
                               {"disturbed", p.result.disturbed},
                               {"measurements", p.measurements},
+                              {"nearest_estimate_m", p.nearest_estimate_m},
                               {"cells_updated", p.cells_updated}});
     }
     j["iterations"].push_back(ji);

@@ -82,8 +82,8 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
 
 Box fingertipInSensorFrame(const GripperModel& g) {
   return Box{
-      Vec3(g.finger_start_x_m - g.pad_centre_x_m, -0.5 * g.finger_height_m, -g.finger_thickness_m),
-      Vec3(g.finger_end_x_m - g.pad_centre_x_m, 0.5 * g.finger_height_m, 0.0)};
+      Vec3(g.finger_start_x_m - g.sensor_x_m, -0.5 * g.finger_height_m, -g.finger_thickness_m),
+      Vec3(g.finger_end_x_m - g.sensor_x_m, 0.5 * g.finger_height_m, 0.0)};
 }
 
 GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const GraspCandidate& grasp,

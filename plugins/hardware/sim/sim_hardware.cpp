@@ -5,6 +5,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <cstdio>
+
 #include "pretouch/core/error.hpp"
 
 namespace pretouch::sim {
@@ -163,9 +165,17 @@ ProbeResult SimHardware::probe(const ProbeMotion& motion,
       // The fingertip has run into the object: a real probe would have pushed it.
       r.disturbed = true;
       ++disturbances_;
+      // Say how far the surface in front of the sensor still was: a touch with the sensor far
+      // from the surface means another part of the fingertip met it first.
+      const RayHit ahead = world_->castRay(pose.translation(), dir, 0.1);
+      char buf[160];
+      std::snprintf(buf, sizeof buf, " mm of travel (the surface on the sensor's axis was %s away)",
+                    ahead.hit
+                        ? (std::to_string(ahead.distance_m * 1000.0).substr(0, 5) + " mm").c_str()
+                        : "more than 100 mm");
       r.detail = "the " + std::string(toString(motion.finger)) + " fingertip touched " +
                  world_->objects()[static_cast<std::size_t>(hit)].name + " after " +
-                 std::to_string(s * 1000.0) + " mm of travel";
+                 std::to_string(s * 1000.0).substr(0, 5) + buf;
       break;
     }
     const RawReading reading = source->read(*world_, pose, t);

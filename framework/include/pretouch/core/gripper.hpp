@@ -34,6 +34,10 @@ struct GripperModel {
   double pad_centre_x_m = 0.1615;     ///< Pad centre along the finger (the k-NN query point).
   double pad_length_m = 0.028;        ///< Pad size along x.
   double pad_height_m = 0.017;        ///< Pad size along z.
+  /// Where the pretouch sensor's opening sits on each finger's inner face, along the finger.
+  /// Near the distal end: when the fingers reach part way round a convex object, the fingertip
+  /// is the part of the finger nearest the surface, so a sensor there meets it first.
+  double sensor_x_m = 0.175;
   double min_opening_m = 0.0;
   double max_opening_m = 0.09;       ///< PR2 gap joint range 0 - 0.09 m.
   double tool_point_x_m = 0.18;      ///< The grasp point (tool frame origin of the fingers).
@@ -45,6 +49,11 @@ struct GripperModel {
   Vec3 padCentre(Finger f, double opening_m) const {
     const double y = 0.5 * opening_m * (f == Finger::left ? 1.0 : -1.0);
     return Vec3(pad_centre_x_m, y, 0.0);
+  }
+  /// Where a finger's pretouch sensor sits at a given opening, tool frame.
+  Vec3 sensorPoint(Finger f, double opening_m) const {
+    const double y = 0.5 * opening_m * (f == Finger::left ? 1.0 : -1.0);
+    return Vec3(sensor_x_m, y, 0.0);
   }
   /// Volume of one finger at a given opening, tool frame.
   Box fingerBox(Finger f, double opening_m) const {

@@ -25,9 +25,10 @@ struct ProbeRecord {
   Finger finger = Finger::left;
   ProbeMotion motion;
   ProbeResult result;
-  int measurements = 0;           ///< Estimates the sensor model produced.
-  std::size_t cells_updated = 0;  ///< Map cells the probe's readings wrote.
-  std::string skipped;            ///< Why the probe was not run (unreachable, budget), else empty.
+  int measurements = 0;            ///< Estimates the sensor model produced.
+  double nearest_estimate_m = -1;  ///< Smallest distance the sensor estimated; -1: none.
+  std::size_t cells_updated = 0;   ///< Map cells the probe's readings wrote.
+  std::string skipped;             ///< Why the probe was not run (unreachable, budget), else empty.
 };
 
 /// One pass of Algorithm 1's loop: plan, judge, probe.
