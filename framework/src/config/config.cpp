@@ -296,7 +296,6 @@ void readGripper(const ConfigNode* node, GripperModel& g, Diags& d) {
   r.real("pad_centre_x_m", g.pad_centre_x_m, 0.0, 1.0, "m");
   r.real("pad_length_m", g.pad_length_m, 0.001, 0.2, "m");
   r.real("pad_height_m", g.pad_height_m, 0.001, 0.2, "m");
-  r.real("sensor_x_m", g.sensor_x_m, 0.0, 1.0, "m");
   r.real("min_opening_m", g.min_opening_m, 0.0, 0.5, "m");
   r.real("max_opening_m", g.max_opening_m, 0.001, 0.5, "m");
   r.real("tool_point_x_m", g.tool_point_x_m, 0.0, 1.0, "m");
@@ -304,9 +303,6 @@ void readGripper(const ConfigNode* node, GripperModel& g, Diags& d) {
   r.finish();
   if (node && g.finger_end_x_m <= g.finger_start_x_m)
     d.push_back({node->key_mark, "gripper", "finger_end_x_m must exceed finger_start_x_m"});
-  if (node && (g.sensor_x_m < g.finger_start_x_m || g.sensor_x_m > g.finger_end_x_m))
-    d.push_back({node->key_mark, "gripper",
-                 "sensor_x_m must lie on the finger, between finger_start_x_m and finger_end_x_m"});
   if (node && g.max_opening_m <= g.min_opening_m)
     d.push_back({node->key_mark, "gripper", "max_opening_m must exceed min_opening_m"});
 }
@@ -323,6 +319,7 @@ void readLoop(const ConfigNode* node, LoopConfig& l, Diags& d) {
   r.real("probe_speed_m_per_s", l.probe_speed_m_per_s, 1e-4, 1.0, "m/s");
   r.real("probe_obstacle_min_p", l.probe_obstacle_min_p, 0.01, 0.99);
   r.text("probe_target", l.probe_target, {"contact", "knn_centroid"});
+  r.real("probe_sensed_allowance_m", l.probe_sensed_allowance_m, 0.0, 0.05, "m");
   r.integer("max_candidates", l.max_candidates, 1, 100);
   r.integer("depth_frames", l.depth_frames, 1, 300);
   r.finish();

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -186,32 +187,81 @@ class TrialRunner {
     return ok;
   }
 
+  /// Where the fingertip's end face would meet `cloud` first on its way from `world_T_sensor`
+  /// along the sensor's z for `travel_m`: the middle of the leading cells (those within half a
+  /// cell of the first), on the sensor's path. Aiming the sensor there, the sensor is the first
+  /// part of the gripper to come near the believed surface. Without a cell in the way, the end of
+  /// the sensor's path.
+  Vec3 aimAtLeadingCells(const ProbabilisticCloud& cloud, const Pose& world_T_sensor,
+                         const Pose& tool_T_sensor, double opening_m, double travel_m) const {
+    const Vec3 o = world_T_sensor.translation();
+    const Eigen::Matrix3d R = world_T_sensor.linear();
+    const double cell = map_.resolution();
+    // Both fingers' end faces, sensor frame (sensor x = tool y).
+    const double reach = 0.5 * opening_m + c_.gripper.finger_thickness_m;
+    const double y_f = tool_T_sensor.translation().y();
+    const double lo_x = -reach - y_f - 0.5 * cell, hi_x = reach - y_f + 0.5 * cell;
+    const double half_y = 0.5 * c_.gripper.finger_height_m + 0.5 * cell;
+    std::vector<Vec3> ahead;  // sensor frame
+    double first = travel_m + cell;
+    for (const auto& p : cloud.points) {
+      const Vec3 v = R.transpose() * (p.position_m - o);
+      if (v.z() < -cell || v.z() > travel_m + cell || v.x() < lo_x || v.x() > hi_x ||
+          std::abs(v.y()) > half_y)
+        continue;
+      ahead.push_back(v);
+      first = std::min(first, v.z());
+    }
+    Vec3 sum = Vec3::Zero();
+    int n = 0;
+    for (const Vec3& v : ahead)
+      if (v.z() < first + 0.5 * cell) sum += v, ++n;
+    if (n == 0) return o + travel_m * R.col(2);
+    return o + R * Vec3(sum.x() / n, sum.y() / n, first);
+  }
+
   /// The probe of one finger toward its contact area, or why it cannot be run.
-  bool planProbe(const GraspCandidate& g, Finger f, const FingerStability& fs, ProbeMotion* motion,
-                 std::string* why, StageTimes& times) {
+  ///
+  /// As in the paper, the probe points along the grasp's closing direction at the contact area
+  /// and starts backed off from it. The gripper probes fingertip first, closed, with the other
+  /// finger above the probing one: the sensor at the fingertip is then the leading point of the
+  /// gripper, so on any shape the sensor comes near the surface before anything else reaches it
+  /// (probing sideways with the pad, a flat finger meets a curved surface away from its sensor).
+  bool planProbe(const GraspCandidate& g, Finger f, const FingerStability& fs,
+                 const ProbabilisticCloud& cloud, ProbeMotion* motion, std::string* why,
+                 StageTimes& times) {
     const Eigen::Matrix3d R = g.world_T_tool.linear();
     const Vec3 dir = (R * GripperModel::closingDirection(f)).normalized();
-    // The sensor travels along the closing axis from where it sits on the finger at the grasp;
-    // the gripper keeps the grasp's depth (pulling it back to put the sensor on the planned
-    // contact would leave the fingertip nearer the surface than the sensor). The aim is the
-    // point of that line nearest the planned contact (or the k-NN centroid, as in the paper).
-    const Vec3 sensor = g.world_T_tool * c_.gripper.sensorPoint(f, g.opening_m);
-    const Vec3 aim = c_.loop.probe_target == "knn_centroid"
-                         ? fs.contact_centroid_m
-                         : g.contacts_world[f == Finger::left ? 0 : 1];
-    // The gripper straddles the object at the grasp pose and moves along the closing axis, so the
-    // probing finger cannot start farther out than where it already is.
-    const double available = (aim - sensor).dot(dir);
-    const Vec3 target = sensor + available * dir;
-    const double start_dist = std::max(0.0, std::min(c_.loop.probe_backoff_m, available));
+    Vec3 target = c_.loop.probe_target == "knn_centroid"
+                      ? fs.contact_centroid_m
+                      : g.contacts_world[f == Finger::left ? 0 : 1];
+    // Tool x along the probe; the other finger above (tool y: from the left finger to the right
+    // one is -y), or, for a vertical probe, toward the grasp's approach.
+    Vec3 up = seg_.table.normal.normalized();
+    up -= up.dot(dir) * dir;
+    if (up.norm() < 0.2) up = -g.approach_dir - (-g.approach_dir).dot(dir) * dir;
+    up.normalize();
+    const Vec3 tool_y = f == Finger::left ? Vec3(-up) : up;
+    Pose world_T_tool = Pose::Identity();
+    world_T_tool.linear().col(0) = dir;
+    world_T_tool.linear().col(1) = tool_y;
+    world_T_tool.linear().col(2) = dir.cross(tool_y);
+    const double opening = c_.gripper.min_opening_m;
+    const Pose tool_T_sensor = c_.gripper.toolTSensor(f, opening);
+    const double start_dist = c_.loop.probe_backoff_m;
+    Pose world_T_sensor = world_T_tool * tool_T_sensor;
+    world_T_sensor.translation() = target - start_dist * dir;
+    target = aimAtLeadingCells(cloud, world_T_sensor, tool_T_sensor, opening,
+                               start_dist + c_.loop.probe_overshoot_m);
+    world_T_sensor.translation() = target - start_dist * dir;
+    world_T_tool = world_T_sensor * tool_T_sensor.inverse();
     motion->finger = f;
+    motion->opening_m = opening;
     motion->direction = dir;
     motion->target_m = target;
     motion->travel_m = start_dist + c_.loop.probe_overshoot_m;
     motion->speed_m_per_s = c_.loop.probe_speed_m_per_s;
-    motion->world_T_sensor_start = Pose::Identity();
-    motion->world_T_sensor_start.linear() = frameFromZ(dir, g.approach_dir);
-    motion->world_T_sensor_start.translation() = target - start_dist * dir;
+    motion->world_T_sensor_start = world_T_sensor;
     // A probe repeated where one already ran tells nothing new: the map there already holds
     // what the sensor said. Passing over it lets the loop try another candidate.
     const double same_m = 1.5 * map_.resolution();
@@ -221,18 +271,18 @@ class TrialRunner {
         return false;
       }
     if (!e_.motion) return true;
-    Pose tool_start = g.world_T_tool;
-    tool_start.translation() += motion->world_T_sensor_start.translation() - sensor;
-    Pose pre_start = tool_start;
-    pre_start.translation() -= c_.gripper.pregrasp_backoff_m * g.approach_dir;
     const auto t = Clock::now();
     bool ok = e_.motion.call([&](MotionChecker& m) {
       std::string seg;
-      // The probing finger is meant to enter cells that are only hypothesised: on the way to the
-      // probe start and while travelling, only sensed cells block. The gripper comes to the start
-      // the way it would come to the grasp (pregrasp, then straight along the approach), then
-      // travels as far as it stays clear of sensed cells (the free extent, found by bisection);
-      // the probe is given up if that does not bring the sensor near the contact area.
+      // To the probe start the gripper keeps clear of hypothesised cells too.
+      const MotionPlan plan = m.planPath(homeFor(g), world_T_tool, opening);
+      if (!plan.found) {
+        *why = "no free path to the probe start: " + plan.reason;
+        return false;
+      }
+      // The probe is meant to enter cells that are only hypothesised: while it travels, only
+      // sensed cells block. Travel as far as the gripper stays clear of those (the free extent,
+      // found by bisection), and give up if that does not bring the sensor near the contact area.
       struct Threshold {
         MotionChecker& m;
         double saved;
@@ -241,21 +291,19 @@ class TrialRunner {
         }
         ~Threshold() { m.setObstacleThreshold(saved); }
       } sensed_only(m, c_.loop.probe_obstacle_min_p);
-      if (!m.segmentFree(g.world_T_pregrasp, pre_start, g.opening_m, &seg) ||
-          !m.segmentFree(pre_start, tool_start, g.opening_m, &seg)) {
-        *why = "cannot reach the probe start: " + seg;
-        return false;
-      }
       auto freeTo = [&](double d) {
-        Pose end = tool_start;
+        Pose end = world_T_tool;
         end.translation() += d * dir;
-        return m.segmentFree(tool_start, end, g.opening_m, &seg);
+        return m.segmentFree(world_T_tool, end, opening, &seg);
       };
       double free_m = motion->travel_m;
       if (!freeTo(free_m)) {
         double lo = 0.0, hi = free_m;
         for (int k = 0; k < 10; ++k) (freeTo(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
-        free_m = lo;
+        // The fingertip leads with the sensor on it, and a sensed cell can stand up to a cell in
+        // front of the surface it saw (depth noise): go on one cell into it; the sensor reports
+        // a surface there before the fingertip reaches it.
+        free_m = std::min(free_m, lo + c_.loop.probe_sensed_allowance_m);
       }
       if (free_m < 0.5 * start_dist) {
         freeTo(motion->travel_m);
@@ -396,7 +444,7 @@ class TrialRunner {
           if (r_.probes >= c_.loop.max_probes) break;
           ProbeMotion motion;
           std::string pwhy;
-          if (!planProbe(g, f, st[f], &motion, &pwhy, it.times)) {
+          if (!planProbe(g, f, st[f], cloud, &motion, &pwhy, it.times)) {
             ProbeRecord skipped;
             skipped.finger = f;
             skipped.motion = motion;

@@ -80,10 +80,17 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
 
 }  // namespace
 
-Box fingertipInSensorFrame(const GripperModel& g) {
-  return Box{
-      Vec3(g.finger_start_x_m - g.sensor_x_m, -0.5 * g.finger_height_m, -g.finger_thickness_m),
-      Vec3(g.finger_end_x_m - g.sensor_x_m, 0.5 * g.finger_height_m, 0.0)};
+GripperHit gripperHitsObject(const SimWorld& world, const GripperModel& g, const Pose& world_T_tool,
+                             double opening_m) {
+  const std::array<std::pair<const char*, Box>, 3> parts{
+      {{"palm", g.palm},
+       {"left finger", g.fingerBox(Finger::left, opening_m)},
+       {"right finger", g.fingerBox(Finger::right, opening_m)}}};
+  for (const auto& [name, box] : parts) {
+    const int hit = world.boxHitObject(world_T_tool, box);
+    if (hit >= 0) return {hit, name};
+  }
+  return {};
 }
 
 GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const GraspCandidate& grasp,
@@ -107,15 +114,12 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
   for (int s = 0; s <= steps; ++s) {
     const double u = static_cast<double>(s) / steps;
     const Pose T = interpolate(grasp.world_T_pregrasp, grasp.world_T_tool, u);
-    for (const auto& [name, box] : parts) {
-      const int hit = world.boxHitObject(T, box);
-      if (hit >= 0) {
-        out.disturbed = true;
-        out.reason = std::string("the ") + name + " touched " +
-                     world.objects()[static_cast<std::size_t>(hit)].name +
-                     " during the approach, " + mm((1.0 - u) * length) + " before the grasp pose";
-        return j;
-      }
+    if (const GripperHit hit = gripperHitsObject(world, g, T, opening); hit.object >= 0) {
+      out.disturbed = true;
+      out.reason = std::string("the ") + hit.part + " touched " +
+                   world.objects()[static_cast<std::size_t>(hit.object)].name +
+                   " during the approach, " + mm((1.0 - u) * length) + " before the grasp pose";
+      return j;
     }
     for (const auto& [name, box] : parts)
       if (world.boxHitsTable(T, box)) {

@@ -48,8 +48,13 @@ struct GraspJudgement {
 GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& gripper,
                           const GraspCandidate& grasp, const GraspJudgeParams& params);
 
-/// The fingertip's volume in the pretouch sensor frame (z out of the pad, x along the finger
-/// towards its tip, y completing the frame), for probe contact checks.
-Box fingertipInSensorFrame(const GripperModel& gripper);
+/// Which part of the gripper (palm, left finger, right finger; in that order) meets which object
+/// at a tool pose; object -1: none.
+struct GripperHit {
+  int object = -1;
+  const char* part = "";
+};
+GripperHit gripperHitsObject(const SimWorld& world, const GripperModel& gripper,
+                             const Pose& world_T_tool, double opening_m);
 
 }  // namespace pretouch::sim

@@ -140,6 +140,10 @@ ProbeResult SimHardware::probe(const ProbeMotion& motion,
     throw Error(
         "sim hardware: probe(): the motion needs a non-zero direction, a finite travel >= 0 and a "
         "speed > 0");
+  if (!(motion.opening_m >= context_.gripper.min_opening_m &&
+        motion.opening_m <= context_.gripper.max_opening_m + 1e-9))
+    throw Error("sim hardware: probe(): opening " + std::to_string(motion.opening_m) +
+                " m is outside the gripper's range");
   const double period = context_.pretouch->readingPeriod_s();
   if (!(period > 0.0))
     throw Error("sim hardware: probe(): the pretouch sensor's reading period must be positive");
@@ -152,7 +156,8 @@ ProbeResult SimHardware::probe(const ProbeMotion& motion,
   auto source = context_.pretouch->makeSource(
       mix(mix(context_.seed, trial_seed_), 0x70726f6265ull + probes_++));
   const Vec3 dir = motion.direction.normalized();
-  const Box tip = fingertipInSensorFrame(context_.gripper);
+  const Pose sensor_T_tool =
+      context_.gripper.toolTSensor(motion.finger, motion.opening_m).inverse();
   ProbeResult r;
   for (long k = 0;; ++k) {
     const double t = k * period;
@@ -160,22 +165,24 @@ ProbeResult SimHardware::probe(const ProbeMotion& motion,
     Pose pose = motion.world_T_sensor_start;
     pose.translation() += s * dir;
     r.travelled_m = s;
-    const int hit = world_->boxHitObject(pose, tip);
-    if (hit >= 0) {
-      // The fingertip has run into the object: a real probe would have pushed it.
+    const GripperHit hit =
+        gripperHitsObject(*world_, context_.gripper, pose * sensor_T_tool, motion.opening_m);
+    if (hit.object >= 0) {
+      // The gripper has run into the object: a real probe would have pushed it. Say how far the
+      // surface in front of the sensor still was (another part may have met it first).
       r.disturbed = true;
       ++disturbances_;
-      // Say how far the surface in front of the sensor still was: a touch with the sensor far
-      // from the surface means another part of the fingertip met it first.
       const RayHit ahead = world_->castRay(pose.translation(), dir, 0.1);
-      char buf[160];
-      std::snprintf(buf, sizeof buf, " mm of travel (the surface on the sensor's axis was %s away)",
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "the %s (probing with the %s sensor) touched %s after %.1f mm of travel; the "
+                    "surface on the sensor's axis was %s",
+                    hit.part, toString(motion.finger),
+                    world_->objects()[static_cast<std::size_t>(hit.object)].name.c_str(), 1e3 * s,
                     ahead.hit
-                        ? (std::to_string(ahead.distance_m * 1000.0).substr(0, 5) + " mm").c_str()
-                        : "more than 100 mm");
-      r.detail = "the " + std::string(toString(motion.finger)) + " fingertip touched " +
-                 world_->objects()[static_cast<std::size_t>(hit)].name + " after " +
-                 std::to_string(s * 1000.0).substr(0, 5) + buf;
+                        ? (std::to_string(ahead.distance_m * 1e3).substr(0, 4) + " mm away").c_str()
+                        : "more than 100 mm away");
+      r.detail = buf;
       break;
     }
     const RawReading reading = source->read(*world_, pose, t);

@@ -34,10 +34,6 @@ struct GripperModel {
   double pad_centre_x_m = 0.1615;     ///< Pad centre along the finger (the k-NN query point).
   double pad_length_m = 0.028;        ///< Pad size along x.
   double pad_height_m = 0.017;        ///< Pad size along z.
-  /// Where the pretouch sensor's opening sits on each finger's inner face, along the finger.
-  /// Near the distal end: when the fingers reach part way round a convex object, the fingertip
-  /// is the part of the finger nearest the surface, so a sensor there meets it first.
-  double sensor_x_m = 0.175;
   double min_opening_m = 0.0;
   double max_opening_m = 0.09;       ///< PR2 gap joint range 0 - 0.09 m.
   double tool_point_x_m = 0.18;      ///< The grasp point (tool frame origin of the fingers).
@@ -50,10 +46,18 @@ struct GripperModel {
     const double y = 0.5 * opening_m * (f == Finger::left ? 1.0 : -1.0);
     return Vec3(pad_centre_x_m, y, 0.0);
   }
-  /// Where a finger's pretouch sensor sits at a given opening, tool frame.
-  Vec3 sensorPoint(Finger f, double opening_m) const {
-    const double y = 0.5 * opening_m * (f == Finger::left ? 1.0 : -1.0);
-    return Vec3(sensor_x_m, y, 0.0);
+  /// A finger's pretouch sensor in the tool frame at a given opening: its opening is in the
+  /// middle of the fingertip's end face and it looks forward (sensor z = tool x, sensor x = tool
+  /// y, sensor y = tool z). Probing fingertip first, the sensor is the gripper's leading point:
+  /// nothing else on the gripper can meet a surface before the sensor has come near it.
+  Pose toolTSensor(Finger f, double opening_m) const {
+    const double y = (0.5 * opening_m + 0.5 * finger_thickness_m) * (f == Finger::left ? 1 : -1);
+    Pose t = Pose::Identity();
+    t.linear().col(0) = Vec3::UnitY();
+    t.linear().col(1) = Vec3::UnitZ();
+    t.linear().col(2) = Vec3::UnitX();
+    t.translation() = Vec3(finger_end_x_m, y, 0.0);
+    return t;
   }
   /// Volume of one finger at a given opening, tool frame.
   Box fingerBox(Finger f, double opening_m) const {

@@ -9,9 +9,12 @@
 namespace pretouch {
 
 /// A straight pretouch probe: the sensor starts at `world_T_sensor_start` and moves along
-/// `direction` (unit, world frame, the sensor's z axis) at constant speed for `travel_m`.
+/// `direction` (unit, world frame, the sensor's z axis) at constant speed for `travel_m`. The
+/// whole gripper moves with it, rigidly, at `opening_m`; where it is follows from the sensor's
+/// pose and GripperModel::toolTSensor.
 struct ProbeMotion {
-  Finger finger = Finger::left;
+  Finger finger = Finger::left;  ///< Whose sensor probes.
+  double opening_m = 0.0;        ///< Gripper opening during the probe.
   Pose world_T_sensor_start = Pose::Identity();
   Vec3 direction = Vec3::UnitZ();
   double travel_m = 0.0;
