@@ -1,0 +1,286 @@
+// The whole per-frame perception on the coffee-press frame that `pretouch run
+// configs/default.yaml` captures first (sim hardware, built-in scene, trial seed 1, the Kinect
+// plugin's defaults, the config's workspace box): Kinect integrate, tabletop segmentation,
+// occlusion prior, transparency prior. Stock octomap insertPointCloud(discretize = true) runs
+// once on the same cloud for the comparison and the agreement over the workspace's cells.
+//
+// Prints Google Benchmark's table, then per stage the median wall time and the median CPU time
+// of the whole process (on a shared machine wall time also holds other people's work), and
+// last the 30 Hz budget:
+//   budget_33ms total=<ms> met=<yes|no> [gap=<ms>]
+// Usage: bench_perception [--frames N] [--skip-stock] [benchmark flags]
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "occlusion.hpp"
+#include "pretouch/core/error.hpp"
+#include "pretouch/kinect/kinect_sensor.hpp"
+#include "pretouch/perception/tabletop.hpp"
+#include "sim_hardware.hpp"
+#include "transparency.hpp"
+
+using namespace pretouch;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double processCpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+struct Stopwatch {
+  Clock::time_point wall = Clock::now();
+  double cpu = processCpu_s();
+  // Milliseconds since the last lap: {wall, cpu}.
+  std::pair<double, double> lap() {
+    const auto w = Clock::now();
+    const double c = processCpu_s();
+    const std::pair<double, double> out{std::chrono::duration<double, std::milli>(w - wall).count(),
+                                        1e3 * (c - cpu)};
+    wall = w, cpu = c;
+    return out;
+  }
+};
+
+// The workspace of configs/default.yaml (world frame, m).
+Box defaultWorkspace() {
+  return Box{Vec3(0.30, -0.40, 0.60), Vec3(1.10, 0.40, 1.10)};
+}
+
+struct Fixture {
+  kinect::KinectSensor kinect{ParamSet::defaults(kinect::KinectSensor::schema())};
+  plugins::OcclusionPrior occlusion{ParamSet::defaults(plugins::OcclusionPrior::schema())};
+  plugins::TransparencyPrior transparency{ParamSet::defaults(plugins::TransparencyPrior::schema())};
+  Box workspace = defaultWorkspace();
+  DepthFrame frame;
+
+  Fixture() {
+    ParamSet p = ParamSet::defaults(sim::SimHardware::schema());
+    sim::SimHardware hw(p);
+    HardwareContext ctx;
+    ctx.depth = &kinect;
+    ctx.seed = 1;
+    if (hw.configure(ctx) != HardwareStatus::ok || hw.activate() != HardwareStatus::ok ||
+        hw.beginTrial(1) != HardwareStatus::ok)
+      throw Error("bench_perception: the sim hardware refused to start: " + hw.lastError());
+    frame = hw.captureDepth();
+  }
+  TabletopParams tabletopParams() const {
+    TabletopParams tp;
+    tp.workspace = workspace;
+    return tp;
+  }
+};
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+enum Stage { kIntegrate, kSegment, kOcclusion, kTransparency, kTotal, kStages };
+const char* kStageName[kStages] = {"kinect integrate", "tabletop segmentation", "occlusion prior",
+                                   "transparency prior", "total"};
+
+struct Figures {
+  std::vector<double> wall[kStages], cpu[kStages];
+  std::vector<double> steady_wall, steady_cpu;  // integrate into a map that holds the scene
+  kinect::IntegrateTimings timings;
+  ScanStats scan;
+  std::size_t objects = 0, prior_cells = 0;
+  std::unique_ptr<OccupancyMap> map;  // the last frame's map after the depth model
+  double stock_s = -1, stock_cpu_s = -1;
+  std::unique_ptr<octomap::OcTree> stock;
+};
+Figures& figures() {
+  static Figures f;
+  return f;
+}
+
+// One frame as `pretouch run` perceives it: a fresh map, the depth model, segmentation, priors.
+void BM_PerceptionFrame(benchmark::State& state) {
+  const Fixture& f = fixture();
+  Figures& g = figures();
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto map = std::make_unique<OccupancyMap>();
+    auto depth_only = std::make_unique<OccupancyMap>();
+    state.ResumeTiming();
+    Stopwatch sw;
+    g.scan = f.kinect.integrate(f.frame, f.workspace, *map, &g.timings);
+    const auto integrate = sw.lap();
+    const TabletopSegmentation seg = segmentTabletop(f.frame, f.tabletopParams());
+    const auto segment = sw.lap();
+    const PriorStats occ = f.occlusion.apply(f.frame, seg, *map);
+    const auto occlusion = sw.lap();
+    const PriorStats trans = f.transparency.apply(f.frame, seg, *map);
+    const auto transparency = sw.lap();
+    state.PauseTiming();
+    const std::pair<double, double> laps[4] = {integrate, segment, occlusion, transparency};
+    double tw = 0, tc = 0;
+    for (int s = 0; s < 4; ++s) {
+      g.wall[s].push_back(laps[s].first), g.cpu[s].push_back(laps[s].second);
+      tw += laps[s].first, tc += laps[s].second;
+    }
+    g.wall[kTotal].push_back(tw), g.cpu[kTotal].push_back(tc);
+    g.objects = seg.object_pixels.size();
+    g.prior_cells = occ.cells_written + trans.cells_written;
+    f.kinect.integrate(f.frame, f.workspace, *depth_only);
+    g.map = std::move(depth_only);  // maps are freed here, outside the timing
+    state.ResumeTiming();
+  }
+}
+
+// Steady state at 30 Hz: the map already holds earlier frames of the scene.
+void BM_IntegrateExistingMap(benchmark::State& state) {
+  const Fixture& f = fixture();
+  OccupancyMap map;
+  f.kinect.integrate(f.frame, f.workspace, map);
+  for (auto _ : state) {
+    Stopwatch sw;
+    f.kinect.integrate(f.frame, f.workspace, map);
+    const auto t = sw.lap();
+    figures().steady_wall.push_back(t.first), figures().steady_cpu.push_back(t.second);
+  }
+}
+
+void BM_StockInsertPointCloud(benchmark::State& state) {
+  const Fixture& f = fixture();
+  const octomap::Pointcloud cloud = kinect::worldPoints(f.frame);
+  const octomap::point3d origin = kinect::sensorOriginWorld(f.frame);
+  const OccupancyMapParams p;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto tree = std::make_unique<octomap::OcTree>(p.resolution_m);
+    tree->setProbHit(p.p_hit), tree->setProbMiss(p.p_miss);
+    tree->setClampingThresMin(p.clamp_min), tree->setClampingThresMax(p.clamp_max);
+    state.ResumeTiming();
+    Stopwatch sw;
+    tree->insertPointCloud(cloud, origin, f.kinect.options().integration_max_range_m, false, true);
+    const auto t = sw.lap();
+    state.PauseTiming();
+    figures().stock_s = 1e-3 * t.first, figures().stock_cpu_s = 1e-3 * t.second;
+    figures().stock = std::move(tree);
+    state.ResumeTiming();
+  }
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Fraction of the workspace's cells whose log-odds agree (both unknown, or both known and equal).
+double agreement(const octomap::OcTree& a, const octomap::OcTree& b, const Box& ws,
+                 std::size_t* cells) {
+  const auto lo = a.coordToKey(ws.min_m.x(), ws.min_m.y(), ws.min_m.z());
+  const auto hi = a.coordToKey(ws.max_m.x(), ws.max_m.y(), ws.max_m.z());
+  std::size_t n = 0, same = 0;
+  for (unsigned x = lo[0]; x <= hi[0]; ++x)
+    for (unsigned y = lo[1]; y <= hi[1]; ++y)
+      for (unsigned z = lo[2]; z <= hi[2]; ++z) {
+        const octomap::OcTreeKey k(x, y, z);
+        const auto* na = a.search(k);
+        const auto* nb = b.search(k);
+        ++n;
+        if ((na != nullptr) == (nb != nullptr) &&
+            (!na || std::abs(na->getLogOdds() - nb->getLogOdds()) < 1e-5))
+          ++same;
+      }
+  *cells = n;
+  return n ? double(same) / n : 1.0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 15;
+  bool stock = true;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      frames = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--skip-stock"))
+      stock = false;
+    else
+      rest.push_back(argv[i]);
+  }
+  try {
+    fixture();
+  } catch (const std::exception& e) {
+    std::cerr << "bench_perception: " << e.what() << "\n";
+    return 2;
+  }
+  benchmark::RegisterBenchmark("perception/frame", BM_PerceptionFrame)
+      ->Iterations(frames)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("kinect_integrate/existing_map", BM_IntegrateExistingMap)
+      ->Iterations(frames)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  if (stock)
+    benchmark::RegisterBenchmark("insertPointCloud/discretize", BM_StockInsertPointCloud)
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  int bargc = static_cast<int>(rest.size());
+  benchmark::Initialize(&bargc, rest.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+
+  const Fixture& f = fixture();
+  const Figures& g = figures();
+  if (g.wall[kTotal].empty()) {
+    std::cerr << "bench_perception: perception/frame did not run; no summary\n";
+    return 1;
+  }
+  const Box& ws = f.workspace;
+  std::printf("\nframe: sim coffee_press (trial seed 1), %zu pixels, %zu returns, %zu used\n",
+              f.frame.points_camera.size(), f.frame.validCount(), g.scan.points_used);
+  std::printf("workspace: [%.2f %.2f %.2f] - [%.2f %.2f %.2f] m; map 5 mm\n", ws.min_m.x(),
+              ws.min_m.y(), ws.min_m.z(), ws.max_m.x(), ws.max_m.y(), ws.max_m.z());
+  std::printf("kinect: %zu rays, %zu walk steps, %zu free + %zu occupied cells updated\n",
+              g.timings.rays, g.timings.steps, g.scan.free_cells, g.scan.occupied_cells);
+  std::printf(
+      "  integrate parts (last frame, wall): keys %.2f ms (cpu %.2f summed, busiest thread "
+      "%.2f), merge %.2f ms, apply %.2f ms (cpu %.2f)\n",
+      1e3 * g.timings.keys_s, 1e3 * g.timings.keys_cpu_s, 1e3 * g.timings.keys_cpu_max_s,
+      1e3 * g.timings.merge_s, 1e3 * g.timings.apply_s, 1e3 * g.timings.apply_cpu_s);
+  std::printf("segmentation: %zu objects; priors wrote %zu cells\n", g.objects, g.prior_cells);
+  std::printf("per frame, median of %zu (fresh map each frame):\n", g.wall[kTotal].size());
+  for (int s = 0; s < kStages; ++s)
+    std::printf("  %-22s wall %8.2f ms   cpu %8.2f ms (all threads)\n", kStageName[s],
+                median(g.wall[s]), median(g.cpu[s]));
+  if (!g.steady_wall.empty())
+    std::printf("  %-22s wall %8.2f ms   cpu %8.2f ms (map already holds the scene)\n",
+                "kinect integrate", median(g.steady_wall), median(g.steady_cpu));
+  if (g.stock) {
+    std::size_t cells = 0;
+    const double a = agreement(*g.stock, *g.map->tree(), ws, &cells);
+    const double ours = median(g.wall[kIntegrate]);
+    std::printf(
+        "stock octomap insertPointCloud(discretize): wall %.1f ms (cpu %.1f), ours %.2f ms: "
+        "ratio %.1f\n",
+        1e3 * g.stock_s, 1e3 * g.stock_cpu_s, ours, 1e3 * g.stock_s / ours);
+    std::printf("agreement with stock over the workspace's %zu cells: %.6f\n", cells, a);
+  }
+  const double total = median(g.wall[kTotal]);
+  if (total <= 33.0)
+    std::printf("budget_33ms total=%.2f met=yes\n", total);
+  else
+    std::printf("budget_33ms total=%.2f met=no gap=%.2f\n", total, total - 33.0);
+  return 0;
+}
