@@ -10,6 +10,7 @@
 #include <ctime>
 #include <exception>
 #include <limits>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -51,7 +52,7 @@ struct KeyBox {
 };
 
 // 8 x 8 x 8 cells; bit i of the 512 is the cell whose local Morton code is i.
-struct Block {
+struct Block {  // 128 bytes, no padding (DenseAddress writes its words directly)
   std::array<std::uint64_t, 8> free{};
   std::array<std::uint64_t, 8> occupied{};
 };
@@ -59,8 +60,15 @@ struct Block {
 // One thread's cell marks over the key box: a dense index of blocks, blocks made on demand.
 class Marks {
  public:
-  Marks(const std::array<int, 3>& block_lo, const std::array<int, 3>& blocks_n)
-      : lo_(block_lo), n_(blocks_n), index_(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1) {}
+  /// `dense`: every block exists from the start (block i at index i), so a ray walk can address
+  /// a cell's bit directly (see DenseAddress); otherwise blocks are made on first touch.
+  Marks(const std::array<int, 3>& block_lo, const std::array<int, 3>& blocks_n, bool dense = false)
+      : lo_(block_lo), n_(blocks_n), index_(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1) {
+    if (dense) {
+      for (std::size_t i = 0; i < index_.size(); ++i) index_[i] = static_cast<int>(i);
+      blocks_.resize(index_.size());
+    }
+  }
 
   void mark(const CellKey& k, bool occupied) { mark(k[0], k[1], k[2], occupied); }
   [[gnu::always_inline]] inline void mark(unsigned kx, unsigned ky, unsigned kz, bool occupied) {
@@ -93,6 +101,31 @@ class Marks {
   std::vector<Block> blocks_;
   std::array<int, 3> last_{{-1, -1, -1}};
   int last_block_ = -1;
+};
+
+// Bit addresses of cells in a dense Marks: block entry * 512 + local Morton index, split into
+// one table per axis so that a walk step on one axis costs one table read (the address is the
+// sum of the three axes' entries). Covers keys [key_lo, key_lo + n) per axis.
+struct DenseAddress {
+  std::array<int, 3> key_lo{}, n{};
+  std::array<std::vector<std::uint32_t>, 3> table;
+  DenseAddress(const std::array<int, 3>& block_lo, const std::array<int, 3>& blocks_n) {
+    const std::uint32_t stride[3] = {
+        512u, 512u * static_cast<std::uint32_t>(blocks_n[0]),
+        512u * static_cast<std::uint32_t>(blocks_n[0]) * static_cast<std::uint32_t>(blocks_n[1])};
+    for (int a = 0; a < 3; ++a) {
+      key_lo[a] = block_lo[a] * 8;
+      n[a] = blocks_n[a] * 8;
+      table[a].resize(n[a]);
+      for (int i = 0; i < n[a]; ++i)
+        table[a][i] = static_cast<std::uint32_t>(i >> 3) * stride[a] + (spread3(i & 7u) << a);
+    }
+  }
+  // Sets the free bit at address `addr` in blocks laid out as Block {free[8], occupied[8]}.
+  [[gnu::always_inline]] static inline void setFree(std::uint64_t* words, std::uint32_t addr) {
+    const std::uint32_t w = addr >> 6;
+    words[w + (w & ~7u)] |= std::uint64_t(1) << (addr & 63u);
+  }
 };
 
 struct RayEnd {
@@ -136,71 +169,89 @@ class Walker {
     }
   }
 
-  /// Emits the ray's cells inside the key box; returns the number of cells walked.
-  template <class Emit>
-  std::size_t walk(const octomap::point3d& end, Emit emit) const {
-    std::size_t steps = 0;
-    if (!origin_ok_) return steps;
-    CellKey key_end;
-    if (!tree_.coordToKeyChecked(end, key_end)) return steps;
-    if (key_origin_ == key_end) return steps;
+  /// A ray's state at its first cell in the clip box.
+  struct Start {
+    CellKey current, key_end;
+    int step[3];
+    double t_max[3], t_delta[3];
+    double length, t1;
+    bool emit_first;  // the entry cell belongs to the ray (octomap would add it)
+  };
+
+  /// False if the ray has no cell in the clip box.
+  bool begin(const octomap::point3d& end, Start* s) const {
+    if (!origin_ok_) return false;
+    if (!tree_.coordToKeyChecked(end, s->key_end)) return false;
+    if (key_origin_ == s->key_end) return false;
     octomap::point3d direction = end - origin_;
     const float length = static_cast<float>(direction.norm());
     direction /= length;
+    s->length = length;
 
     // Slab clipping of [0, length] against the clip box.
     double t0 = 0.0, t1 = length;
     for (int i = 0; i < 3; ++i) {
       const double o = origin_(i), d = direction(i);
       if (d == 0.0) {
-        if (o < lo_[i] || o > hi_[i]) return steps;
+        if (o < lo_[i] || o > hi_[i]) return false;
         continue;
       }
       double ta = (lo_[i] - o) / d, tb = (hi_[i] - o) / d;
       if (ta > tb) std::swap(ta, tb);
       t0 = std::max(t0, ta);
       t1 = std::min(t1, tb);
-      if (t0 > t1) return steps;
+      if (t0 > t1) return false;
     }
+    s->t1 = t1;
 
     const double res = tree_.getResolution();
-    CellKey current = key_origin_;
+    CellKey& current = s->current;
+    current = key_origin_;
     if (t0 > 0.0) {
       const double p[3] = {origin_(0) + t0 * direction(0), origin_(1) + t0 * direction(1),
                            origin_(2) + t0 * direction(2)};
-      if (!tree_.coordToKeyChecked(p[0], p[1], p[2], current)) return steps;
+      if (!tree_.coordToKeyChecked(p[0], p[1], p[2], current)) return false;
     }
-    int step[3];
-    double t_max[3], t_delta[3];
     for (int i = 0; i < 3; ++i) {
       const float d = direction(i);
-      step[i] = d > 0.0f ? 1 : (d < 0.0f ? -1 : 0);
-      if (step[i] != 0) {
+      s->step[i] = d > 0.0f ? 1 : (d < 0.0f ? -1 : 0);
+      if (s->step[i] != 0) {
         double border = tree_.keyToCoord(current[i]);
-        border += static_cast<float>(step[i] * res * 0.5);
-        t_max[i] = (border - origin_(i)) / d;
-        t_delta[i] = res / std::fabs(d);
+        border += static_cast<float>(s->step[i] * res * 0.5);
+        s->t_max[i] = (border - origin_(i)) / d;
+        s->t_delta[i] = res / std::fabs(d);
       } else {
-        t_max[i] = std::numeric_limits<double>::max();
-        t_delta[i] = std::numeric_limits<double>::max();
+        s->t_max[i] = std::numeric_limits<double>::max();
+        s->t_delta[i] = std::numeric_limits<double>::max();
       }
     }
+    s->emit_first = true;
     if (t0 > 0.0) {
       // A cell entered mid-ray: octomap adds it unless it is the end cell or ends past the ray.
-      if (current == key_end) return steps;
-      if (std::min(std::min(t_max[0], t_max[1]), t_max[2]) > length) return steps;
+      if (current == s->key_end) return false;
+      if (std::min(std::min(s->t_max[0], s->t_max[1]), s->t_max[2]) > length) return false;
     }
+    return true;
+  }
+
+  /// Emits the ray's cells inside the key box; returns the number of cells walked.
+  template <class Emit>
+  std::size_t walk(const octomap::point3d& end, Emit emit) const {
+    std::size_t steps = 0;
+    Start s;
+    if (!begin(end, &s)) return steps;
+    const CellKey& current = s.current;
     if (box_.contains(current)) emit(current[0], current[1], current[2]);
     // The incremental phase with everything in registers (an indexed t_max array would live
     // on the stack and stall on store-to-load forwarding).
-    double tx = t_max[0], ty = t_max[1], tz = t_max[2];
-    const double dx = t_delta[0], dy = t_delta[1], dz = t_delta[2];
+    double tx = s.t_max[0], ty = s.t_max[1], tz = s.t_max[2];
+    const double dx = s.t_delta[0], dy = s.t_delta[1], dz = s.t_delta[2];
     int cx = current[0], cy = current[1], cz = current[2];
-    const int sx = step[0], sy = step[1], sz = step[2];
-    const int ex = key_end[0], ey = key_end[1], ez = key_end[2];
+    const int sx = s.step[0], sy = s.step[1], sz = s.step[2];
+    const int ex = s.key_end[0], ey = s.key_end[1], ez = s.key_end[2];
     const int lx = box_.lo[0], ly = box_.lo[1], lz = box_.lo[2];
     const int hx = box_.hi[0], hy = box_.hi[1], hz = box_.hi[2];
-    const double len = length;
+    const double len = s.length, t1 = s.t1;
     for (;;) {
       // Same choice of axis as computeRayKeys, ties included.
       double t_enter;
@@ -220,6 +271,65 @@ class Walker {
       if (std::min(std::min(tx, ty), tz) > len) return steps;
       if (t_enter > t1) return steps;  // left the clip box
       if (cx >= lx && cx <= hx && cy >= ly && cy <= hy && cz >= lz && cz <= hz) emit(cx, cy, cz);
+    }
+  }
+
+  /// walk() into a dense Marks whose blocks cover the key box with at least one block to
+  /// spare on every side: the same cells inside the key box, plus some just outside it (the
+  /// caller drops those). Per step: one table read and one bit set, no box test. Stopping once
+  /// the current cell ends beyond min(length, clip exit) instead of once it starts beyond the
+  /// clip exit only leaves out cells outside the key box: the clip box is one cell larger.
+  std::size_t walkDense(const octomap::point3d& end, const DenseAddress& da,
+                        std::uint64_t* words) const {
+    std::size_t steps = 0;
+    Start s;
+    if (!begin(end, &s)) return steps;
+    int ix = s.current[0] - da.key_lo[0], iy = s.current[1] - da.key_lo[1],
+        iz = s.current[2] - da.key_lo[2];
+    const unsigned nx = da.n[0], ny = da.n[1], nz = da.n[2];
+    if (unsigned(ix) >= nx || unsigned(iy) >= ny || unsigned(iz) >= nz) return steps;
+    const std::uint32_t* tabx = da.table[0].data();
+    const std::uint32_t* taby = da.table[1].data();
+    const std::uint32_t* tabz = da.table[2].data();
+    std::uint32_t ax = tabx[ix], ay = taby[iy], az = tabz[iz];
+    std::uint32_t addr_end = ~std::uint32_t(0);
+    {
+      const int jx = s.key_end[0] - da.key_lo[0], jy = s.key_end[1] - da.key_lo[1],
+                jz = s.key_end[2] - da.key_lo[2];
+      if (unsigned(jx) < nx && unsigned(jy) < ny && unsigned(jz) < nz)
+        addr_end = tabx[jx] + taby[jy] + tabz[jz];
+    }
+    DenseAddress::setFree(words, ax + ay + az);
+    double tx = s.t_max[0], ty = s.t_max[1], tz = s.t_max[2];
+    const double dx = s.t_delta[0], dy = s.t_delta[1], dz = s.t_delta[2];
+    const int sx = s.step[0], sy = s.step[1], sz = s.step[2];
+    const double limit = std::min(s.length, s.t1);
+    for (;;) {
+      // Same choice of axis as computeRayKeys, ties included.
+      if (tx < ty) {
+        if (tx < tz) {
+          ix += sx, tx += dx;
+          if (unsigned(ix) >= nx) return steps;
+          ax = tabx[ix];
+        } else {
+          iz += sz, tz += dz;
+          if (unsigned(iz) >= nz) return steps;
+          az = tabz[iz];
+        }
+      } else if (ty < tz) {
+        iy += sy, ty += dy;
+        if (unsigned(iy) >= ny) return steps;
+        ay = taby[iy];
+      } else {
+        iz += sz, tz += dz;
+        if (unsigned(iz) >= nz) return steps;
+        az = tabz[iz];
+      }
+      ++steps;
+      const std::uint32_t addr = ax + ay + az;
+      if (addr == addr_end) return steps;
+      if (std::min(std::min(tx, ty), tz) > limit) return steps;
+      DenseAddress::setFree(words, addr);
     }
   }
 
@@ -372,12 +482,19 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
       box.lo[a] = std::max(box.lo[a] - 1, 0), box.hi[a] = std::min(box.hi[a] + 1, 65535);
   }
   std::array<int, 3> block_lo, blocks_n;
-  double block_count = 1.0;
+  double block_count = 1.0, padded_count = 1.0;
   for (int a = 0; a < 3; ++a) {
     block_lo[a] = box.lo[a] >> 3;
     blocks_n[a] = (box.hi[a] >> 3) - block_lo[a] + 1;
     block_count *= blocks_n[a];
+    padded_count *= blocks_n[a] + 2;
   }
+  // A workspace-sized box gets dense marks (all blocks allocated, one spare block on every side
+  // so that walks need no box test); a whole uncropped scan keeps blocks made on demand.
+  constexpr double kMaxDenseBlocks = 1 << 17;  // 16 MB of marks per thread
+  const bool dense = padded_count <= kMaxDenseBlocks && block_lo[0] >= 1 && block_lo[1] >= 1 &&
+                     block_lo[2] >= 1 && block_lo[0] + blocks_n[0] < 8191 &&
+                     block_lo[1] + blocks_n[1] < 8191 && block_lo[2] + blocks_n[2] < 8191;
   if (block_count > double(1 << 24)) {
     // snprintf, not std::to_string: the latter plants a GNU-unique symbol that pins the plugin.
     char cells[32];
@@ -387,19 +504,27 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
   }
 
   // ---- pass 2: ray walks, marks per thread ----
+  if (dense)
+    for (int a = 0; a < 3; ++a) block_lo[a] -= 1, blocks_n[a] += 2;
   std::vector<Marks> marks;
   marks.reserve(threads);
-  for (int t = 0; t < threads; ++t) marks.emplace_back(block_lo, blocks_n);
+  for (int t = 0; t < threads; ++t) marks.emplace_back(block_lo, blocks_n, dense);
   std::vector<std::size_t> used(threads, 0), steps(threads, 0);
   const Walker walker(tree, origin, origin_ok, box);
+  std::unique_ptr<DenseAddress> address;
+  if (dense) address = std::make_unique<DenseAddress>(block_lo, blocks_n);
   parallel(threads, [&](int t) {
     const double c0 = threadCpu_s();
     Marks& m = marks[t];
+    std::uint64_t* words = dense ? reinterpret_cast<std::uint64_t*>(m.blocks().data()) : nullptr;
     for (std::size_t i = t; i < ends.size(); i += threads) {
       const RayEnd& r = ends[i];
-      steps[t] += walker.walk(
-          r.end, [&m](int x, int y, int z)
-                     __attribute__((always_inline)) { m.mark(x, y, z, false); });
+      if (dense)
+        steps[t] += walker.walkDense(r.end, *address, words);
+      else
+        steps[t] += walker.walk(
+            r.end, [&m](int x, int y, int z)
+                       __attribute__((always_inline)) { m.mark(x, y, z, false); });
       if (r.occupied_end) {
         CellKey k;
         if (tree.coordToKeyChecked(r.end, k) && box.contains(k)) {
@@ -486,6 +611,7 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
         c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]),
                         static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
                         static_cast<octomap::key_type>(e.b[2] * 8 + l[2]));
+        if (dense && !box.contains(c.key)) continue;  // a spare block's or edge block's cell
         c.occupied = (occ >> bit) & 1u;
         if (c.occupied)
           ++stats.occupied_cells;
