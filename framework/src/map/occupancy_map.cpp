@@ -74,25 +74,58 @@ std::size_t OccupancyMap::applyScanCells(const std::vector<ScanCell>& cells) {
     // first cell's path, which the loop below then visits like any other).
     t.updateNode(cells[0].key, 0.0f, true);
   }
-  // path[d]: the node at depth d on the way to the previous key (path[kDepth] its leaf).
+  // path[d]: the node at depth d on the way to the previous key; path[prev_stop] is the node
+  // the previous update wrote (its leaf, or the node of a whole block).
   std::array<octomap::OcTreeNode*, kDepth + 1> path{};
   std::array<bool, kDepth + 1> just_created{};
   path[0] = t.getRoot();
+  unsigned prev_stop = kDepth;
   bool have_prev = false;
   CellKey prev;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
+  // Largest block written as one node: 2^kMaxBlock cells per axis.
+  constexpr unsigned kMaxBlock = 8;
+  std::size_t free_end = 0;  // cells[i, free_end) are all misses, once free_end > i
+  const std::size_t n = cells.size();
+  for (std::size_t i = 0; i < n;) {
     const CellKey& k = cells[i].key;
+    // A whole aligned block of 2^b x 2^b x 2^b misses in a row (Morton order, unique keys) is
+    // one node at depth 16 - b: if nothing finer exists there, every cell of the block gets the
+    // same value, which is what octomap's pruning leaves of eight equal children.
+    unsigned block = 0;
+    if (!cells[i].occupied) {
+      if (free_end <= i) {
+        free_end = i;
+        while (free_end < n && !cells[free_end].occupied) ++free_end;
+      }
+      for (unsigned b = kMaxBlock; b >= 1; --b) {
+        const std::size_t len = std::size_t(1) << (3 * b);
+        if (i + len > free_end) continue;
+        const CellKey& last = cells[i + len - 1].key;
+        if ((k[0] >> b) == (last[0] >> b) && (k[1] >> b) == (last[1] >> b) &&
+            (k[2] >> b) == (last[2] >> b) && ((k[0] | k[1] | k[2]) & ((1u << b) - 1)) == 0) {
+          block = b;
+          break;
+        }
+      }
+    }
+    unsigned stop = kDepth - block;  // the depth of the node this update writes
     unsigned shared = 0;  // Depth of the deepest node shared with the previous key's path.
     if (have_prev) {
       const unsigned diff =
           static_cast<unsigned>((k[0] ^ prev[0]) | (k[1] ^ prev[1]) | (k[2] ^ prev[2])) & 0xffffu;
       shared = diff == 0 ? kDepth : static_cast<unsigned>(__builtin_clz(diff)) - 16u;
+      // Never below the previous written node nor below this block's node (unsorted input).
+      shared = std::min({shared, prev_stop, stop});
       // Leaving the subtrees below `shared`: refresh their inner nodes bottom-up.
-      for (unsigned d = kDepth - 1; d > shared; --d) path[d]->updateOccupancyChildren();
+      for (unsigned d = prev_stop; d-- > shared + 1;) path[d]->updateOccupancyChildren();
     }
     // Descend as octomap's updateNodeRecurs does: create missing children, expand pruned nodes.
     for (unsigned d = shared; d < kDepth; ++d) {
       octomap::OcTreeNode* node = path[d];
+      if (d == stop) {
+        if (!t.nodeHasChildren(node)) break;  // the block's node is a leaf: write it whole
+        stop = kDepth, block = 0;             // finer cells exist: this cell alone
+      }
       const unsigned bit = kDepth - 1 - d;
       const unsigned pos =
           ((k[0] >> bit) & 1u) | (((k[1] >> bit) & 1u) << 1) | (((k[2] >> bit) & 1u) << 2);
@@ -108,11 +141,13 @@ std::size_t OccupancyMap::applyScanCells(const std::vector<ScanCell>& cells) {
       path[d + 1] = t.getNodeChild(node, pos);
       just_created[d + 1] = created;
     }
-    t.updateNodeLogOdds(path[kDepth], cells[i].occupied ? l_hit : l_miss);
+    t.updateNodeLogOdds(path[stop], cells[i].occupied ? l_hit : l_miss);
     prev = k;
+    prev_stop = stop;
     have_prev = true;
+    i += std::size_t(1) << (3 * block);
   }
-  for (int d = static_cast<int>(kDepth) - 1; d >= 0; --d) path[d]->updateOccupancyChildren();
+  for (unsigned d = prev_stop; d-- > 0;) path[d]->updateOccupancyChildren();
   return cells.size();
 }
 

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -366,4 +367,56 @@ TEST(OccupancyMapBulk, ApplyScanCellsEqualsApplyScan) {
   for (auto it = b.tree()->begin_tree(), jt = copy.begin_tree(); it != b.tree()->end_tree();
        ++it, ++jt)
     ASSERT_FLOAT_EQ(it->getLogOdds(), jt->getLogOdds());
+}
+
+TEST(OccupancyMapBulk, WholeFreeBlocksAreWrittenAsOneNodeWithTheSameCellValues) {
+  // A dense region of misses (complete aligned blocks of 2, 4, 8, 16 cells per axis) over a tree
+  // that holds a pruned occupied block, single finer cells and an older free block, in Morton
+  // order as the depth model emits them and in reverse order.
+  for (bool reversed : {false, true}) {
+    OccupancyMap a, b;
+    CellKeySet pre_occupied, pre_free;
+    for (unsigned x = 32768; x < 32776; ++x)
+      for (unsigned y = 32768; y < 32776; ++y)
+        for (unsigned z = 32768; z < 32776; ++z) pre_occupied.insert(CellKey(x, y, z));
+    pre_occupied.insert(CellKey(32790, 32781, 32777));  // a lone leaf inside a later block
+    for (unsigned x = 32800; x < 32804; ++x)
+      for (unsigned y = 32768; y < 32772; ++y)
+        for (unsigned z = 32768; z < 32772; ++z) pre_free.insert(CellKey(x, y, z));
+    for (OccupancyMap* m : {&a, &b}) {
+      m->applyScan(pre_free, pre_occupied);
+      std::const_pointer_cast<octomap::OcTree>(m->tree())->prune();
+    }
+    std::vector<std::pair<std::uint64_t, ScanCell>> order;
+    CellKeySet free, occupied;
+    for (unsigned x = 32764; x < 32812; ++x)
+      for (unsigned y = 32764; y < 32796; ++y)
+        for (unsigned z = 32764; z < 32796; ++z) {
+          const CellKey k(x, y, z);
+          const bool occ = (x * 7 + y * 3 + z) % 97 == 0;  // a few hits break some blocks
+          (occ ? occupied : free).insert(k);
+          std::uint64_t m = 0;
+          for (unsigned bit = 0; bit < 16; ++bit)
+            m |= (std::uint64_t((x >> bit) & 1u) << (3 * bit)) |
+                 (std::uint64_t((y >> bit) & 1u) << (3 * bit + 1)) |
+                 (std::uint64_t((z >> bit) & 1u) << (3 * bit + 2));
+          order.push_back({m, ScanCell{k, occ}});
+        }
+    std::sort(order.begin(), order.end(),
+              [](const auto& p, const auto& q) { return p.first < q.first; });
+    if (reversed) std::reverse(order.begin(), order.end());
+    std::vector<ScanCell> cells;
+    for (const auto& [m, c] : order) cells.push_back(c);
+    EXPECT_EQ(a.applyScan(free, occupied), b.applyScanCells(cells));
+    for (const auto& c : cells) ASSERT_FLOAT_EQ(a.probability(c.key), b.probability(c.key));
+    for (const auto& k : pre_occupied) ASSERT_FLOAT_EQ(a.probability(k), b.probability(k));
+    EXPECT_EQ(a.knownCells(), b.knownCells());
+    // Blocks became single nodes: far fewer leaves than cells.
+    if (!reversed) EXPECT_LT(b.tree()->getNumLeafNodes(), cells.size() / 4);
+    octomap::OcTree copy(*b.tree());
+    copy.updateInnerOccupancy();
+    for (auto it = b.tree()->begin_tree(), jt = copy.begin_tree(); it != b.tree()->end_tree();
+         ++it, ++jt)
+      ASSERT_FLOAT_EQ(it->getLogOdds(), jt->getLogOdds());
+  }
 }
