@@ -259,7 +259,18 @@ int main(int argc, char** argv) {
       "%.2f), merge %.2f ms, apply %.2f ms (cpu %.2f)\n",
       1e3 * g.timings.keys_s, 1e3 * g.timings.keys_cpu_s, 1e3 * g.timings.keys_cpu_max_s,
       1e3 * g.timings.merge_s, 1e3 * g.timings.apply_s, 1e3 * g.timings.apply_cpu_s);
+  std::printf("    of the keys: endpoints %.2f ms cpu (busiest thread); merge cpu %.2f ms\n",
+              1e3 * g.timings.endpoints_cpu_max_s, 1e3 * g.timings.merge_cpu_s);
   std::printf("segmentation: %zu objects; priors wrote %zu cells\n", g.objects, g.prior_cells);
+  // On an idle 2-core machine the wall time of a frame is about its critical path: the busiest
+  // thread of the parallel ray walks, then the serial parts.
+  const double critical =
+      1e3 * (g.timings.keys_cpu_max_s + g.timings.merge_cpu_s + g.timings.apply_cpu_s) +
+      median(g.cpu[kSegment]) + median(g.cpu[kOcclusion]) + median(g.cpu[kTransparency]);
+  std::printf(
+      "critical path from cpu times (busiest walk thread + serial parts; about the wall time "
+      "on an idle machine): %.2f ms\n",
+      critical);
   std::printf("per frame, median of %zu (fresh map each frame):\n", g.wall[kTotal].size());
   for (int s = 0; s < kStages; ++s)
     std::printf("  %-22s wall %8.2f ms   cpu %8.2f ms (all threads)\n", kStageName[s],

@@ -444,6 +444,7 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
     }
     cpu[t] += threadCpu_s() - c0;
   });
+  if (timings) timings->endpoints_cpu_max_s = *std::max_element(cpu.begin(), cpu.end());
   std::vector<RayEnd> ends;
   {
     std::size_t total = 0;
@@ -597,7 +598,13 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
     return l;
   }();
   std::vector<ScanCell> cells;
-  cells.reserve(into.blocks().size() * 128);
+  {
+    std::size_t marked = 0;
+    for (const Block& blk : into.blocks())
+      for (unsigned w = 0; w < 8; ++w)
+        marked += __builtin_popcountll(blk.free[w] | blk.occupied[w]);
+    cells.reserve(marked);
+  }
   for (const Entry& e : order) {
     const Block& blk = into.blocks()[e.block];
     for (unsigned w = 0; w < 8; ++w) {

@@ -80,7 +80,10 @@ class PRETOUCH_API OccupancyMap {
   /// depth-first) order are fastest, because the descent from the root is shared with the
   /// previous key and only the inner nodes on the touched paths are refreshed (no pass over the
   /// whole tree). Leaf values equal those of octomap's updateNode with the map's p_hit / p_miss
-  /// and clamping. Returns the number of cells updated.
+  /// and clamping. In Morton order, a complete aligned block of 2^b cells per axis that are all
+  /// misses, where the tree holds nothing finer than one node for the block, is written as that
+  /// one node (the form octomap's pruning gives eight equal children): the same value for every
+  /// cell, far fewer nodes to allocate. Returns the number of cells updated.
   std::size_t applyScanCells(const std::vector<ScanCell>& cells);
   /// One update with an explicit inverse-model probability per cell (pretouch sensors): each
   /// key's log-odds moves by logit(p), clamped. Keys repeated in the list are applied once, with

@@ -26,6 +26,7 @@ struct IntegrateTimings {
   double apply_s = 0.0;         ///< Writing the cells into the map.
   double keys_cpu_s = 0.0;      ///< CPU time of the key phase, summed over threads.
   double keys_cpu_max_s = 0.0;  ///< ... of its busiest thread (the wall time on an idle machine).
+  double endpoints_cpu_max_s = 0.0;  ///< Of that, the endpoint pass (busiest thread).
   double merge_cpu_s = 0.0;
   double apply_cpu_s = 0.0;
   std::size_t rays = 0;   ///< Rays cast (endpoint cells after the per-thread dedupe).
