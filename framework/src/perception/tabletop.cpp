@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <thread>
 #include <unordered_map>
 
 #include <pcl/ModelCoefficients.h>
@@ -71,29 +73,60 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   const std::size_t n = frame.points_camera.size();
   const bool crop = !boxEmpty(params.workspace);
 
-  // World coordinates of every usable pixel; others stay NaN and are skipped below.
-  std::vector<Vec3> world(n, Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  // The usable pixels (usable[u]) and their world coordinates (world[u]), in pixel order. Two
+  // threads each transform half of the frame; the halves are joined in order, so the result
+  // does not depend on the split.
   std::vector<int> usable;
-  usable.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3f& p = frame.points_camera[i];
-    if (!p.allFinite() || p.z() <= 0.0f) continue;  // no return, or behind the camera
-    const Vec3 w = frame.world_T_camera * p.cast<double>();
-    if (!w.allFinite() || (crop && !params.workspace.contains(w))) continue;
-    world[i] = w;
-    usable.push_back(static_cast<int>(i));
+  std::vector<Vec3> world;
+  {
+    struct Half {
+      std::vector<int> pixels;
+      std::vector<Vec3> world;
+    };
+    Half halves[2];
+    auto transform = [&](int h) {
+      const std::size_t begin = n * h / 2, end = n * (h + 1) / 2;
+      Half& out_h = halves[h];
+      out_h.pixels.reserve(end - begin);
+      out_h.world.reserve(end - begin);
+      for (std::size_t i = begin; i < end; ++i) {
+        const Vec3f& p = frame.points_camera[i];
+        if (!p.allFinite() || p.z() <= 0.0f) continue;  // no return, or behind the camera
+        const Vec3 w = frame.world_T_camera * p.cast<double>();
+        if (!w.allFinite() || (crop && !params.workspace.contains(w))) continue;
+        out_h.pixels.push_back(static_cast<int>(i));
+        out_h.world.push_back(w);
+      }
+    };
+    std::exception_ptr error;
+    std::thread second([&] {
+      try {
+        transform(1);
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    transform(0);
+    second.join();
+    if (error) std::rethrow_exception(error);
+    usable = std::move(halves[0].pixels);
+    usable.insert(usable.end(), halves[1].pixels.begin(), halves[1].pixels.end());
+    world = std::move(halves[0].world);
+    world.insert(world.end(), halves[1].world.begin(), halves[1].world.end());
   }
-  if (static_cast<int>(usable.size()) < std::max(3, params.min_table_points)) return out;
+  const int n_usable = static_cast<int>(usable.size());
+  if (n_usable < std::max(3, params.min_table_points)) return out;
 
   // RANSAC on a strided subsample: the table fills much of a tabletop frame, so a few thousand
   // points pin it down as well as 300k do.
   const int stride = std::max(1, params.ransac_stride_px);
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
   const int width = frame.organised() ? frame.intrinsics.width_px : static_cast<int>(n);
-  for (int i : usable) {
+  for (int u = 0; u < n_usable; ++u) {
+    const int i = usable[u];
     const int row = i / width, col = i % width;
     if (frame.organised() ? (row % stride || col % stride) : (i % (stride * stride))) continue;
-    const Vec3& w = world[i];
+    const Vec3& w = world[u];
     sample->push_back(pcl::PointXYZ(static_cast<float>(w.x()), static_cast<float>(w.y()),
                                     static_cast<float>(w.z())));
   }
@@ -122,11 +155,11 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
 
   // Inliers in the full frame, then a least-squares refit (twice: the second pass drops the
   // noise tails the RANSAC plane's small tilt let in).
-  std::vector<int> inliers;
+  std::vector<int> inliers;  // indices into usable / world
   for (int pass = 0; pass < 2; ++pass) {
     inliers.clear();
-    for (int i : usable)
-      if (std::abs(normal.dot(world[i]) + offset) <= params.plane_distance_m) inliers.push_back(i);
+    for (int u = 0; u < n_usable; ++u)
+      if (std::abs(normal.dot(world[u]) + offset) <= params.plane_distance_m) inliers.push_back(u);
     if (!fitPlane(world, inliers, &normal, &offset)) return out;
   }
   if (static_cast<int>(inliers.size()) < params.min_table_points) return out;
@@ -136,21 +169,22 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   out.table.normal = normal;
   out.table.offset_m = offset;
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int i : inliers) lo = lo.cwiseMin(world[i]), hi = hi.cwiseMax(world[i]);
+  for (int u : inliers) lo = lo.cwiseMin(world[u]), hi = hi.cwiseMax(world[u]);
   const Vec3 mid = 0.5 * (lo + hi);
   out.table.centre_m = mid - (normal.dot(mid) + offset) * normal;
   out.table.extent_x_m = hi.x() - lo.x();
   out.table.extent_y_m = hi.y() - lo.y();
-  out.table_pixels = inliers;
+  out.table_pixels.resize(inliers.size());
+  for (std::size_t j = 0; j < inliers.size(); ++j) out.table_pixels[j] = usable[inliers[j]];
 
   // Object points: above the band, below the ceiling, over the table top.
-  std::vector<int> above;
-  for (int i : usable) {
-    const Vec3& w = world[i];
+  std::vector<int> above;  // indices into usable / world
+  for (int u = 0; u < n_usable; ++u) {
+    const Vec3& w = world[u];
     const double h = normal.dot(w) + offset;
     if (h <= params.min_object_height_m || h > params.max_object_height_m) continue;
     if (w.x() < lo.x() || w.x() > hi.x() || w.y() < lo.y() || w.y() > hi.y()) continue;
-    above.push_back(i);
+    above.push_back(u);
   }
   if (above.empty()) return out;
 
@@ -194,7 +228,7 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   std::vector<std::vector<int>> clusters(voxel_clusters.size());
   for (std::size_t a = 0; a < above.size(); ++a) {
     const int c = cluster_of_voxel[pixel_voxel[a]];
-    if (c >= 0) clusters[c].push_back(above[a]);
+    if (c >= 0) clusters[c].push_back(usable[above[a]]);
   }
   for (auto& c : clusters)
     if (static_cast<int>(c.size()) >= params.min_object_points)

@@ -130,11 +130,13 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
 
   // Sensed occupied cells of the objects.
   std::unordered_map<CellKey, double, CellKey::KeyHash> occupied;
+  CellKeySet looked_up;  // a cell holds several pixels: search the tree once per cell
   for (const auto& object : scene.object_pixels)
     for (int i : object) {
       Vec3 p;
       CellKey key;
-      if (!priors::pixelWorld(frame, i, &p) || !map.keyOf(p, &key) || occupied.count(key)) continue;
+      if (!priors::pixelWorld(frame, i, &p) || !map.keyOf(p, &key) || !looked_up.insert(key).second)
+        continue;
       const priors::CellState s = priors::cellState(tree, key);
       if (s.sensed == Sensed::occupied) occupied.emplace(key, s.p);
     }

@@ -597,37 +597,74 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
         }
     return l;
   }();
-  std::vector<ScanCell> cells;
-  {
-    std::size_t marked = 0;
-    for (const Block& blk : into.blocks())
-      for (unsigned w = 0; w < 8; ++w)
-        marked += __builtin_popcountll(blk.free[w] | blk.occupied[w]);
-    cells.reserve(marked);
-  }
-  for (const Entry& e : order) {
-    const Block& blk = into.blocks()[e.block];
+  // Cells outside the key box (spare blocks, the outer part of edge blocks) are masked off
+  // first, so every block's count is exact and the threads emit straight into their slices.
+  // axis_masks[a][lo][hi]: the cells of a block whose local coordinate on axis a is in [lo, hi].
+  static const auto axis_masks = [] {
+    std::array<std::array<std::array<std::array<std::uint64_t, 8>, 8>, 8>, 3> m{};
+    for (unsigned a = 0; a < 3; ++a)
+      for (unsigned lo = 0; lo < 8; ++lo)
+        for (unsigned hi = lo; hi < 8; ++hi)
+          for (unsigned c = 0; c < 512; ++c)
+            if (local[c][a] >= lo && local[c][a] <= hi)
+              m[a][lo][hi][c >> 6] |= std::uint64_t(1) << (c & 63u);
+    return m;
+  }();
+  std::vector<std::size_t> offset(order.size() + 1, 0);
+  for (std::size_t j = 0; j < order.size(); ++j) {
+    Block& blk = into.blocks()[order[j].block];
+    int lo[3], hi[3];
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(box.lo[a] - order[j].b[a] * 8, 0);
+      hi[a] = std::min(box.hi[a] - order[j].b[a] * 8, 7);
+      inside = inside && lo[a] <= hi[a];
+    }
+    std::size_t count = 0;
     for (unsigned w = 0; w < 8; ++w) {
-      const std::uint64_t occ = blk.occupied[w];
-      std::uint64_t any = blk.free[w] | occ;
-      while (any) {
-        const unsigned bit = static_cast<unsigned>(__builtin_ctzll(any));
-        any &= any - 1;
-        const auto& l = local[w * 64 + bit];
-        ScanCell c;
-        c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]),
-                        static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
-                        static_cast<octomap::key_type>(e.b[2] * 8 + l[2]));
-        if (dense && !box.contains(c.key)) continue;  // a spare block's or edge block's cell
-        c.occupied = (occ >> bit) & 1u;
-        if (c.occupied)
-          ++stats.occupied_cells;
-        else
-          ++stats.free_cells;
-        cells.push_back(c);
+      const std::uint64_t keep = inside ? axis_masks[0][lo[0]][hi[0]][w] &
+                                              axis_masks[1][lo[1]][hi[1]][w] &
+                                              axis_masks[2][lo[2]][hi[2]][w]
+                                        : 0;
+      blk.free[w] &= keep, blk.occupied[w] &= keep;
+      count += static_cast<std::size_t>(__builtin_popcountll(blk.free[w] | blk.occupied[w]));
+    }
+    offset[j + 1] = offset[j] + count;
+  }
+  std::vector<ScanCell> cells(offset.back());
+  std::vector<std::size_t> occupied_count(threads, 0);
+  parallel(threads, [&](int t) {
+    // Contiguous runs of blocks with about the same number of cells per thread.
+    const std::size_t total = offset.back();
+    const std::size_t j0 =
+        std::lower_bound(offset.begin(), offset.end() - 1, total * t / threads) - offset.begin();
+    const std::size_t j1 =
+        std::lower_bound(offset.begin(), offset.end() - 1, total * (t + 1) / threads) -
+        offset.begin();
+    std::size_t out = offset[j0], occupied = 0;
+    for (std::size_t j = j0; j < (t + 1 == threads ? order.size() : j1); ++j) {
+      const Entry& e = order[j];
+      const Block& blk = into.blocks()[e.block];
+      for (unsigned w = 0; w < 8; ++w) {
+        const std::uint64_t occ = blk.occupied[w];
+        std::uint64_t any = blk.free[w] | occ;
+        while (any) {
+          const unsigned bit = static_cast<unsigned>(__builtin_ctzll(any));
+          any &= any - 1;
+          const auto& l = local[w * 64 + bit];
+          ScanCell& c = cells[out++];
+          c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]),
+                          static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
+                          static_cast<octomap::key_type>(e.b[2] * 8 + l[2]));
+          c.occupied = (occ >> bit) & 1u;
+          occupied += c.occupied;
+        }
       }
     }
-  }
+    occupied_count[t] = occupied;
+  });
+  for (std::size_t o : occupied_count) stats.occupied_cells += o;
+  stats.free_cells = cells.size() - stats.occupied_cells;
   const auto t_merge = Clock::now();
   const double apply_cpu0 = threadCpu_s();
   if (timings) {

@@ -412,7 +412,9 @@ TEST(OccupancyMapBulk, WholeFreeBlocksAreWrittenAsOneNodeWithTheSameCellValues) 
     for (const auto& k : pre_occupied) ASSERT_FLOAT_EQ(a.probability(k), b.probability(k));
     EXPECT_EQ(a.knownCells(), b.knownCells());
     // Blocks became single nodes: far fewer leaves than cells.
-    if (!reversed) EXPECT_LT(b.tree()->getNumLeafNodes(), cells.size() / 4);
+    if (!reversed) {
+      EXPECT_LT(b.tree()->getNumLeafNodes(), cells.size() / 4);
+    }
     octomap::OcTree copy(*b.tree());
     copy.updateInnerOccupancy();
     for (auto it = b.tree()->begin_tree(), jt = copy.begin_tree(); it != b.tree()->end_tree();
