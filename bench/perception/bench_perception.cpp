@@ -264,9 +264,11 @@ int main(int argc, char** argv) {
   std::printf("segmentation: %zu objects; priors wrote %zu cells\n", g.objects, g.prior_cells);
   // On an idle 2-core machine the wall time of a frame is about its critical path: the busiest
   // thread of the parallel ray walks, then the serial parts.
+  // Segmentation and priors: the smaller of wall and CPU time (segmentation uses two threads).
+  auto idle = [&](int s) { return std::min(median(g.wall[s]), median(g.cpu[s])); };
   const double critical =
       1e3 * (g.timings.keys_cpu_max_s + g.timings.merge_cpu_s + g.timings.apply_cpu_s) +
-      median(g.cpu[kSegment]) + median(g.cpu[kOcclusion]) + median(g.cpu[kTransparency]);
+      idle(kSegment) + idle(kOcclusion) + idle(kTransparency);
   std::printf(
       "critical path from cpu times (busiest walk thread + serial parts; about the wall time "
       "on an idle machine): %.2f ms\n",

@@ -41,11 +41,16 @@ bool fitPlane(const std::vector<Vec3>& pts, const std::vector<int>& idx, Vec3* n
   Vec3 c = Vec3::Zero();
   for (int i : idx) c += pts[i];
   c /= static_cast<double>(idx.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  // The six distinct sums of d d^T, each accumulated in the same order as the full product
+  // would be (the same matrix, half the arithmetic).
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
   for (int i : idx) {
     const Vec3 d = pts[i] - c;
-    cov += d * d.transpose();
+    xx += d.x() * d.x(), xy += d.x() * d.y(), xz += d.x() * d.z();
+    yy += d.y() * d.y(), yz += d.y() * d.z(), zz += d.z() * d.z();
   }
+  Eigen::Matrix3d cov;
+  cov << xx, xy, xz, xy, yy, yz, xz, yz, zz;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   if (es.info() != Eigen::Success) return false;
   Vec3 n = es.eigenvectors().col(0).normalized();
@@ -53,6 +58,16 @@ bool fitPlane(const std::vector<Vec3>& pts, const std::vector<int>& idx, Vec3* n
   *normal = n;
   *offset = -n.dot(c);
   return true;
+}
+
+/// T * p for an affine T given as its 4 x 4 matrix, with the same operations in the same order
+/// as Eigen's Transform * vector (so the same bits), but inline: Eigen's out-of-line call cost
+/// as much as the rest of the per-pixel loop.
+inline Vec3 toWorld(const Eigen::Matrix4d& m, const Vec3f& p) {
+  const double x = p.x(), y = p.y(), z = p.z();
+  return Vec3(((m(0, 0) * x + m(0, 1) * y) + m(0, 2) * z) + m(0, 3),
+              ((m(1, 0) * x + m(1, 1) * y) + m(1, 2) * z) + m(1, 3),
+              ((m(2, 0) * x + m(2, 1) * y) + m(2, 2) * z) + m(2, 3));
 }
 
 struct CellHash {
@@ -84,6 +99,7 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
       std::vector<Vec3> world;
     };
     Half halves[2];
+    const Eigen::Matrix4d& m = frame.world_T_camera.matrix();
     auto transform = [&](int h) {
       const std::size_t begin = n * h / 2, end = n * (h + 1) / 2;
       Half& out_h = halves[h];
@@ -92,7 +108,7 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
       for (std::size_t i = begin; i < end; ++i) {
         const Vec3f& p = frame.points_camera[i];
         if (!p.allFinite() || p.z() <= 0.0f) continue;  // no return, or behind the camera
-        const Vec3 w = frame.world_T_camera * p.cast<double>();
+        const Vec3 w = toWorld(m, p);
         if (!w.allFinite() || (crop && !params.workspace.contains(w))) continue;
         out_h.pixels.push_back(static_cast<int>(i));
         out_h.world.push_back(w);

@@ -87,8 +87,8 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
       if (scene.table_found && scene.table.height(c) < 0) break;  // truncated at the table
       const double x = std::max(0.0, (c - start).dot(d));
       const priors::CellState s = priors::cellState(tree, k);
-      if (surface.count(k) &&
-          s.sensed == Sensed::occupied) {  // another surface of this frame: restart
+      if (s.sensed == Sensed::occupied &&
+          surface.count(k)) {  // another surface of this frame: restart
         start = p + (c - p).dot(d) * d;
         p0 = s.p;
         continue;

@@ -328,7 +328,9 @@ class Walker {
       ++steps;
       const std::uint32_t addr = ax + ay + az;
       if (addr == addr_end) return steps;
-      if (std::min(std::min(tx, ty), tz) > limit) return steps;
+      // By value: std::min returns references, which kept the t's in memory.
+      const double t_xy = ty < tx ? ty : tx;
+      if ((tz < t_xy ? tz : t_xy) > limit) return steps;
       DenseAddress::setFree(words, addr);
     }
   }
@@ -358,7 +360,13 @@ namespace {
 // The one place a camera point becomes a world point, shared by worldPoints() and integrate().
 inline bool toWorld(const Pose& T, const Vec3f& pc, octomap::point3d* out) {
   if (!pc.allFinite() || !(pc.z() > 0.0f)) return false;
-  const Vec3 w = T * pc.cast<double>();
+  // T * pc with the operations of Eigen's Transform * vector in the same order (the same bits),
+  // inline: Eigen's out-of-line call was a third of the endpoint pass.
+  const Eigen::Matrix4d& m = T.matrix();
+  const double x = pc.x(), y = pc.y(), z = pc.z();
+  const Vec3 w(((m(0, 0) * x + m(0, 1) * y) + m(0, 2) * z) + m(0, 3),
+               ((m(1, 0) * x + m(1, 1) * y) + m(1, 2) * z) + m(1, 3),
+               ((m(2, 0) * x + m(2, 1) * y) + m(2, 2) * z) + m(2, 3));
   *out = octomap::point3d(static_cast<float>(w.x()), static_cast<float>(w.y()),
                           static_cast<float>(w.z()));
   return std::isfinite((*out)(0)) && std::isfinite((*out)(1)) && std::isfinite((*out)(2));
