@@ -277,6 +277,9 @@ int main(int argc, char** argv) {
   for (int s = 0; s < kStages; ++s)
     std::printf("  %-22s wall %8.2f ms   cpu %8.2f ms (all threads)\n", kStageName[s],
                 median(g.wall[s]), median(g.cpu[s]));
+  std::printf("  first frame of the process (cold: fresh pages, first calls into PCL):");
+  for (int s = 0; s < kStages; ++s) std::printf(" %s %.1f", kStageName[s], g.wall[s].front());
+  std::printf(" ms wall\n");
   if (!g.steady_wall.empty())
     std::printf("  %-22s wall %8.2f ms   cpu %8.2f ms (map already holds the scene)\n",
                 "kinect integrate", median(g.steady_wall), median(g.steady_cpu));
