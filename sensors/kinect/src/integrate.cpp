@@ -618,72 +618,71 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
               m[a][lo][hi][c >> 6] |= std::uint64_t(1) << (c & 63u);
     return m;
   }();
-  std::vector<std::size_t> offset(order.size() + 1, 0);
-  for (std::size_t j = 0; j < order.size(); ++j) {
-    Block& blk = into.blocks()[order[j].block];
+  for (const Entry& e : order) {
+    Block& blk = into.blocks()[e.block];
     int lo[3], hi[3];
     bool inside = true;
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max(box.lo[a] - order[j].b[a] * 8, 0);
-      hi[a] = std::min(box.hi[a] - order[j].b[a] * 8, 7);
+      lo[a] = std::max(box.lo[a] - e.b[a] * 8, 0);
+      hi[a] = std::min(box.hi[a] - e.b[a] * 8, 7);
       inside = inside && lo[a] <= hi[a];
     }
-    std::size_t count = 0;
     for (unsigned w = 0; w < 8; ++w) {
       const std::uint64_t keep = inside ? axis_masks[0][lo[0]][hi[0]][w] &
                                               axis_masks[1][lo[1]][hi[1]][w] &
                                               axis_masks[2][lo[2]][hi[2]][w]
                                         : 0;
       blk.free[w] &= keep, blk.occupied[w] &= keep;
-      count += static_cast<std::size_t>(__builtin_popcountll(blk.free[w] | blk.occupied[w]));
     }
-    offset[j + 1] = offset[j] + count;
-  }
-  std::vector<ScanCell> cells(offset.back());
-  std::vector<std::size_t> occupied_count(threads, 0);
-  parallel(threads, [&](int t) {
-    // Contiguous runs of blocks with about the same number of cells per thread.
-    const std::size_t total = offset.back();
-    const std::size_t j0 =
-        std::lower_bound(offset.begin(), offset.end() - 1, total * t / threads) - offset.begin();
-    const std::size_t j1 =
-        std::lower_bound(offset.begin(), offset.end() - 1, total * (t + 1) / threads) -
-        offset.begin();
-    std::size_t out = offset[j0], occupied = 0;
-    for (std::size_t j = j0; j < (t + 1 == threads ? order.size() : j1); ++j) {
-      const Entry& e = order[j];
-      const Block& blk = into.blocks()[e.block];
-      for (unsigned w = 0; w < 8; ++w) {
-        const std::uint64_t occ = blk.occupied[w];
-        std::uint64_t any = blk.free[w] | occ;
-        while (any) {
-          const unsigned bit = static_cast<unsigned>(__builtin_ctzll(any));
-          any &= any - 1;
-          const auto& l = local[w * 64 + bit];
-          ScanCell& c = cells[out++];
-          c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]),
-                          static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
-                          static_cast<octomap::key_type>(e.b[2] * 8 + l[2]));
-          c.occupied = (occ >> bit) & 1u;
-          occupied += c.occupied;
-        }
-      }
-    }
-    occupied_count[t] = occupied;
-  });
-  for (std::size_t o : occupied_count) stats.occupied_cells += o;
-  stats.free_cells = cells.size() - stats.occupied_cells;
-  const auto t_merge = Clock::now();
-  const double apply_cpu0 = threadCpu_s();
-  if (timings) {
-    timings->merge_s = std::chrono::duration<double>(t_merge - t_keys).count();
-    timings->merge_cpu_s = apply_cpu0 - merge_cpu0;
   }
 
-  stats.cells_updated = map.applyScanCells(cells);
+  // ---- emit and apply in chunks ----
+  // A small reused buffer instead of one list of every cell: fresh pages are expensive (about
+  // 10 us each on this kind of virtual machine), and a first frame pays for every one. Chunks
+  // end only where a 32 x 32 x 32-cell group (64 blocks in Morton order) begins, so no block of
+  // free cells that applyScanCells writes as one node of up to that size is split.
+  constexpr std::size_t kChunkCells = std::size_t(1) << 16;
+  std::vector<ScanCell> chunk;
+  chunk.reserve(kChunkCells + 64 * 512);
+  double apply_s = 0.0, apply_cpu_s = 0.0;
+  auto flush = [&] {
+    if (chunk.empty()) return;
+    const auto a0 = Clock::now();
+    const double c0 = threadCpu_s();
+    stats.cells_updated += map.applyScanCells(chunk);
+    apply_s += secondsSince(a0);
+    apply_cpu_s += threadCpu_s() - c0;
+    chunk.clear();
+  };
+  for (const Entry& e : order) {
+    if ((e.morton & 63u) == 0 && chunk.size() >= kChunkCells) flush();
+    const Block& blk = into.blocks()[e.block];
+    for (unsigned w = 0; w < 8; ++w) {
+      const std::uint64_t occ = blk.occupied[w];
+      std::uint64_t any = blk.free[w] | occ;
+      while (any) {
+        const unsigned bit = static_cast<unsigned>(__builtin_ctzll(any));
+        any &= any - 1;
+        const auto& l = local[w * 64 + bit];
+        ScanCell c;
+        c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]),
+                        static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
+                        static_cast<octomap::key_type>(e.b[2] * 8 + l[2]));
+        c.occupied = (occ >> bit) & 1u;
+        if (c.occupied)
+          ++stats.occupied_cells;
+        else
+          ++stats.free_cells;
+        chunk.push_back(c);
+      }
+    }
+  }
+  flush();
   if (timings) {
-    timings->apply_s = secondsSince(t_merge);
-    timings->apply_cpu_s = threadCpu_s() - apply_cpu0;
+    timings->merge_s = secondsSince(t_keys) - apply_s;
+    timings->merge_cpu_s = threadCpu_s() - merge_cpu0 - apply_cpu_s;
+    timings->apply_s = apply_s;
+    timings->apply_cpu_s = apply_cpu_s;
   }
   return stats;
 }
