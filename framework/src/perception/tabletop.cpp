@@ -35,8 +35,8 @@ bool boxEmpty(const Box& b) {
 }
 
 /// Least-squares plane through `pts[idx]`: normal (unit, pointing to +z of world) and offset.
-bool fitPlane(const std::vector<Vec3>& pts, const std::vector<int>& idx, Vec3* normal,
-              double* offset) {
+template <class Points>
+bool fitPlane(const Points& pts, const std::vector<int>& idx, Vec3* normal, double* offset) {
   if (idx.size() < 3) return false;
   Vec3 c = Vec3::Zero();
   for (int i : idx) c += pts[i];
@@ -88,48 +88,48 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   const std::size_t n = frame.points_camera.size();
   const bool crop = !boxEmpty(params.workspace);
 
-  // The usable pixels (usable[u]) and their world coordinates (world[u]), in pixel order. Two
-  // threads each transform half of the frame; the halves are joined in order, so the result
-  // does not depend on the split.
+  // The usable pixels (usable[u]) and their world positions (world[u]), in pixel order. Two
+  // threads each take half of the frame; the halves' positions stay where they were written
+  // (world[] looks into the right half) rather than being copied into one array: fresh pages
+  // cost more than the arithmetic on this machine, and a first frame pays for every one.
+  const Eigen::Matrix4d& m = frame.world_T_camera.matrix();
   std::vector<int> usable;
-  std::vector<Vec3> world;
+  std::vector<int> pixels[2];
+  std::vector<Vec3> positions[2];
   {
-    struct Half {
-      std::vector<int> pixels;
-      std::vector<Vec3> world;
-    };
-    Half halves[2];
-    const Eigen::Matrix4d& m = frame.world_T_camera.matrix();
-    auto transform = [&](int h) {
+    auto find = [&](int h) {
       const std::size_t begin = n * h / 2, end = n * (h + 1) / 2;
-      Half& out_h = halves[h];
-      out_h.pixels.reserve(end - begin);
-      out_h.world.reserve(end - begin);
+      pixels[h].reserve(end - begin);
+      positions[h].reserve(end - begin);
       for (std::size_t i = begin; i < end; ++i) {
         const Vec3f& p = frame.points_camera[i];
         if (!p.allFinite() || p.z() <= 0.0f) continue;  // no return, or behind the camera
         const Vec3 w = toWorld(m, p);
         if (!w.allFinite() || (crop && !params.workspace.contains(w))) continue;
-        out_h.pixels.push_back(static_cast<int>(i));
-        out_h.world.push_back(w);
+        pixels[h].push_back(static_cast<int>(i));
+        positions[h].push_back(w);
       }
     };
     std::exception_ptr error;
     std::thread second([&] {
       try {
-        transform(1);
+        find(1);
       } catch (...) {
         error = std::current_exception();
       }
     });
-    transform(0);
+    find(0);
     second.join();
     if (error) std::rethrow_exception(error);
-    usable = std::move(halves[0].pixels);
-    usable.insert(usable.end(), halves[1].pixels.begin(), halves[1].pixels.end());
-    world = std::move(halves[0].world);
-    world.insert(world.end(), halves[1].world.begin(), halves[1].world.end());
+    usable = std::move(pixels[0]);
+    usable.insert(usable.end(), pixels[1].begin(), pixels[1].end());
   }
+  struct World {
+    const std::vector<Vec3>& first;
+    const std::vector<Vec3>& second;
+    const int split;
+    const Vec3& operator[](int u) const { return u < split ? first[u] : second[u - split]; }
+  } const world{positions[0], positions[1], static_cast<int>(positions[0].size())};
   const int n_usable = static_cast<int>(usable.size());
   if (n_usable < std::max(3, params.min_table_points)) return out;
 
