@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <thread>
 #include <unordered_map>
 
 #include <pcl/ModelCoefficients.h>
@@ -33,17 +35,22 @@ bool boxEmpty(const Box& b) {
 }
 
 /// Least-squares plane through `pts[idx]`: normal (unit, pointing to +z of world) and offset.
-bool fitPlane(const std::vector<Vec3>& pts, const std::vector<int>& idx, Vec3* normal,
-              double* offset) {
+template <class Points>
+bool fitPlane(const Points& pts, const std::vector<int>& idx, Vec3* normal, double* offset) {
   if (idx.size() < 3) return false;
   Vec3 c = Vec3::Zero();
   for (int i : idx) c += pts[i];
   c /= static_cast<double>(idx.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  // The six distinct sums of d d^T, each accumulated in the same order as the full product
+  // would be (the same matrix, half the arithmetic).
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
   for (int i : idx) {
     const Vec3 d = pts[i] - c;
-    cov += d * d.transpose();
+    xx += d.x() * d.x(), xy += d.x() * d.y(), xz += d.x() * d.z();
+    yy += d.y() * d.y(), yz += d.y() * d.z(), zz += d.z() * d.z();
   }
+  Eigen::Matrix3d cov;
+  cov << xx, xy, xz, xy, yy, yz, xz, yz, zz;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
   if (es.info() != Eigen::Success) return false;
   Vec3 n = es.eigenvectors().col(0).normalized();
@@ -51,6 +58,16 @@ bool fitPlane(const std::vector<Vec3>& pts, const std::vector<int>& idx, Vec3* n
   *normal = n;
   *offset = -n.dot(c);
   return true;
+}
+
+/// T * p for an affine T given as its 4 x 4 matrix, with the same operations in the same order
+/// as Eigen's Transform * vector (so the same bits), but inline: Eigen's out-of-line call cost
+/// as much as the rest of the per-pixel loop.
+inline Vec3 toWorld(const Eigen::Matrix4d& m, const Vec3f& p) {
+  const double x = p.x(), y = p.y(), z = p.z();
+  return Vec3(((m(0, 0) * x + m(0, 1) * y) + m(0, 2) * z) + m(0, 3),
+              ((m(1, 0) * x + m(1, 1) * y) + m(1, 2) * z) + m(1, 3),
+              ((m(2, 0) * x + m(2, 1) * y) + m(2, 2) * z) + m(2, 3));
 }
 
 struct CellHash {
@@ -71,29 +88,61 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   const std::size_t n = frame.points_camera.size();
   const bool crop = !boxEmpty(params.workspace);
 
-  // World coordinates of every usable pixel; others stay NaN and are skipped below.
-  std::vector<Vec3> world(n, Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  // The usable pixels (usable[u]) and their world positions (world[u]), in pixel order. Two
+  // threads each take half of the frame; the halves' positions stay where they were written
+  // (world[] looks into the right half) rather than being copied into one array: fresh pages
+  // cost more than the arithmetic on this machine, and a first frame pays for every one.
+  const Eigen::Matrix4d& m = frame.world_T_camera.matrix();
   std::vector<int> usable;
-  usable.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3f& p = frame.points_camera[i];
-    if (!p.allFinite() || p.z() <= 0.0f) continue;  // no return, or behind the camera
-    const Vec3 w = frame.world_T_camera * p.cast<double>();
-    if (!w.allFinite() || (crop && !params.workspace.contains(w))) continue;
-    world[i] = w;
-    usable.push_back(static_cast<int>(i));
+  std::vector<int> pixels[2];
+  std::vector<Vec3> positions[2];
+  {
+    auto find = [&](int h) {
+      const std::size_t begin = n * h / 2, end = n * (h + 1) / 2;
+      pixels[h].reserve(end - begin);
+      positions[h].reserve(end - begin);
+      for (std::size_t i = begin; i < end; ++i) {
+        const Vec3f& p = frame.points_camera[i];
+        if (!p.allFinite() || p.z() <= 0.0f) continue;  // no return, or behind the camera
+        const Vec3 w = toWorld(m, p);
+        if (!w.allFinite() || (crop && !params.workspace.contains(w))) continue;
+        pixels[h].push_back(static_cast<int>(i));
+        positions[h].push_back(w);
+      }
+    };
+    std::exception_ptr error;
+    std::thread second([&] {
+      try {
+        find(1);
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    find(0);
+    second.join();
+    if (error) std::rethrow_exception(error);
+    usable = std::move(pixels[0]);
+    usable.insert(usable.end(), pixels[1].begin(), pixels[1].end());
   }
-  if (static_cast<int>(usable.size()) < std::max(3, params.min_table_points)) return out;
+  struct World {
+    const std::vector<Vec3>& first;
+    const std::vector<Vec3>& second;
+    const int split;
+    const Vec3& operator[](int u) const { return u < split ? first[u] : second[u - split]; }
+  } const world{positions[0], positions[1], static_cast<int>(positions[0].size())};
+  const int n_usable = static_cast<int>(usable.size());
+  if (n_usable < std::max(3, params.min_table_points)) return out;
 
   // RANSAC on a strided subsample: the table fills much of a tabletop frame, so a few thousand
   // points pin it down as well as 300k do.
   const int stride = std::max(1, params.ransac_stride_px);
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
   const int width = frame.organised() ? frame.intrinsics.width_px : static_cast<int>(n);
-  for (int i : usable) {
+  for (int u = 0; u < n_usable; ++u) {
+    const int i = usable[u];
     const int row = i / width, col = i % width;
     if (frame.organised() ? (row % stride || col % stride) : (i % (stride * stride))) continue;
-    const Vec3& w = world[i];
+    const Vec3& w = world[u];
     sample->push_back(pcl::PointXYZ(static_cast<float>(w.x()), static_cast<float>(w.y()),
                                     static_cast<float>(w.z())));
   }
@@ -122,11 +171,11 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
 
   // Inliers in the full frame, then a least-squares refit (twice: the second pass drops the
   // noise tails the RANSAC plane's small tilt let in).
-  std::vector<int> inliers;
+  std::vector<int> inliers;  // indices into usable / world
   for (int pass = 0; pass < 2; ++pass) {
     inliers.clear();
-    for (int i : usable)
-      if (std::abs(normal.dot(world[i]) + offset) <= params.plane_distance_m) inliers.push_back(i);
+    for (int u = 0; u < n_usable; ++u)
+      if (std::abs(normal.dot(world[u]) + offset) <= params.plane_distance_m) inliers.push_back(u);
     if (!fitPlane(world, inliers, &normal, &offset)) return out;
   }
   if (static_cast<int>(inliers.size()) < params.min_table_points) return out;
@@ -136,21 +185,22 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   out.table.normal = normal;
   out.table.offset_m = offset;
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int i : inliers) lo = lo.cwiseMin(world[i]), hi = hi.cwiseMax(world[i]);
+  for (int u : inliers) lo = lo.cwiseMin(world[u]), hi = hi.cwiseMax(world[u]);
   const Vec3 mid = 0.5 * (lo + hi);
   out.table.centre_m = mid - (normal.dot(mid) + offset) * normal;
   out.table.extent_x_m = hi.x() - lo.x();
   out.table.extent_y_m = hi.y() - lo.y();
-  out.table_pixels = inliers;
+  out.table_pixels.resize(inliers.size());
+  for (std::size_t j = 0; j < inliers.size(); ++j) out.table_pixels[j] = usable[inliers[j]];
 
   // Object points: above the band, below the ceiling, over the table top.
-  std::vector<int> above;
-  for (int i : usable) {
-    const Vec3& w = world[i];
+  std::vector<int> above;  // indices into usable / world
+  for (int u = 0; u < n_usable; ++u) {
+    const Vec3& w = world[u];
     const double h = normal.dot(w) + offset;
     if (h <= params.min_object_height_m || h > params.max_object_height_m) continue;
     if (w.x() < lo.x() || w.x() > hi.x() || w.y() < lo.y() || w.y() > hi.y()) continue;
-    above.push_back(i);
+    above.push_back(u);
   }
   if (above.empty()) return out;
 
@@ -194,7 +244,7 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   std::vector<std::vector<int>> clusters(voxel_clusters.size());
   for (std::size_t a = 0; a < above.size(); ++a) {
     const int c = cluster_of_voxel[pixel_voxel[a]];
-    if (c >= 0) clusters[c].push_back(above[a]);
+    if (c >= 0) clusters[c].push_back(usable[above[a]]);
   }
   for (auto& c : clusters)
     if (static_cast<int>(c.size()) >= params.min_object_points)
