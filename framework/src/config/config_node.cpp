@@ -14,8 +14,12 @@ namespace pretouch {
 
 std::string SourceMark::str() const {
   std::ostringstream os;
-  os << (file.empty() ? "<config>" : file);
-  if (line > 0) os << ":" << line << ":" << column;
+  // Values from the command line (--set, --scene) carry a pseudo file in the working directory
+  // so that their relative paths resolve there; name the option, not that path.
+  const std::string name = fs::path(file).filename().string();
+  const bool option = name.rfind("--", 0) == 0;
+  os << (file.empty() ? "<config>" : option ? name : file);
+  if (line > 0 && !option) os << ":" << line << ":" << column;
   return os.str();
 }
 
