@@ -17,6 +17,26 @@ TEST(Pose, FrameFromZIsRightHandedAndAligned) {
   EXPECT_NEAR(frameFromZ(Vec3::UnitX(), Vec3::UnitX()).determinant(), 1.0, 1e-12);
 }
 
+// Probing fingertip first, nothing on the gripper may stand ahead of the sensor: then the sensor
+// comes near any surface in its way before another part of the gripper can reach it.
+TEST(Gripper, PretouchSensorIsTheLeadingPointFingertipFirst) {
+  const GripperModel g = GripperModel::pr2();
+  for (double opening : {0.0, 0.04, 0.09})
+    for (Finger f : {Finger::left, Finger::right}) {
+      const Pose t = g.toolTSensor(f, opening);
+      EXPECT_TRUE(t.linear().isUnitary(1e-12));
+      EXPECT_NEAR(t.linear().determinant(), 1.0, 1e-12);
+      EXPECT_TRUE(t.linear().col(2).isApprox(Vec3::UnitX())) << "the sensor looks forward";
+      for (const Box& b :
+           {g.palm, g.fingerBox(Finger::left, opening), g.fingerBox(Finger::right, opening)})
+        EXPECT_LE(b.max_m.x(), t.translation().x() + 1e-12);
+      // In the middle of its own finger's end face.
+      const Box own = g.fingerBox(f, opening);
+      EXPECT_NEAR(t.translation().y(), 0.5 * (own.min_m.y() + own.max_m.y()), 1e-12);
+      EXPECT_NEAR(t.translation().z(), 0.0, 1e-12);
+    }
+}
+
 TEST(Gripper, Pr2GeometryMatchesTheClusterPlannerModel) {
   const GripperModel g = GripperModel::pr2();
   const Box left = g.fingerBox(Finger::left, 0.083);

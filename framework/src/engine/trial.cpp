@@ -220,6 +220,23 @@ class TrialRunner {
     return o + R * Vec3(sum.x() / n, sum.y() / n, first);
   }
 
+  /// Whether a sensed cell (p >= probe_obstacle_min_p) lies on the sensor's axis where the
+  /// travel from `world_T_sensor` is blocked after `blocked_m`.
+  bool sensedCellOnAxis(const ProbabilisticCloud& cloud, const Pose& world_T_sensor,
+                        double blocked_m) const {
+    const Vec3 o = world_T_sensor.translation();
+    const Eigen::Matrix3d R = world_T_sensor.linear();
+    const double cell = map_.resolution();
+    for (const auto& p : cloud.points) {
+      if (p.p < c_.loop.probe_obstacle_min_p) continue;
+      const Vec3 v = R.transpose() * (p.position_m - o);
+      if (v.z() > blocked_m - cell && v.z() < blocked_m + 2 * cell &&
+          std::hypot(v.x(), v.y()) <= 0.75 * cell)
+        return true;
+    }
+    return false;
+  }
+
   /// The probe of one finger toward its contact area, or why it cannot be run.
   ///
   /// As in the paper, the probe points along the grasp's closing direction at the contact area
@@ -300,10 +317,14 @@ class TrialRunner {
       if (!freeTo(free_m)) {
         double lo = 0.0, hi = free_m;
         for (int k = 0; k < 10; ++k) (freeTo(0.5 * (lo + hi)) ? lo : hi) = 0.5 * (lo + hi);
-        // The fingertip leads with the sensor on it, and a sensed cell can stand up to a cell in
-        // front of the surface it saw (depth noise): go on one cell into it; the sensor reports
-        // a surface there before the fingertip reaches it.
-        free_m = std::min(free_m, lo + c_.loop.probe_sensed_allowance_m);
+        // A sensed cell can stand up to a cell in front of the surface it saw (depth noise). When
+        // the cell in the way lies on the sensor's axis, the sensor will report that surface
+        // before the fingertip reaches it: go on into it by the allowance. Off the axis, another
+        // part of the fingertip would meet it first: stop.
+        if (sensedCellOnAxis(cloud, world_T_sensor, lo))
+          free_m = std::min(free_m, lo + c_.loop.probe_sensed_allowance_m);
+        else
+          free_m = lo;
       }
       if (free_m < 0.5 * start_dist) {
         freeTo(motion->travel_m);

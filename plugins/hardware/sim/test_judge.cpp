@@ -229,6 +229,15 @@ TEST(SimProbe, RunningIntoTheObjectIsADisturbanceAndStopsThere) {
   EXPECT_NEAR(r.detection_point_m.x(), 0.647, 0.0001);
   EXPECT_LT(last, 0.003);
   EXPECT_EQ(hw->disturbances(), 1);
+  // The whole gripper moves with the sensor: passing 2 cm over the box's top (z = 0.87), the
+  // sensor's axis meets nothing, but the other finger, below it, runs into the front face.
+  ProbeMotion over = m;
+  over.world_T_sensor_start.translation() = Vec3(0.55, 0.0, 0.89);
+  r = hw->probe(over, [&](const RawReading&) { return false; });
+  EXPECT_TRUE(r.disturbed);
+  EXPECT_NE(r.detail.find("right finger"), std::string::npos) << "detail: " << r.detail;
+  EXPECT_NE(r.detail.find("more than 100 mm"), std::string::npos) << r.detail;
+  EXPECT_EQ(hw->disturbances(), 2);
   // A short probe that ends in the air: completed, nothing found, nothing touched.
   m.travel_m = 0.02;
   r = hw->probe(m, [&](const RawReading& reading) { return distanceOf(reading) < 0.003; });

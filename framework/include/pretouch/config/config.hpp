@@ -41,8 +41,9 @@ struct LoopConfig {
   /// sensor faces the part of the surface the finger would reach first) or "knn_centroid" (the
   /// paper's: the centroid of the k cells the stability metric weighed).
   std::string probe_target = "contact";
-  /// How far past the first sensed cell in its way a probe may go on (depth noise puts sensed
-  /// cells up to about a cell in front of the surface they saw).
+  /// How far past a sensed cell on the sensor's axis a probe may go on (depth noise puts sensed
+  /// cells up to about a cell in front of the surface they saw; the sensor reports that surface
+  /// before the fingertip reaches it). Sensed cells off the axis stop the probe.
   double probe_sensed_allowance_m = 0.0;
   /// Depth frames integrated before the priors (the Kinect gives 30 per second): repeated hits
   /// raise a sensed cell from p_hit toward the clamp, and the priors start from that (p0).
