@@ -5,6 +5,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "map_agreement.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -187,28 +189,6 @@ void BM_kinect_integrate_existing_map(benchmark::State& state) {
   figures().existing_map_median_s = times[times.size() / 2];
 }
 
-struct Agreement {
-  std::size_t cells = 0, same_value = 0, same_side = 0, known = 0;
-};
-Agreement agree(const octomap::OcTree& a, const octomap::OcTree& b, const Box& ws) {
-  Agreement g;
-  const auto lo = a.coordToKey(ws.min_m.x(), ws.min_m.y(), ws.min_m.z());
-  const auto hi = a.coordToKey(ws.max_m.x(), ws.max_m.y(), ws.max_m.z());
-  for (unsigned x = lo[0]; x <= hi[0]; ++x)
-    for (unsigned y = lo[1]; y <= hi[1]; ++y)
-      for (unsigned z = lo[2]; z <= hi[2]; ++z) {
-        const octomap::OcTreeKey k(x, y, z);
-        const auto* na = a.search(k);
-        const auto* nb = b.search(k);
-        ++g.cells;
-        const double la = na ? na->getLogOdds() : 0.0, lb = nb ? nb->getLogOdds() : 0.0;
-        if (na) ++g.known;
-        if ((na != nullptr) == (nb != nullptr) && std::abs(la - lb) < 1e-5) ++g.same_value;
-        if ((la > 0) == (lb > 0)) ++g.same_side;
-      }
-  return g;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -272,9 +252,11 @@ int main(int argc, char** argv) {
   std::sort(p.begin(), p.end());
   const double median = p[p.size() / 2];
   const Setup& s = setup();
-  const Agreement g = agree(*f.stock_discrete, *f.plugin_map->tree(), s.workspace);
-  const Agreement graw = agree(*f.stock_raw, *f.plugin_map->tree(), s.workspace);
-  const double agreement = double(g.same_value) / g.cells;
+  const bench::MapAgreement g =
+      bench::compareMaps(*f.stock_discrete, *f.plugin_map->tree(), s.workspace);
+  const bench::MapAgreement graw =
+      bench::compareMaps(*f.stock_raw, *f.plugin_map->tree(), s.workspace);
+  const double agreement = g.fraction();
   std::printf("\nframe: %s, %zu valid points of %zu\n", s.source.c_str(), s.frame.validCount(),
               s.frame.points_camera.size());
   std::printf("workspace: [%.3f %.3f %.3f] - [%.3f %.3f %.3f] m, %zu cells of 5 mm\n",

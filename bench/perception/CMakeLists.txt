@@ -10,3 +10,4 @@ add_executable(bench_perception bench_perception.cpp)
 target_link_libraries(bench_perception PRIVATE pretouch_sim_core pretouch_kinect_core pretouch_occlusion_core
                       pretouch_transparency_core benchmark::benchmark)
 target_compile_definitions(bench_perception PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(bench_perception PRIVATE ${PROJECT_SOURCE_DIR}/bench/common)

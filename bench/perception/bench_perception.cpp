@@ -12,6 +12,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "map_agreement.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -182,27 +184,6 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// Fraction of the workspace's cells whose log-odds agree (both unknown, or both known and equal).
-double agreement(const octomap::OcTree& a, const octomap::OcTree& b, const Box& ws,
-                 std::size_t* cells) {
-  const auto lo = a.coordToKey(ws.min_m.x(), ws.min_m.y(), ws.min_m.z());
-  const auto hi = a.coordToKey(ws.max_m.x(), ws.max_m.y(), ws.max_m.z());
-  std::size_t n = 0, same = 0;
-  for (unsigned x = lo[0]; x <= hi[0]; ++x)
-    for (unsigned y = lo[1]; y <= hi[1]; ++y)
-      for (unsigned z = lo[2]; z <= hi[2]; ++z) {
-        const octomap::OcTreeKey k(x, y, z);
-        const auto* na = a.search(k);
-        const auto* nb = b.search(k);
-        ++n;
-        if ((na != nullptr) == (nb != nullptr) &&
-            (!na || std::abs(na->getLogOdds() - nb->getLogOdds()) < 1e-5))
-          ++same;
-      }
-  *cells = n;
-  return n ? double(same) / n : 1.0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -284,8 +265,9 @@ int main(int argc, char** argv) {
     std::printf("  %-22s wall %8.2f ms   cpu %8.2f ms (map already holds the scene)\n",
                 "kinect integrate", median(g.steady_wall), median(g.steady_cpu));
   if (g.stock) {
-    std::size_t cells = 0;
-    const double a = agreement(*g.stock, *g.map->tree(), ws, &cells);
+    const bench::MapAgreement agreement = bench::compareMaps(*g.stock, *g.map->tree(), ws);
+    const std::size_t cells = agreement.cells;
+    const double a = agreement.fraction();
     const double ours = median(g.wall[kIntegrate]);
     std::printf(
         "stock octomap insertPointCloud(discretize): wall %.1f ms (cpu %.1f), ours %.2f ms: "
