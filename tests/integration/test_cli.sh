@@ -38,6 +38,11 @@ check "an unknown plugin is reported" grep -qF "$tmp/typo.yaml:6:9: planner.name
 check "a missing file exits 2" test $? -eq 2
 check "a missing file is named" grep -q "cannot read config file" "$tmp/err2.txt"
 
+"$PRETOUCH" run "$SRC/configs/default.yaml" --set loop.max_candidates=300 >/dev/null 2>"$tmp/err3.txt"
+check "a bad --set exits 2" test $? -eq 2
+check "a bad --set is named as the option, not as a file" \
+  grep -qxF -- "--set: loop.max_candidates: 300 is out of range [1, 100]" "$tmp/err3.txt"
+
 # `plot`: a recorded trial drawn as DIR/trial.svg.
 rec="$tmp/rec"
 "$PRETOUCH" run "$SRC/configs/default.yaml" --set loop.max_iterations=2 --record "$rec" >"$tmp/run.txt" 2>&1
