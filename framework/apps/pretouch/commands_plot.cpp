@@ -192,7 +192,7 @@ TrialRecord readTrialJson(const fs::path& path) {
       p.finger = r.text(jp, "finger", wp);
       const Pose start = r.pose(jp, "start", wp);
       p.start_m = start.translation();
-      // The sensor's z axis is its line of travel (the engine builds it with frameFromZ).
+      // The sensor's z axis is its line of travel (trial.json does not store the direction).
       p.direction = start.linear().col(2);
       p.travel_m = r.number(jp, "travel_m", wp);
       p.travelled_m = r.number(jp, "travelled_m", wp);
