@@ -45,7 +45,7 @@ loop:
   probe_backoff_m: 0.05
   probe_overshoot_m: 0.02
   probe_obstacle_min_p: 0.69   # during a probe only sensed cells block (one Kinect hit = 0.7)
-  probe_target: contact        # aim near the planned contact; knn_centroid: the paper's point
+  probe_target: first_touch    # where the closing finger meets the cloud first; contact, knn_centroid
   probe_sensed_allowance_m: 0  # go this far past a sensed cell on the sensor's axis (depth noise)
   depth_frames: 1              # Kinect frames integrated before the priors
 

@@ -37,6 +37,49 @@ TEST(Gripper, PretouchSensorIsTheLeadingPointFingertipFirst) {
     }
 }
 
+// The rounded fingertip as boxes: every point of the real shape (straight part plus a half disc
+// of fingertip_radius_m in the finger's x-z plane) is covered, nothing beyond the finger's box
+// is, and what the boxes add outside the disc stays within 0.07 of the radius.
+TEST(Gripper, FingerPartsCoverTheRoundedFingertipTightly) {
+  const GripperModel g = GripperModel::pr2();
+  const double r = g.fingertip_radius_m, opening = 0.03;
+  const double cx = g.finger_end_x_m - r;
+  const Box bound = g.fingerBox(Finger::right, opening);
+  const std::vector<Box> parts = g.fingerParts(Finger::right, opening);
+  ASSERT_GT(parts.size(), 1u);
+  const double y = 0.5 * (bound.min_m.y() + bound.max_m.y());
+  auto covered = [&](const Vec3& q) {
+    for (const Box& b : parts)
+      if (b.contains(q)) return true;
+    return false;
+  };
+  double worst_excess = 0.0;
+  for (int i = 0; i <= 200; ++i)
+    for (int k = 0; k <= 200; ++k) {
+      const Vec3 q(bound.min_m.x() + (bound.max_m.x() - bound.min_m.x()) * i / 200.0, y,
+                   bound.min_m.z() + (bound.max_m.z() - bound.min_m.z()) * k / 200.0);
+      const bool in_real = q.x() <= cx || std::hypot(q.x() - cx, q.z()) <= r;
+      if (in_real) {
+        EXPECT_TRUE(covered(q)) << q.transpose();
+      } else if (covered(q)) {
+        worst_excess = std::max(worst_excess, std::hypot(q.x() - cx, q.z()) - r);
+      }
+    }
+  EXPECT_LT(worst_excess, 0.07 * r);
+  for (const Box& b : parts) {
+    EXPECT_GE(b.min_m.x(), bound.min_m.x() - 1e-12);
+    EXPECT_LE(b.max_m.x(), bound.max_m.x() + 1e-12);
+    EXPECT_LE(b.max_m.z(), bound.max_m.z() + 1e-12);
+  }
+  // The sensor at the middle of the end face is still the leading point.
+  EXPECT_NEAR(g.toolTSensor(Finger::right, opening).translation().x(), g.finger_end_x_m, 1e-12);
+  GripperModel square = g;
+  square.fingertip_radius_m = 0.0;
+  ASSERT_EQ(square.fingerParts(Finger::left, opening).size(), 1u);
+  EXPECT_TRUE(square.fingerParts(Finger::left, opening)[0].max_m.isApprox(
+      square.fingerBox(Finger::left, opening).max_m));
+}
+
 TEST(Gripper, Pr2GeometryMatchesTheClusterPlannerModel) {
   const GripperModel g = GripperModel::pr2();
   const Box left = g.fingerBox(Finger::left, 0.083);

@@ -293,6 +293,7 @@ void readGripper(const ConfigNode* node, GripperModel& g, Diags& d) {
   r.real("finger_end_x_m", g.finger_end_x_m, 0.0, 1.0, "m");
   r.real("finger_thickness_m", g.finger_thickness_m, 0.001, 0.2, "m");
   r.real("finger_height_m", g.finger_height_m, 0.001, 0.2, "m");
+  r.real("fingertip_radius_m", g.fingertip_radius_m, 0.0, 0.1, "m");
   r.real("pad_centre_x_m", g.pad_centre_x_m, 0.0, 1.0, "m");
   r.real("pad_length_m", g.pad_length_m, 0.001, 0.2, "m");
   r.real("pad_height_m", g.pad_height_m, 0.001, 0.2, "m");
@@ -318,7 +319,7 @@ void readLoop(const ConfigNode* node, LoopConfig& l, Diags& d) {
   r.real("probe_overshoot_m", l.probe_overshoot_m, 0.0, 0.2, "m");
   r.real("probe_speed_m_per_s", l.probe_speed_m_per_s, 1e-4, 1.0, "m/s");
   r.real("probe_obstacle_min_p", l.probe_obstacle_min_p, 0.01, 0.99);
-  r.text("probe_target", l.probe_target, {"contact", "knn_centroid"});
+  r.text("probe_target", l.probe_target, {"first_touch", "contact", "knn_centroid"});
   r.real("probe_sensed_allowance_m", l.probe_sensed_allowance_m, 0.0, 0.05, "m");
   r.integer("max_candidates", l.max_candidates, 1, 100);
   r.integer("depth_frames", l.depth_frames, 1, 300);

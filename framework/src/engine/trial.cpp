@@ -187,37 +187,67 @@ class TrialRunner {
     return ok;
   }
 
-  /// Where the fingertip's end face would meet `cloud` first on its way from `world_T_sensor`
-  /// along the sensor's z for `travel_m`: the middle of the leading cells (those within half a
-  /// cell of the first), on the sensor's path. Aiming the sensor there, the sensor is the first
-  /// part of the gripper to come near the believed surface. Without a cell in the way, the end of
-  /// the sensor's path.
-  Vec3 aimAtLeadingCells(const ProbabilisticCloud& cloud, const Pose& world_T_sensor,
-                         const Pose& tool_T_sensor, double opening_m, double travel_m) const {
+  /// How the closed fingertips' end faces, moving from `world_T_sensor` along the sensor's z for
+  /// `travel_m`, would meet `cloud`: the distance at which the probing finger's face meets its
+  /// first cell and the other finger's face meets its first (travel + a cell when none), and the
+  /// lateral offset (sensor y, across the face) of the probing finger's leading cells (those
+  /// within half a cell of its first). The sensor's own finger spans sensor x within half a
+  /// finger thickness of 0; the other finger lies on the side `other_sign` (sensor x).
+  struct FaceContact {
+    double own_first_m, other_first_m, lateral_m;
+  };
+  FaceContact faceContact(const ProbabilisticCloud& cloud, const Pose& world_T_sensor,
+                          double other_sign, double travel_m) const {
     const Vec3 o = world_T_sensor.translation();
     const Eigen::Matrix3d R = world_T_sensor.linear();
-    const double cell = map_.resolution();
-    // Both fingers' end faces, sensor frame (sensor x = tool y).
-    const double reach = 0.5 * opening_m + c_.gripper.finger_thickness_m;
-    const double y_f = tool_T_sensor.translation().y();
-    const double lo_x = -reach - y_f - 0.5 * cell, hi_x = reach - y_f + 0.5 * cell;
+    const double cell = map_.resolution(), t = c_.gripper.finger_thickness_m;
     const double half_y = 0.5 * c_.gripper.finger_height_m + 0.5 * cell;
-    std::vector<Vec3> ahead;  // sensor frame
-    double first = travel_m + cell;
+    FaceContact out{travel_m + cell, travel_m + cell, 0.0};
+    std::vector<Vec3> own;  // sensor frame
     for (const auto& p : cloud.points) {
       const Vec3 v = R.transpose() * (p.position_m - o);
-      if (v.z() < -cell || v.z() > travel_m + cell || v.x() < lo_x || v.x() > hi_x ||
-          std::abs(v.y()) > half_y)
-        continue;
-      ahead.push_back(v);
-      first = std::min(first, v.z());
+      if (v.z() < -cell || v.z() > travel_m + cell || std::abs(v.y()) > half_y) continue;
+      const double x = other_sign * v.x();  // positive toward the other finger
+      if (std::abs(x) <= 0.5 * t + 0.5 * cell) {
+        own.push_back(v);
+        out.own_first_m = std::min(out.own_first_m, v.z());
+      } else if (x > 0.0 && x <= 1.5 * t + 0.5 * cell) {
+        out.other_first_m = std::min(out.other_first_m, v.z());
+      }
     }
-    Vec3 sum = Vec3::Zero();
+    double sum = 0.0;
     int n = 0;
-    for (const Vec3& v : ahead)
-      if (v.z() < first + 0.5 * cell) sum += v, ++n;
-    if (n == 0) return o + travel_m * R.col(2);
-    return o + R * Vec3(sum.x() / n, sum.y() / n, first);
+    for (const Vec3& v : own)
+      if (v.z() < out.own_first_m + 0.5 * cell) sum += v.y(), ++n;
+    if (n > 0) out.lateral_m = sum / n;
+    return out;
+  }
+
+  /// Where the finger `f` of `g`, closing, would first meet the believed surface: of the cloud
+  /// cells in the finger's sweep (its whole length and height, between the fingers), the
+  /// outermost along the closing direction, ties broken toward the pad centre. On a rounded
+  /// object this is the tangent point wherever the pad lies, so a probe aimed there meets the
+  /// surface face on. Without a cell in the sweep, the planner's contact.
+  Vec3 firstTouch(const GraspCandidate& g, Finger f, const ProbabilisticCloud& cloud) const {
+    const GripperModel& gm = c_.gripper;
+    const Pose tool_T_world = g.world_T_tool.inverse();
+    const Box sweep = gm.closingRegion(g.opening_m);
+    const double sign = f == Finger::left ? 1.0 : -1.0, tie = 0.25 * map_.resolution();
+    double best = -std::numeric_limits<double>::infinity(), best_d = best;
+    Vec3 out = g.contacts_world[f == Finger::left ? 0 : 1];
+    for (int pass = 0; pass < 2; ++pass)
+      for (const auto& p : cloud.points) {
+        const Vec3 q = tool_T_world * p.position_m;
+        if (!sweep.contains(q)) continue;
+        const double y = sign * q.y();
+        if (pass == 0) {
+          best = std::max(best, y);
+        } else if (y >= best - tie) {
+          const double d = -std::hypot(q.x() - gm.pad_centre_x_m, q.z());
+          if (d > best_d) best_d = d, out = p.position_m;
+        }
+      }
+    return out;
   }
 
   /// Whether a sensed cell (p >= probe_obstacle_min_p) lies on the sensor's axis where the
@@ -249,34 +279,55 @@ class TrialRunner {
                  StageTimes& times) {
     const Eigen::Matrix3d R = g.world_T_tool.linear();
     const Vec3 dir = (R * GripperModel::closingDirection(f)).normalized();
-    Vec3 target = c_.loop.probe_target == "knn_centroid"
-                      ? fs.contact_centroid_m
-                      : g.contacts_world[f == Finger::left ? 0 : 1];
-    // Tool x along the probe; the other finger above (tool y: from the left finger to the right
-    // one is -y), or, for a vertical probe, toward the grasp's approach.
+    Vec3 target = c_.loop.probe_target == "knn_centroid" ? fs.contact_centroid_m
+                  : c_.loop.probe_target == "contact" ? g.contacts_world[f == Finger::left ? 0 : 1]
+                                                      : firstTouch(g, f, cloud);
+    // Fingertip first and closed, the other finger beside the probing one along the table
+    // normal (a vertical probe: along the grasp's approach), above or below: whichever keeps it
+    // further behind the probing finger on the believed surface. The sensor stays at the
+    // contact's height and moves across its face onto the middle of the cells that face would
+    // meet first, so the sensor is the first part of the gripper near the believed surface.
     Vec3 up = seg_.table.normal.normalized();
     up -= up.dot(dir) * dir;
     if (up.norm() < 0.2) up = -g.approach_dir - (-g.approach_dir).dot(dir) * dir;
     up.normalize();
-    const Vec3 tool_y = f == Finger::left ? Vec3(-up) : up;
-    Pose world_T_tool = Pose::Identity();
-    world_T_tool.linear().col(0) = dir;
-    world_T_tool.linear().col(1) = tool_y;
-    world_T_tool.linear().col(2) = dir.cross(tool_y);
     const double opening = c_.gripper.min_opening_m;
     const Pose tool_T_sensor = c_.gripper.toolTSensor(f, opening);
     const double start_dist = c_.loop.probe_backoff_m;
-    Pose world_T_sensor = world_T_tool * tool_T_sensor;
-    world_T_sensor.translation() = target - start_dist * dir;
-    target = aimAtLeadingCells(cloud, world_T_sensor, tool_T_sensor, opening,
-                               start_dist + c_.loop.probe_overshoot_m);
-    world_T_sensor.translation() = target - start_dist * dir;
-    world_T_tool = world_T_sensor * tool_T_sensor.inverse();
+    const double travel = start_dist + c_.loop.probe_overshoot_m;
+    // The left finger is on tool +y, the right on -y: seen from the probing finger's sensor
+    // (sensor x = tool y), the other finger lies toward sensor -x (left probing) or +x (right).
+    const double other_sign = f == Finger::left ? -1.0 : 1.0;
+    Pose best_sensor;
+    double best_margin = -std::numeric_limits<double>::infinity();
+    for (const double side : {1.0, -1.0}) {  // the other finger above, then below
+      const Vec3 other_dir = side * up;
+      const Vec3 tool_y = other_sign * other_dir;
+      Pose world_T_tool = Pose::Identity();
+      world_T_tool.linear().col(0) = dir;
+      world_T_tool.linear().col(1) = tool_y;
+      world_T_tool.linear().col(2) = dir.cross(tool_y);
+      Pose world_T_sensor = world_T_tool * tool_T_sensor;
+      Vec3 aim = target;
+      FaceContact fc{};
+      for (int k = 0; k < 3; ++k) {  // the leading cells shift as the face moves across
+        world_T_sensor.translation() = aim - start_dist * dir;
+        fc = faceContact(cloud, world_T_sensor, other_sign, travel);
+        aim += fc.lateral_m * world_T_sensor.linear().col(1);
+      }
+      world_T_sensor.translation() = aim - start_dist * dir;
+      fc = faceContact(cloud, world_T_sensor, other_sign, travel);
+      const double margin = fc.other_first_m - fc.own_first_m;
+      if (margin > best_margin + 1e-9) best_margin = margin, best_sensor = world_T_sensor;
+    }
+    const Pose world_T_sensor = best_sensor;
+    const Pose world_T_tool = world_T_sensor * tool_T_sensor.inverse();
+    target = world_T_sensor.translation() + start_dist * dir;
     motion->finger = f;
     motion->opening_m = opening;
     motion->direction = dir;
     motion->target_m = target;
-    motion->travel_m = start_dist + c_.loop.probe_overshoot_m;
+    motion->travel_m = travel;
     motion->speed_m_per_s = c_.loop.probe_speed_m_per_s;
     motion->world_T_sensor_start = world_T_sensor;
     // A probe repeated where one already ran tells nothing new: the map there already holds

@@ -9,6 +9,12 @@ namespace pretouch {
 std::size_t integrateApertureMeasurement(const PretouchMeasurement& m, double aperture_radius_m,
                                          double range_m, double p_hit, double p_miss,
                                          OccupancyMap& map) {
+  return integrateApertureMeasurement(m, aperture_radius_m, range_m, p_hit, p_miss, 0.0, map);
+}
+
+std::size_t integrateApertureMeasurement(const PretouchMeasurement& m, double aperture_radius_m,
+                                         double range_m, double p_hit, double p_miss,
+                                         double support_radius_m, OccupancyMap& map) {
   if (m.status != PretouchMeasurement::Status::ok) return 0;
   const Vec3 origin = m.world_T_sensor.translation();
   const Vec3 z = m.world_T_sensor.linear().col(2).normalized();
@@ -47,6 +53,28 @@ std::size_t integrateApertureMeasurement(const PretouchMeasurement& m, double ap
   std::vector<std::pair<CellKey, double>> cells;
   cells.reserve(keys.size());
   for (const auto& k : keys) cells.emplace_back(k, m.detected ? p_hit : p_miss);
+  if (m.detected && support_radius_m > 0.0) {
+    const Vec3 at = origin + std::clamp(m.distance_m, 0.0, range_m) * z;
+    const double res = map.resolution(), l_hit = logit(p_hit);
+    const int n = static_cast<int>(std::ceil(support_radius_m / res));
+    CellKey c0;
+    if (map.keyOf(at, &c0)) {
+      const Vec3 centre0 = map.centreOf(c0);
+      for (int i = -n; i <= n; ++i)
+        for (int j = -n; j <= n; ++j)
+          for (int k = -n; k <= n; ++k) {
+            CellKey key;
+            const Vec3 x = centre0 + res * Vec3(i, j, k);
+            if (!map.keyOf(x, &key) || keys.count(key)) continue;
+            const Vec3 d = x - at;
+            const double dist = d.norm();
+            // Cells in front of the surface are where the sensor looked through: not supported.
+            if (dist >= support_radius_m || d.dot(z) < -0.5 * res) continue;
+            if (!(map.probability(key) > 0.5)) continue;
+            cells.emplace_back(key, sigmoid(l_hit * (1.0 - dist / support_radius_m)));
+          }
+    }
+  }
   return map.applyProbabilities(cells);
 }
 

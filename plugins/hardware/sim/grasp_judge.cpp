@@ -82,14 +82,11 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
 
 GripperHit gripperHitsObject(const SimWorld& world, const GripperModel& g, const Pose& world_T_tool,
                              double opening_m) {
-  const std::array<std::pair<const char*, Box>, 3> parts{
-      {{"palm", g.palm},
-       {"left finger", g.fingerBox(Finger::left, opening_m)},
-       {"right finger", g.fingerBox(Finger::right, opening_m)}}};
-  for (const auto& [name, box] : parts) {
-    const int hit = world.boxHitObject(world_T_tool, box);
-    if (hit >= 0) return {hit, name};
-  }
+  if (const int hit = world.boxHitObject(world_T_tool, g.palm); hit >= 0) return {hit, "palm"};
+  for (const Finger f : {Finger::left, Finger::right})
+    for (const Box& part : g.fingerParts(f, opening_m))
+      if (const int hit = world.boxHitObject(world_T_tool, part); hit >= 0)
+        return {hit, f == Finger::left ? "left finger" : "right finger"};
   return {};
 }
 

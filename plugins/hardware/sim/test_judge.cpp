@@ -114,6 +114,24 @@ std::unique_ptr<SimHardware> hardware(const std::string& scene) {
 
 }  // namespace
 
+// Fingertip first past a box's top edge, 8 mm beside the fingertip's middle: a square tip would
+// reach 1 mm into the box there, the rounded one (radius 11.5 mm) is 3.2 mm further back.
+TEST(GripperHits, TheRoundedFingertipClearsAnEdgeASquareOneWouldMeet) {
+  const SimWorld world = boxWorld(Vec3(0.06, 0.06, 0.12));  // x 0.57 - 0.63, top at 0.87
+  GripperModel rounded = GripperModel::pr2();
+  GripperModel square = rounded;
+  square.fingertip_radius_m = 0.0;
+  Pose tool = Pose::Identity();
+  tool.translation() = Vec3(0.571 - rounded.finger_end_x_m, 0.0, kTable + 0.12 + 0.008);
+  EXPECT_GE(gripperHitsObject(world, square, tool, 0.0).object, 0);
+  EXPECT_LT(gripperHitsObject(world, rounded, tool, 0.0).object, 0);
+  // Straight on, the rounded tip meets the face where the square one does.
+  tool.translation().z() = kTable + 0.06;
+  EXPECT_GE(gripperHitsObject(world, rounded, tool, 0.0).object, 0);
+  tool.translation().x() -= 0.002;
+  EXPECT_LT(gripperHitsObject(world, rounded, tool, 0.0).object, 0);
+}
+
 TEST(GraspJudge, CentredAntipodalGraspOnTheBoxSucceeds) {
   const SimWorld w = boxWorld(Vec3(0.06, 0.06, 0.10));
   const GraspJudgement j =

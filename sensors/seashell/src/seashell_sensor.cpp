@@ -91,14 +91,18 @@ ParamSchema SeashellSensor::schema() {
                 "Sensing range in front of the opening updated by the inverse model"),
       realParam("aperture_radius_m", 0.002, "m", 0.0, 0.01,
                 "Radius of the opening's footprint on the map"),
+      realParam("support_radius_m", 0.015, "m", 0.0, 0.05,
+                "A detection also raises the possibly-occupied cells within this radius, decaying "
+                "to 0 at it (the fingertip's width; 0: only the footprint)"),
       realParam("cone_half_angle_rad", 0.15, "rad", 0.001, 1.0,
                 "Half angle of the cone in which the forward model finds the nearest surface"),
       realParam("p_hit", 0.95, "", 0.5, 0.999,
                 "Occupancy probability written at a detected surface"),
       realParam("p_miss", 0.48, "", 0.001, 0.5,
                 "Occupancy probability written within range without a detection"),
-      realParam("threshold_hz", 8650.0, "Hz", 6000.0, 12000.0,
-                "Detection when the filtered resonance falls below this (8650 Hz is about 2.4 mm)"),
+      realParam("threshold_hz", 9300.0, "Hz", 6000.0, 12000.0,
+                "Detection when the filtered resonance falls below this (9300 Hz is about 4 mm, "
+                "the paper's sensing range; the authors' code used 8650 Hz, about 2.4 mm)"),
       intParam("buffers_per_update", SEASHELL_BUFFERS_PER_UPDATE, 1, 1000,
                "Gripper buffers (254 samples each) per spectral estimate"),
       intParam("nfft", 1024, 64, 8192, "Welch segment length in samples (power of two)"),
@@ -140,6 +144,7 @@ ParamSchema SeashellSensor::schema() {
 SeashellSensor::SeashellSensor(const ParamSet& p)
     : range_m_(p.real("range_m")),
       aperture_radius_m_(p.real("aperture_radius_m")),
+      support_radius_m_(p.real("support_radius_m")),
       cone_half_angle_rad_(p.real("cone_half_angle_rad")),
       p_hit_(p.real("p_hit")),
       p_miss_(p.real("p_miss")),
@@ -195,7 +200,8 @@ std::unique_ptr<PretouchDecoder> SeashellSensor::makeDecoder() const {
 }
 
 std::size_t SeashellSensor::integrate(const PretouchMeasurement& m, OccupancyMap& map) const {
-  return integrateApertureMeasurement(m, aperture_radius_m_, range_m_, p_hit_, p_miss_, map);
+  return integrateApertureMeasurement(m, aperture_radius_m_, range_m_, p_hit_, p_miss_,
+                                      support_radius_m_, map);
 }
 
 }  // namespace pretouch::seashell

@@ -46,7 +46,7 @@ TEST(SeashellSensor, DeclaresItsRatesAndRange) {
   const SeashellSensor s(defaults());
   EXPECT_NEAR(s.readingPeriod_s(), 254 * 28e-6, 1e-12);
   EXPECT_DOUBLE_EQ(s.sensingRange_m(), 0.004);
-  EXPECT_DOUBLE_EQ(s.decoderConfig().threshold_hz, 8650.0);
+  EXPECT_DOUBLE_EQ(s.decoderConfig().threshold_hz, 9300.0);
   // The resonator is tuned for the decoder's own smoothing width (61 bins of fs / 1024).
   EXPECT_NEAR(s.synthesizerConfig().smoothing_half_width_hz, 30.5 * 1e6 / 28 / 1024, 1e-9);
 }
@@ -74,11 +74,11 @@ TEST(SeashellSensor, SeesGlassAndOpaqueSurfacesAlike) {
   const SeashellSensor s(defaults());
   for (bool glass : {false, true}) {
     const auto world = boxWorld(glass);
-    for (double gap_mm : {1.0, 2.0, 3.0, 5.0}) {
+    for (double gap_mm : {1.0, 2.0, 3.0, 3.5, 4.5, 5.0}) {
       const auto m = holdAt(s, world, above(gap_mm * 1e-3), 17, 60);
       ASSERT_EQ(m.status, PretouchMeasurement::Status::ok);
       EXPECT_NEAR(m.distance_m, gap_mm * 1e-3, 0.5e-3) << (glass ? "glass " : "opaque ") << gap_mm;
-      EXPECT_EQ(m.detected, gap_mm <= 2.0) << gap_mm;
+      EXPECT_EQ(m.detected, gap_mm <= 4.0) << gap_mm;  // the threshold: 9300 Hz, 4 mm
     }
     EXPECT_FALSE(holdAt(s, world, above(0.009), 18, 60).detected);
   }
@@ -98,9 +98,10 @@ TEST(SeashellSensor, AProbeApproachingAtConstantSpeedStopsBeforeContact) {
       if (!detected) gap_m -= speed_m_per_s * s.readingPeriod_s();
     }
     ASSERT_TRUE(detected) << seed;
-    // The Kalman filter lags the approach, so detection comes later than 2.4 mm, never at contact.
-    EXPECT_GT(gap_m, 0.0003) << seed;
-    EXPECT_LT(gap_m, 0.0026) << seed;
+    // The Kalman filter lags the approach, so detection comes later than the 4 mm of the
+    // threshold, never at contact.
+    EXPECT_GT(gap_m, 0.0015) << seed;
+    EXPECT_LT(gap_m, 0.0041) << seed;
   }
 }
 
@@ -121,6 +122,47 @@ TEST(SeashellSensor, InverseModelWritesTheFootprintAtTheDetectedDistance) {
       EXPECT_DOUBLE_EQ(map.probability(Vec3(x, y, 0.0175)), 0.5);  // beyond the surface: untouched
     }
   EXPECT_DOUBLE_EQ(map.probability(Vec3(0.0175, 0.0125, 0.0145)), 0.5);  // outside the footprint
+}
+
+TEST(SeashellSensor, ADetectionSupportsTheHypothesisAroundIt) {
+  const SeashellSensor s(defaults());
+  // A hypothesised slab (p 0.6, as a prior leaves it) at z 0.010 - 0.020, and one hypothesised
+  // cell in front of it; the sensor looks along +z from z = 0.0125 - 0.002 and detects at 2 mm.
+  OccupancyMap map;
+  std::vector<std::pair<CellKey, double>> prior;
+  for (int i = -8; i <= 8; ++i)
+    for (int j = -8; j <= 8; ++j)
+      for (double z : {0.0125, 0.0175}) {
+        CellKey k;
+        ASSERT_TRUE(map.keyOf(Vec3(0.0125 + 0.005 * i, 0.0125 + 0.005 * j, z), &k));
+        prior.emplace_back(k, 0.6);
+      }
+  CellKey front;
+  ASSERT_TRUE(map.keyOf(Vec3(0.0225, 0.0125, 0.0075), &front));
+  prior.emplace_back(front, 0.6);
+  map.applyPrior(prior, PriorRule::set);
+  PretouchMeasurement m;
+  m.status = PretouchMeasurement::Status::ok;
+  m.world_T_sensor = makePose(Vec3(0.0125, 0.0125, 0.0105));
+  m.detected = true;
+  m.distance_m = 0.002;
+  s.integrate(m, map);
+  const double at = map.probability(Vec3(0.0125, 0.0125, 0.0125));
+  const double near = map.probability(Vec3(0.0175, 0.0125, 0.0125));  // 5 mm off
+  const double far = map.probability(Vec3(0.0225, 0.0125, 0.0125));   // 10 mm off
+  EXPECT_GT(at, 0.95);
+  EXPECT_GT(near, 0.8);
+  EXPECT_GT(near, far);
+  EXPECT_GT(far, 0.6);
+  EXPECT_NEAR(map.probability(Vec3(0.0325, 0.0125, 0.0125)), 0.6, 1e-6);  // beyond 15 mm
+  EXPECT_NEAR(map.probability(Vec3(0.0225, 0.0125, 0.0075)), 0.6, 1e-6);  // in front of the surface
+  EXPECT_DOUBLE_EQ(map.probability(Vec3(0.0175, 0.0125, 0.0225)), 0.5);   // free stays free
+  ParamSet p = defaults();
+  p.set("support_radius_m", 0.0);
+  OccupancyMap plain;
+  plain.applyPrior(prior, PriorRule::set);
+  SeashellSensor(p).integrate(m, plain);
+  EXPECT_NEAR(plain.probability(Vec3(0.0175, 0.0125, 0.0125)), 0.6, 1e-6);
 }
 
 TEST(SeashellSensor, InverseModelClearsTheRangeWithoutADetection) {

@@ -37,10 +37,12 @@ struct LoopConfig {
   /// While a probe travels, only cells above this block it: sensed ones (one Kinect hit gives
   /// 0.7), not the priors' hypotheses (at most p0 < 0.7), which the probe is there to test.
   double probe_obstacle_min_p = 0.69;
-  /// Where a probe aims: "contact" (the cell the planner expects the pad to meet first, so the
-  /// sensor faces the part of the surface the finger would reach first) or "knn_centroid" (the
-  /// paper's: the centroid of the k cells the stability metric weighed).
-  std::string probe_target = "contact";
+  /// Where a probe aims: "first_touch" (where the closing finger would first meet the cloud along
+  /// its whole length: on a rounded object the tangent point, met face on), "contact" (the cell
+  /// the planner expects the pad to meet first) or "knn_centroid" (the paper's: the centroid of
+  /// the k cells the stability metric weighed). The aim then moves across the fingertip's end
+  /// face onto the cells it would meet first.
+  std::string probe_target = "first_touch";
   /// How far past a sensed cell on the sensor's axis a probe may go on (depth noise puts sensed
   /// cells up to about a cell in front of the surface they saw; the sensor reports that surface
   /// before the fingertip reaches it). Sensed cells off the axis stop the probe.

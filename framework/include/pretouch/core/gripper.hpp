@@ -1,6 +1,9 @@
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <vector>
 
 #include "pretouch/core/pose.hpp"
 
@@ -31,9 +34,13 @@ struct GripperModel {
   double finger_end_x_m = 0.185;      ///< Fingertip.
   double finger_thickness_m = 0.033;  ///< Along y, outward from the inner (pad) face.
   double finger_height_m = 0.023;     ///< Along z.
-  double pad_centre_x_m = 0.1615;     ///< Pad centre along the finger (the k-NN query point).
-  double pad_length_m = 0.028;        ///< Pad size along x.
-  double pad_height_m = 0.017;        ///< Pad size along z.
+  /// The fingertip's end is rounded across the finger's height: seen facing the pad, the last
+  /// `fingertip_radius_m` of the finger is a half disc (PR2 fingertips are rounded; 0: square).
+  /// Only the exact shape (fingerParts) knows it; fingerBox is its bounding box.
+  double fingertip_radius_m = 0.0115;
+  double pad_centre_x_m = 0.1615;  ///< Pad centre along the finger (the k-NN query point).
+  double pad_length_m = 0.028;     ///< Pad size along x.
+  double pad_height_m = 0.017;     ///< Pad size along z.
   double min_opening_m = 0.0;
   double max_opening_m = 0.09;       ///< PR2 gap joint range 0 - 0.09 m.
   double tool_point_x_m = 0.18;      ///< The grasp point (tool frame origin of the fingers).
@@ -66,6 +73,31 @@ struct GripperModel {
     if (f == Finger::left)
       return Box{Vec3(finger_start_x_m, inner, -h), Vec3(finger_end_x_m, outer, h)};
     return Box{Vec3(finger_start_x_m, -outer, -h), Vec3(finger_end_x_m, -inner, h)};
+  }
+  /// One finger as boxes whose union covers its exact shape: the straight part, then slabs
+  /// along the rounded end, each as tall as the arc at its inner edge (so the union never misses
+  /// the real fingertip). Slab edges at equal angles on the arc keep the excess within about
+  /// 0.07 of the radius (0.8 mm on the PR2).
+  std::vector<Box> fingerParts(Finger f, double opening_m) const {
+    const Box b = fingerBox(f, opening_m);
+    const double r = std::clamp(fingertip_radius_m, 0.0, 0.5 * finger_height_m);
+    if (!(r > 0.0)) return {b};
+    constexpr int kSlabs = 12;
+    std::vector<Box> out;
+    Box straight = b;
+    straight.max_m.x() = finger_end_x_m - r;
+    out.push_back(straight);
+    const double flat_z = 0.5 * finger_height_m - r;  // straight top and bottom beside the arc
+    for (int k = 0; k < kSlabs; ++k) {
+      const double a0 = 0.5 * M_PI * k / kSlabs, a1 = 0.5 * M_PI * (k + 1) / kSlabs;
+      Box slab = b;
+      slab.min_m.x() = finger_end_x_m - r + r * std::sin(a0);
+      slab.max_m.x() = finger_end_x_m - r + r * std::sin(a1);
+      slab.min_m.z() = -(flat_z + r * std::cos(a0));
+      slab.max_m.z() = flat_z + r * std::cos(a0);
+      out.push_back(slab);
+    }
+    return out;
   }
   /// The free space between the fingers at a given opening, tool frame.
   Box closingRegion(double opening_m) const {

@@ -16,4 +16,15 @@ PRETOUCH_API std::size_t integrateApertureMeasurement(const PretouchMeasurement&
                                                       double p_hit, double p_miss,
                                                       OccupancyMap& map);
 
+/// As above, and a detection also supports the hypothesis around it: cells the map already holds
+/// as possibly occupied (p > 0.5) within `support_radius_m` of the detected point, not in front
+/// of it, are raised by logodds(p_hit) scaled down linearly to 0 at that radius. A surface found
+/// where the priors put one makes their surface nearby likelier too; a fingertip-wide patch
+/// (the authors' code spreads a hit over a 1.5 cm sphere) is what a grasp's contact area needs.
+/// `support_radius_m` 0 is the plain model.
+PRETOUCH_API std::size_t integrateApertureMeasurement(const PretouchMeasurement& m,
+                                                      double aperture_radius_m, double range_m,
+                                                      double p_hit, double p_miss,
+                                                      double support_radius_m, OccupancyMap& map);
+
 }  // namespace pretouch

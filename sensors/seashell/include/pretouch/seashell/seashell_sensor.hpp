@@ -37,7 +37,7 @@ class SeashellSensor final : public PretouchSensor {
   const Calibration& calibration() const { return calibration_; }
 
  private:
-  double range_m_, aperture_radius_m_, cone_half_angle_rad_, p_hit_, p_miss_;
+  double range_m_, aperture_radius_m_, support_radius_m_, cone_half_angle_rad_, p_hit_, p_miss_;
   DecoderConfig decoder_;
   SynthesizerConfig synth_;
   Calibration calibration_;
