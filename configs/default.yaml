@@ -47,7 +47,7 @@ loop:
   probe_obstacle_min_p: 0.69   # during a probe only sensed cells block (one Kinect hit = 0.7)
   probe_target: first_touch    # where the closing finger meets the cloud first; contact, knn_centroid
   probe_sensed_allowance_m: 0  # go this far past a sensed cell on the sensor's axis (depth noise)
-  depth_frames: 1              # Kinect frames integrated before the priors
+  depth_frames: 2              # Kinect frames before the priors (66 ms; a surface seen twice: p 0.845 > s_t)
 
 pretouch_sensor:
   name: seashell

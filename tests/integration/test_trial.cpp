@@ -44,30 +44,50 @@ TrialRun runScene(const std::string& scene, std::uint64_t seed,
 
 }  // namespace
 
-TEST(Trial, CoffeePressContactsAreProbed) {
-  const TrialRun run = runScene("coffee_press.yaml", 1);
+// Every probe that ran, in order.
+std::vector<ProbeRecord> probesRun(const TrialResult& r) {
+  std::vector<ProbeRecord> out;
+  for (const auto& it : r.iterations)
+    for (const auto& p : it.probes)
+      if (p.skipped.empty()) out.push_back(p);
+  return out;
+}
+
+TEST(Trial, CoffeePressProbesThenGrasps) {
+  // Seed 6: the best grasp closes on the glass jug, whose right contact only the priors support.
+  const TrialRun run = runScene("coffee_press.yaml", 6);
   const TrialResult& r = run.result;
-  EXPECT_NE(r.outcome, TrialOutcome::fault) << r.reason;
+  EXPECT_EQ(r.outcome, TrialOutcome::grasped) << r.reason;
   EXPECT_GE(r.probes, 1) << "the glass jug's contacts stand on guesses: the loop must probe";
   EXPECT_EQ(r.disturbances, 0);
   EXPECT_GT(r.cells_after_priors, r.cells_after_depth) << "the priors add hypothesised cells";
+  const std::vector<ProbeRecord> probes = probesRun(r);
+  ASSERT_EQ(static_cast<int>(probes.size()), r.probes);
+  EXPECT_TRUE(probes.front().result.detected) << "the seashell finds the unseen glass";
+  EXPECT_GT(probes.front().cells_updated, 0u);
   // A probe is never run twice at the same spot: the second would tell nothing new.
-  std::vector<ProbeMotion> run_probes;
-  for (const auto& it : r.iterations)
-    for (const auto& p : it.probes)
-      if (p.skipped.empty()) run_probes.push_back(p.motion);
-  EXPECT_EQ(static_cast<int>(run_probes.size()), r.probes);
-  for (std::size_t i = 0; i < run_probes.size(); ++i)
+  for (std::size_t i = 0; i < probes.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      EXPECT_FALSE((run_probes[i].target_m - run_probes[j].target_m).norm() < 0.0075 &&
-                   run_probes[i].direction.dot(run_probes[j].direction) > 0.95)
+      EXPECT_FALSE((probes[i].motion.target_m - probes[j].motion.target_m).norm() < 0.0075 &&
+                   probes[i].motion.direction.dot(probes[j].motion.direction) > 0.95)
           << "probes " << j + 1 << " and " << i + 1 << " aim at the same spot";
   // Never a grasp below the threshold without best_effort_grasp.
-  if (r.grasp_executed) {
-    const auto& last = r.iterations.back().stability;
-    EXPECT_GE(std::min(last.finger[0].s, last.finger[1].s),
-              run.engine->config().loop.stability_threshold - 1e-6);
-  }
+  ASSERT_TRUE(r.grasp_executed);
+  const auto& last = r.iterations.back().stability;
+  EXPECT_GE(std::min(last.finger[0].s, last.finger[1].s),
+            run.engine->config().loop.stability_threshold - 1e-6);
+}
+
+TEST(Trial, OpaqueBoxIsGraspedWithoutAProbe) {
+  // Seen twice by the Kinect, the box's faces are known: no contact area needs a probe.
+  const TrialRun run = runScene("box.yaml", 1);
+  const TrialResult& r = run.result;
+  EXPECT_EQ(r.outcome, TrialOutcome::grasped) << r.reason;
+  EXPECT_EQ(r.probes, 0);
+  EXPECT_EQ(r.disturbances, 0);
+  ASSERT_EQ(r.iterations.size(), 1u);
+  EXPECT_GE(std::min(r.iterations[0].stability.finger[0].s, r.iterations[0].stability.finger[1].s),
+            run.engine->config().loop.stability_threshold);
 }
 
 TEST(Trial, EveryTrialEndsInANamedOutcomeWithoutTouching) {
@@ -83,15 +103,30 @@ TEST(Trial, EveryTrialEndsInANamedOutcomeWithoutTouching) {
   }
 }
 
-TEST(Trial, DeafSensorEndsWithoutAGrasp) {
+TEST(Trial, DeafSensorChangesNothingAndTheLoopPassesOver) {
+  // The trial of CoffeePressProbesThenGrasps with a sensor that never detects: its probe moves
+  // no cell, so the candidate it was to confirm stays weak and is never grasped.
   const TrialRun run =
-      runScene("coffee_press.yaml", 1, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
+      runScene("coffee_press.yaml", 6, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
   const TrialResult& r = run.result;
-  EXPECT_EQ(r.outcome, TrialOutcome::no_stable_grasp) << r.reason;
-  EXPECT_FALSE(r.grasp_executed);
+  EXPECT_NE(r.outcome, TrialOutcome::fault) << r.reason;
+  EXPECT_EQ(r.disturbances, 0) << r.reason;
+  const std::vector<ProbeRecord> probes = probesRun(r);
+  ASSERT_GE(probes.size(), 1u);
   EXPECT_LE(r.probes, 4);
   EXPECT_LE(static_cast<int>(r.iterations.size()), run.engine->config().loop.max_iterations);
-  EXPECT_EQ(r.disturbances, 0);
+  for (const auto& p : probes) {
+    EXPECT_FALSE(p.result.detected);
+    EXPECT_EQ(p.cells_updated, 0u);
+  }
+  const GraspCandidate& probed = r.iterations.front().candidate;
+  if (r.grasp_executed) {
+    const auto& last = r.iterations.back();
+    EXPECT_FALSE(last.candidate.world_T_tool.isApprox(probed.world_T_tool, 1e-9))
+        << "the candidate the deaf probe could not confirm was grasped";
+    EXPECT_GE(std::min(last.stability.finger[0].s, last.stability.finger[1].s),
+              run.engine->config().loop.stability_threshold - 1e-6);
+  }
 }
 
 TEST(Trial, SameSeedSameTrial) {

@@ -57,6 +57,32 @@ Extent trimmedExtent(const std::vector<Vec3>& coords, int dim, const Probabilist
   return e;
 }
 
+// The major side's direction of the smallest-area rectangle around the selected points' plane
+// coordinates (1.5 degree steps; at most about 4000 points sampled evenly).
+template <class Keep>
+Eigen::Vector2d smallestRectangleAxis(const std::vector<Vec3>& abh, Keep keep) {
+  const std::size_t stride = std::max<std::size_t>(1, abh.size() / 4000);
+  Eigen::Vector2d major = Eigen::Vector2d::UnitX();
+  double best_area = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 60; ++k) {
+    const double th = k * M_PI / 120.0;
+    const double c = std::cos(th), s = std::sin(th);
+    double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+    for (std::size_t i = 0; i < abh.size(); i += stride) {
+      if (!keep(i)) continue;
+      const double u = c * abh[i].x() + s * abh[i].y(), v = -s * abh[i].x() + c * abh[i].y();
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+    if (u1 < u0) return major;                                     // nothing selected
+    const double area = (u1 - u0) * (v1 - v0) * (1.0 + 1e-9 * k);  // ties keep the first angle
+    if (area < best_area) {
+      best_area = area;
+      major = (u1 - u0 >= v1 - v0) ? Eigen::Vector2d(c, s) : Eigen::Vector2d(-s, c);
+    }
+  }
+  return major;
+}
+
 }  // namespace
 
 ClusterBox computeClusterBox(const ProbabilisticCloud& cloud, const TablePlane& table,
@@ -122,25 +148,26 @@ ClusterBox computeClusterBox(const ProbabilisticCloud& cloud, const TablePlane& 
   Eigen::Vector2d major = es2.eigenvectors().col(1);
   const double l_min = std::max(0.0, es2.eigenvalues()(0)),
                l_max = std::max(1e-300, es2.eigenvalues()(1));
-  if (l_min / l_max > o.isotropy_ratio) {
+  if (o.axes == ClusterBoxOptions::Axes::outline) {
+    // The occlusion prior smears every surface along its camera ray, so the spread of all points
+    // leans toward the view direction. The cells the sensor itself saw (the highest p) keep the
+    // object's outline; their smallest enclosing rectangle gives the axes.
+    std::vector<double> ps(n);
+    for (std::size_t i = 0; i < n; ++i) ps[i] = cloud.points[i].p;
+    const std::size_t q = static_cast<std::size_t>(
+        std::floor((1.0 - o.outline_top_fraction) * static_cast<double>(n - 1)));
+    std::nth_element(ps.begin(), ps.begin() + static_cast<std::ptrdiff_t>(q), ps.end());
+    const double min_p = std::min(o.outline_min_p, ps[q]);
+    const Eigen::Vector2d a =
+        smallestRectangleAxis(abh, [&](std::size_t i) { return cloud.points[i].p >= min_p; });
+    // The outline fixes the angle; the spread of all points says which side is the long one
+    // (a half-seen object's outline may be short along its long side).
+    const Eigen::Vector2d b(-a.y(), a.x());
+    major = a.dot(c2 * a) >= b.dot(c2 * b) ? a : b;
+  } else if (l_min / l_max > o.isotropy_ratio) {
     // Nearly round spread: the principal axes are arbitrary, so take the orientation of the
-    // smallest-area enclosing rectangle instead (sampled points, 3 degree steps).
-    const std::size_t stride = std::max<std::size_t>(1, n / 2000);
-    double best_area = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < 30; ++k) {
-      const double th = k * M_PI / 60.0;
-      const double c = std::cos(th), s = std::sin(th);
-      double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
-      for (std::size_t i = 0; i < n; i += stride) {
-        const double u = c * abh[i].x() + s * abh[i].y(), v = -s * abh[i].x() + c * abh[i].y();
-        u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-      }
-      const double area = (u1 - u0) * (v1 - v0) * (1.0 + 1e-9 * k);  // ties keep the first angle
-      if (area < best_area) {
-        best_area = area;
-        major = (u1 - u0 >= v1 - v0) ? Eigen::Vector2d(c, s) : Eigen::Vector2d(-s, c);
-      }
-    }
+    // smallest-area enclosing rectangle instead.
+    major = smallestRectangleAxis(abh, [](std::size_t) { return true; });
   }
   major.normalize();
   const Eigen::Vector2d minor(-major.y(), major.x());  // x cross y = table normal

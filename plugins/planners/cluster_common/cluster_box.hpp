@@ -12,7 +12,15 @@ namespace pretouch::planning {
 /// How the object's bounding box is fitted (Hsiao et al. 2010's cluster box, optionally with
 /// occupancy weights). Copyable value.
 struct ClusterBoxOptions {
-  bool weighted = true;         ///< Points weigh their p (else 1 each).
+  /// Where the box's axes in the table plane come from: the (weighted) principal axes of all
+  /// points, as in Hsiao et al. and the paper, or the smallest rectangle around the cells the
+  /// depth sensor saw (`outline_min_p`), which the occlusion prior's smear along the camera rays
+  /// does not turn toward the view direction.
+  enum class Axes { pca, outline };
+  Axes axes = Axes::outline;
+  double outline_min_p = 0.8;  ///< Outline cells: p at least this (two Kinect hits: 0.845)...
+  double outline_top_fraction = 0.2;  ///< ...or, when fewer qualify, the top fraction by p.
+  bool weighted = true;               ///< Points weigh their p (else 1 each).
   double trim_fraction = 0.02;  ///< Weight fraction at each end of a dimension that may be trimmed.
   double trim_span_m = 0.02;    ///< ...but only when that tail spans more than this.
   double trim_margin_m = 0.005;  ///< A trimmed bound keeps this margin beyond the tail's inner end.
@@ -23,7 +31,7 @@ struct ClusterBoxOptions {
 };
 
 /// The box, in its own frame ("box frame"): z the table normal with z = 0 on the table, x the
-/// major principal axis of the points' (weighted) spread in the table plane, y = z cross x, origin
+/// major axis in the table plane (see ClusterBoxOptions::axes), y = z cross x, origin
 /// below the (weighted) mass centre. Copyable value.
 struct ClusterBox {
   bool valid = false;

@@ -241,10 +241,15 @@ struct ClusterWorkspacePool {
 };
 
 ParamSchema ClusterPlannerOptions::schema() {
+  return schemaFor(true);
+}
+ParamSchema ClusterPlannerOptions::baselineSchema() {
+  return schemaFor(false);
+}
+
+ParamSchema ClusterPlannerOptions::schemaFor(bool weighted) {
   const ClusterPlannerOptions d;
-  return {
-      realParam("collision_min_p", d.collision_min_p, "", 0.0, 1.0,
-                "Cells with occupancy p at or above this block the gripper"),
+  ParamSchema s{
       realParam("opening_m", d.opening_m, "m", 0.0, 0.5,
                 "Gripper opening for every candidate, clamped to the gripper's range (0.083 in "
                 "Hsiao et al.)"),
@@ -288,12 +293,28 @@ ParamSchema ClusterPlannerOptions::schema() {
       intParam("min_cluster_points", static_cast<std::int64_t>(d.box.min_points), 2, 1e9,
                "Clouds with fewer points give no candidate"),
   };
+  // The unweighted baseline never looks at p: every point blocks, the axes are the principal ones.
+  if (weighted) {
+    s.push_back(realParam("collision_min_p", d.collision_min_p, "", 0.0, 1.0,
+                          "Cells with occupancy p at or above this block the gripper (below it "
+                          "a finger may go where the map is unsure; the loop probes it)"));
+    s.push_back(stringParam("axes", "outline", {"outline", "pca"},
+                            "Box axes in the table plane: the smallest rectangle around the "
+                            "sensed cells (outline), or the principal axes of all points (pca, "
+                            "the paper's)"));
+    s.push_back(realParam("outline_min_p", d.box.outline_min_p, "", 0.0, 1.0,
+                          "Cells with p at least this are the sensed outline (two Kinect hits "
+                          "give 0.845)"));
+    s.push_back(realParam("outline_top_fraction", d.box.outline_top_fraction, "", 0.001, 1.0,
+                          "When fewer cells reach outline_min_p, the outline is this top "
+                          "fraction by p"));
+  }
+  return s;
 }
 
 ClusterPlannerOptions ClusterPlannerOptions::fromParams(const ParamSet& p, bool weighted) {
   ClusterPlannerOptions o;
   o.box.weighted = weighted;
-  o.collision_min_p = p.real("collision_min_p");
   o.opening_m = p.real("opening_m");
   o.step_m = p.real("step_m");
   o.keep_last_poses = static_cast<std::size_t>(p.integer("keep_last_poses"));
@@ -313,6 +334,16 @@ ClusterPlannerOptions ClusterPlannerOptions::fromParams(const ParamSet& p, bool 
   o.sigmoid_offset = p.real("sigmoid_offset");
   o.sigmoid_scale = p.real("sigmoid_scale");
   o.max_candidates = static_cast<std::size_t>(p.integer("max_candidates"));
+  if (weighted) {
+    o.collision_min_p = p.real("collision_min_p");
+    o.box.axes =
+        p.string("axes") == "pca" ? ClusterBoxOptions::Axes::pca : ClusterBoxOptions::Axes::outline;
+    o.box.outline_min_p = p.real("outline_min_p");
+    o.box.outline_top_fraction = p.real("outline_top_fraction");
+  } else {
+    o.collision_min_p = 0.0;  // every point of the cloud is an obstacle
+    o.box.axes = ClusterBoxOptions::Axes::pca;
+  }
   o.box.trim_fraction = p.real("trim_fraction");
   o.box.trim_span_m = p.real("trim_span_m");
   o.box.trim_margin_m = p.real("trim_margin_m");

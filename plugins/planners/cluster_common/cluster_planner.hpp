@@ -12,7 +12,9 @@ namespace pretouch::planning {
 /// Everything the cluster bounding-box planner is configured with. Copyable value.
 struct ClusterPlannerOptions {
   ClusterBoxOptions box;
-  double collision_min_p = 0.5;  ///< Points with p >= this block the gripper.
+  /// Points with p >= this block the gripper. Below it a finger may be planned into space the map
+  /// is unsure of: the loop weighs that contact area and probes it when it is weak.
+  double collision_min_p = 0.7;
   double opening_m = 0.083;  ///< Opening used for every candidate (clamped to the gripper's range).
   double step_m = 0.005;     ///< Inward step of the palm along the approach.
   std::size_t keep_last_poses =
@@ -34,8 +36,13 @@ struct ClusterPlannerOptions {
 
   /// Parameter schema shared by the planners built on this core.
   static ParamSchema schema();
+  /// The same without the parameters that read p (the unweighted baseline's).
+  static ParamSchema baselineSchema();
   /// Options from validated parameters; `weighted` switches the occupancy weights on or off.
   static ClusterPlannerOptions fromParams(const ParamSet& params, bool weighted);
+
+ private:
+  static ParamSchema schemaFor(bool weighted);
 };
 
 /// Where one plan() call spent its time (seconds) and how much it looked at.

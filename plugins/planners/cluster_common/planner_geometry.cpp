@@ -80,7 +80,9 @@ bool findContacts(const ProbabilisticCloud& cloud, const std::vector<int>* indic
                   std::array<Vec3, 2>* contacts_world) {
   const Pose tool_T_world = world_T_tool.inverse();
   const Box region = g.closingRegion(opening_m);
-  const double half_len = 0.5 * g.pad_length_m, half_h = 0.5 * g.pad_height_m;
+  // A cell stands for something anywhere inside it: it is under the pad only when all of it is.
+  const double res = cloud.resolution_m;
+  const double half_len = 0.5 * (g.pad_length_m - res), half_h = 0.5 * (g.pad_height_m - res);
   struct Seen {
     Vec3 q, world;
     bool under_pad;
@@ -97,20 +99,20 @@ bool findContacts(const ProbabilisticCloud& cloud, const std::vector<int>* indic
   } else {
     for (const auto& pt : cloud.points) visit(pt);
   }
-  if (seen.empty()) return false;
-  bool any_under = false;
-  for (const Seen& s : seen) any_under = any_under || s.under_pad;
-  // The pad meets the outermost surface first: the extreme y (left: largest). Many cells of a
+  // Each finger meets the outermost cells first (the extreme y; left: largest). Many cells of a
   // flat face tie; of those, the one nearest the pad centre is where the pad lands.
-  const double tie_m = 0.25 * cloud.resolution_m;
+  const double tie_m = 0.25 * res;
   for (int f = 0; f < 2; ++f) {
     const double sign = f == 0 ? 1.0 : -1.0;
-    double best_y = -std::numeric_limits<double>::infinity();
-    for (const Seen& s : seen)
-      if (s.under_pad || !any_under) best_y = std::max(best_y, sign * s.q.y());
+    double first = -std::numeric_limits<double>::infinity(), first_pad = first;
+    for (const Seen& s : seen) {
+      first = std::max(first, sign * s.q.y());
+      if (s.under_pad) first_pad = std::max(first_pad, sign * s.q.y());
+    }
+    if (first_pad < first - res) return false;  // also when nothing is under the pad
     double best_d = std::numeric_limits<double>::infinity();
     for (const Seen& s : seen) {
-      if (!(s.under_pad || !any_under) || sign * s.q.y() < best_y - tie_m) continue;
+      if (!s.under_pad || sign * s.q.y() < first_pad - tie_m) continue;
       const double d = std::hypot(s.q.x() - g.pad_centre_x_m, s.q.z());
       if (d < best_d) best_d = d, (*contacts_world)[f] = s.world;
     }

@@ -34,11 +34,13 @@ bool gripperHitsCloud(const GripperModel& gripper, double opening_m, const Pose&
                       const ProbabilisticCloud& cloud, double min_p);
 
 /// Where each pad meets the object: among the points between the pads (tool frame: inside the
-/// closing region), the extreme one along the closing axis under each pad's footprint (largest y
-/// for the left pad, smallest for the right). When no point lies under a pad's footprint the
-/// extreme point of the whole closing region stands in. Of the cells tied at the extreme (a flat
-/// face), the one nearest the pad centre is the contact. `indices` restricts the search (nullptr:
-/// every point). Returns false when nothing lies between the pads.
+/// closing region), the extreme one along the closing axis (largest y for the left pad, smallest
+/// for the right) of the cells lying wholly under the pad's footprint. Of the cells tied at the
+/// extreme (a flat face), the one nearest the pad centre is the contact. Returns false when a
+/// finger would meet the object first off its pad (a cell outside the footprint lies more than
+/// one cell further out), which includes nothing under a pad: closing would then push or pinch
+/// the object with the fingertip or the finger's root. `indices` restricts the search (nullptr:
+/// every point).
 bool findContacts(const ProbabilisticCloud& cloud, const std::vector<int>* indices,
                   const GripperModel& gripper, double opening_m, const Pose& world_T_tool,
                   std::array<Vec3, 2>* contacts_world);

@@ -13,4 +13,4 @@ class PcaBaselinePlanner final : public pretouch::planning::ClusterGraspPlanner 
 PRETOUCH_PLUGIN(
     PcaBaselinePlanner, pretouch::PluginKind::grasp_planner, "pca_baseline", "1.0.0",
     "Cluster bounding-box grasps (Hsiao et al. 2010) on the unweighted cloud, for comparisons",
-    &pretouch::planning::ClusterPlannerOptions::schema)
+    &pretouch::planning::ClusterPlannerOptions::baselineSchema)

@@ -10,7 +10,7 @@ using namespace pretouch::planning::test;
 namespace {
 const TablePlane kTable = TablePlane::horizontal(0.75);
 ClusterGraspPlanner baseline() {
-  return ClusterGraspPlanner(ParamSet::defaults(ClusterPlannerOptions::schema()), false);
+  return ClusterGraspPlanner(ParamSet::defaults(ClusterPlannerOptions::baselineSchema()), false);
 }
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include "cluster_planner.hpp"
 #include "knn_mean.hpp"
 #include "pad_mass.hpp"
+#include "planner_geometry.hpp"
 #include "pretouch/core/error.hpp"
 #include "test_clouds.hpp"
 
@@ -249,4 +250,75 @@ TEST(WeightedPca, BadInputIsAClearError) {
   ParamSet p = ParamSet::defaults(ClusterPlannerOptions::schema());
   p.set("feature_weights", std::vector<double>{1, 2, 3});
   EXPECT_THROW(ClusterGraspPlanner(p, true), Error);
+}
+
+namespace {
+// A solid 6 x 8 x 12 cm box turned by `yaw` about the vertical, as two Kinect frames see it
+// (p 0.845), and behind it what the occlusion prior adds along the camera's rays (world +x and
+// down): cells up to 12 cm further with p falling from 0.8 to 0.5.
+ProbabilisticCloud smearedBox(double yaw) {
+  const double cx = 0.68, cy = 0.0;
+  ProbabilisticCloud box = boxCloud(0.0, 0.0, 0.75, Vec3(0.06, 0.08, 0.12), true, constantP(0.845));
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  ProbabilisticCloud out = box;
+  out.points.clear();
+  for (auto pt : box.points) {
+    pt.position_m =
+        R * Vec3(pt.position_m.x(), pt.position_m.y(), 0.0) + Vec3(cx, cy, pt.position_m.z());
+    out.points.push_back(pt);
+    if (pt.position_m.z() < 0.86) continue;  // the smear starts at the top face
+    for (int k = 1; k <= 24; ++k) {
+      const double d = k * 0.005;
+      const Vec3 x = pt.position_m + d * Vec3(0.7071, 0.0, -0.7071);
+      if (x.z() < 0.75) break;
+      out.points.push_back({x, 0.8 * std::exp(-4.0 * d)});
+    }
+  }
+  return out;
+}
+
+// The angle between the box's x axis and `yaw`, folded to [0, 45] degrees (a rectangle's axes
+// repeat every 90).
+double axisErrorDeg(const ClusterBox& b, double yaw) {
+  const Vec3 x = b.world_T_box.linear().col(0);
+  double e = std::fmod(std::abs(std::atan2(x.y(), x.x()) - yaw) * 180.0 / M_PI, 90.0);
+  return std::min(e, 90.0 - e);
+}
+}  // namespace
+
+TEST(WeightedPca, OutlineAxesFollowTheSensedBoxNotTheOcclusionSmear) {
+  for (const double yaw_deg : {20.0, 35.0, 60.0}) {
+    SCOPED_TRACE(yaw_deg);
+    const double yaw = yaw_deg * M_PI / 180.0;
+    const ProbabilisticCloud cloud = smearedBox(yaw);
+    ClusterBoxOptions outline, pca;
+    pca.axes = ClusterBoxOptions::Axes::pca;
+    const ClusterBox a = computeClusterBox(cloud, kTable, outline),
+                     b = computeClusterBox(cloud, kTable, pca);
+    ASSERT_TRUE(a.valid && b.valid);
+    std::cout << "[ quantify ] box turned " << yaw_deg << " deg: outline axes off by "
+              << axisErrorDeg(a, yaw) << " deg, weighted PCA axes off by " << axisErrorDeg(b, yaw)
+              << " deg\n";
+    EXPECT_LT(axisErrorDeg(a, yaw), 2.0);
+    EXPECT_GT(axisErrorDeg(b, yaw), 8.0) << "the smear no longer turns the principal axes";
+  }
+}
+
+TEST(WeightedPca, AGraspWhoseFingertipsAloneReachTheObjectHasNoContacts) {
+  const GripperModel g;
+  const auto cloud = boxCloud(0.6, 0.0, 0.75, Vec3(0.08, 0.06, 0.12), false, constantP(0.845));
+  const double top = 0.87;
+  Pose T = Pose::Identity();  // from above, closing along world y
+  T.linear().col(0) = -Vec3::UnitZ();
+  T.linear().col(1) = Vec3::UnitY();
+  T.linear().col(2) = Vec3::UnitX();
+  std::array<Vec3, 2> contacts;
+  // Fingertips 6 mm below the top: the pads (which end 9.5 mm short of the tip) meet nothing.
+  T.translation() = Vec3(0.6, 0.0, top + g.finger_end_x_m - 0.006);
+  EXPECT_FALSE(findContacts(cloud, nullptr, g, 0.083, T, &contacts));
+  // Pad centre 2 cm below the top: both pads lie on the box's sides.
+  T.translation() = Vec3(0.6, 0.0, top + g.pad_centre_x_m - 0.02);
+  ASSERT_TRUE(findContacts(cloud, nullptr, g, 0.083, T, &contacts));
+  EXPECT_NEAR(contacts[0].y(), 0.0275, 1e-9);
+  EXPECT_NEAR(contacts[1].y(), -0.0275, 1e-9);
 }

@@ -49,7 +49,7 @@ struct LoopConfig {
   double probe_sensed_allowance_m = 0.0;
   /// Depth frames integrated before the priors (the Kinect gives 30 per second): repeated hits
   /// raise a sensed cell from p_hit toward the clamp, and the priors start from that (p0).
-  int depth_frames = 1;
+  int depth_frames = 2;
   int max_candidates = 5;  ///< Candidates tried per iteration when one is unreachable.
 };
 
