@@ -109,7 +109,7 @@ bool findContacts(const ProbabilisticCloud& cloud, const std::vector<int>* indic
       first = std::max(first, sign * s.q.y());
       if (s.under_pad) first_pad = std::max(first_pad, sign * s.q.y());
     }
-    if (first_pad < first - res) return false;  // also when nothing is under the pad
+    if (!std::isfinite(first_pad) || first_pad < first - res) return false;
     double best_d = std::numeric_limits<double>::infinity();
     for (const Seen& s : seen) {
       if (!s.under_pad || sign * s.q.y() < first_pad - tie_m) continue;

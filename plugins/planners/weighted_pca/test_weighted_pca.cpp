@@ -321,4 +321,7 @@ TEST(WeightedPca, AGraspWhoseFingertipsAloneReachTheObjectHasNoContacts) {
   ASSERT_TRUE(findContacts(cloud, nullptr, g, 0.083, T, &contacts));
   EXPECT_NEAR(contacts[0].y(), 0.0275, 1e-9);
   EXPECT_NEAR(contacts[1].y(), -0.0275, 1e-9);
+  // Nothing between the fingers at all.
+  T.translation() = Vec3(0.3, 0.0, top + g.pad_centre_x_m - 0.02);
+  EXPECT_FALSE(findContacts(cloud, nullptr, g, 0.083, T, &contacts));
 }
