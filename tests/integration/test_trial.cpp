@@ -129,6 +129,20 @@ TEST(Trial, DeafSensorChangesNothingAndTheLoopPassesOver) {
   }
 }
 
+TEST(Trial, DeafSensorEndsWithoutAGrasp) {
+  // Without its plunger the press offers only the glass: every grasp needs a probe, and a sensor
+  // that never detects cannot confirm any.
+  const TrialRun run =
+      runScene("press_jug.yaml", 1, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
+  const TrialResult& r = run.result;
+  EXPECT_EQ(r.outcome, TrialOutcome::no_stable_grasp) << r.reason;
+  EXPECT_FALSE(r.grasp_executed);
+  EXPECT_GE(r.probes, 1);
+  EXPECT_LE(r.probes, 4);
+  EXPECT_LE(static_cast<int>(r.iterations.size()), run.engine->config().loop.max_iterations);
+  EXPECT_EQ(r.disturbances, 0) << r.reason;
+}
+
 TEST(Trial, SameSeedSameTrial) {
   const TrialRun a = runScene("coffee_press.yaml", 7), b = runScene("coffee_press.yaml", 7);
   ASSERT_EQ(a.result.iterations.size(), b.result.iterations.size());

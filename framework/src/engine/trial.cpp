@@ -302,7 +302,8 @@ class TrialRunner {
   /// (probing sideways with the pad, a flat finger meets a curved surface away from its sensor).
   bool planProbe(const GraspCandidate& g, Finger f, const FingerStability& fs,
                  const ProbabilisticCloud& cloud, ProbeMotion* motion, std::string* why,
-                 StageTimes& times) {
+                 bool* repeat, StageTimes& times) {
+    *repeat = false;
     const Eigen::Matrix3d R = g.world_T_tool.linear();
     const Vec3 dir = (R * GripperModel::closingDirection(f)).normalized();
     Vec3 target = c_.loop.probe_target == "knn_centroid" ? fs.contact_centroid_m
@@ -362,6 +363,7 @@ class TrialRunner {
     for (const ProbeMotion& done : probed_)
       if ((done.target_m - target).norm() < same_m && done.direction.dot(dir) > 0.95) {
         *why = "already probed there (within " + fmt("%.1f", 1e3 * same_m) + " mm)";
+        *repeat = true;
         return false;
       }
     if (!e_.motion) return true;
@@ -496,7 +498,9 @@ class TrialRunner {
           return 0;
         });
 
-      bool acted = false, unprobeable = false;
+      // Candidates passed over because a weak contact could not be probed, and whether any of
+      // those contacts is new (not merely probed before and still weak).
+      bool acted = false, unprobeable = false, unreached = false;
       const std::size_t tries =
           std::min<std::size_t>(cands.size(), static_cast<std::size_t>(c_.loop.max_candidates));
       for (std::size_t k = 0; k < tries && !acted; ++k) {
@@ -553,7 +557,9 @@ class TrialRunner {
           if (r_.probes >= c_.loop.max_probes) break;
           ProbeMotion motion;
           std::string pwhy;
-          if (!planProbe(g, f, st[f], cloud, &motion, &pwhy, it.times)) {
+          bool repeat = false;
+          if (!planProbe(g, f, st[f], cloud, &motion, &pwhy, &repeat, it.times)) {
+            unreached = unreached || !repeat;
             ProbeRecord skipped;
             skipped.finger = f;
             skipped.motion = motion;
@@ -616,8 +622,11 @@ class TrialRunner {
       if (!acted && !done_) {
         if (cands.empty())
           finish(TrialOutcome::no_stable_grasp, "the planner found no candidate");
-        else if (unprobeable)
+        else if (unprobeable && unreached)
           finish(TrialOutcome::no_reachable_probe, "no candidate's weak contact could be probed");
+        else if (unprobeable)
+          finish(TrialOutcome::no_stable_grasp,
+                 "every weak contact left was probed before and is still below s_t");
         else
           finish(TrialOutcome::no_stable_grasp, "no candidate was reachable");
       }
