@@ -112,3 +112,34 @@ TEST(Params, TypedAccessChecksTypes) {
   EXPECT_THROW(p.real("missing"), Error);
   EXPECT_EQ(formatValue(std::vector<double>{1, 2.5}), "[1, 2.5]");
 }
+
+TEST(Gripper, SweepClearanceMeetsTheNearSideOfTheFirstCell) {
+  // A 2 cm box at the origin moving along world +x toward cells 10 cm and 15 cm away.
+  ProbabilisticCloud cloud;
+  cloud.resolution_m = 0.01;
+  cloud.points = {{Vec3(0.10, 0.0, 0.0), 0.6}, {Vec3(0.15, 0.0, 0.0), 0.9}};
+  const Box part{Vec3(-0.01, -0.01, -0.01), Vec3(0.01, 0.01, 0.01)};
+  const Pose at_origin = Pose::Identity();
+  // The box's front face (x = 0.01) meets the cell's near side (0.10 - 0.005).
+  EXPECT_NEAR(sweepClearance(cloud, at_origin, part, Vec3::UnitX(), 0.5), 0.085, 1e-12);
+  // Below min_p a cell is not there: the next one is met instead.
+  EXPECT_NEAR(sweepClearance(cloud, at_origin, part, Vec3::UnitX(), 0.7), 0.135, 1e-12);
+  // Moving away, or past it to the side, meets nothing.
+  EXPECT_TRUE(std::isinf(sweepClearance(cloud, at_origin, part, -Vec3::UnitX(), 0.5)));
+  const Pose aside = makePose(Vec3(0.0, 0.012, 0.0), 0, 0, 0);
+  EXPECT_NEAR(sweepClearance(cloud, aside, part, Vec3::UnitX(), 0.5), 0.085, 1e-12)
+      << "a cell whose cube overlaps the part's side by 3 mm is met";
+  const Pose clear = makePose(Vec3(0.0, 0.0151, 0.0), 0, 0, 0);
+  EXPECT_TRUE(std::isinf(sweepClearance(cloud, clear, part, Vec3::UnitX(), 0.5)));
+  // The part's frame turned: a box long along its own x, turned 90 deg, is long along world y;
+  // it moves along world y toward a cell, meeting it with its end.
+  const Box rod{Vec3(-0.05, -0.005, -0.005), Vec3(0.05, 0.005, 0.005)};
+  ProbabilisticCloud one;
+  one.resolution_m = 0.01;
+  one.points = {{Vec3(0.0, 0.2, 0.0), 0.9}};
+  const Pose turned = makePose(Vec3::Zero(), 0, 0, M_PI / 2);
+  EXPECT_NEAR(sweepClearance(one, turned, rod, Vec3::UnitY(), 0.5), 0.145, 1e-9);
+  // A cell already touching: no travel at all.
+  one.points[0].position_m = Vec3(0.0, 0.05, 0.0);
+  EXPECT_EQ(sweepClearance(one, turned, rod, Vec3::UnitY(), 0.5), 0.0);
+}

@@ -1,9 +1,11 @@
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "pretouch/core/cloud.hpp"
 #include "pretouch/core/depth_frame.hpp"
 #include "pretouch/core/error.hpp"
+#include "pretouch/core/gripper.hpp"
 #include "pretouch/core/pose.hpp"
 
 namespace pretouch {
@@ -75,6 +77,32 @@ double ProbabilisticCloud::mass() const {
   double m = 0;
   for (const auto& p : points) m += p.p;
   return m;
+}
+
+double sweepClearance(const ProbabilisticCloud& cloud, const Pose& world_T_frame, const Box& part,
+                      const Vec3& dir_world, double min_p) {
+  const Pose frame_T_world = world_T_frame.inverse();
+  const Vec3 d = world_T_frame.linear().transpose() * dir_world;
+  const Vec3 half = Vec3::Constant(0.5 * cloud.resolution_m);
+  const Vec3 lo_box = part.min_m - half, hi_box = part.max_m + half;  // part grown by the cell
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& pt : cloud.points) {
+    if (pt.p < min_p) continue;
+    // The cell's centre sits at q - t d in the moving frame: in the grown part for t in [lo, hi].
+    const Vec3 q = frame_T_world * pt.position_m;
+    double lo = 0.0, hi = best;
+    for (int i = 0; i < 3 && lo <= hi; ++i) {
+      if (std::abs(d[i]) < 1e-12) {
+        if (q[i] < lo_box[i] || q[i] > hi_box[i]) hi = -1.0;
+        continue;
+      }
+      const double a = (q[i] - hi_box[i]) / d[i], b = (q[i] - lo_box[i]) / d[i];
+      lo = std::max(lo, std::min(a, b));
+      hi = std::min(hi, std::max(a, b));
+    }
+    if (lo <= hi) best = lo;
+  }
+  return best;
 }
 
 }  // namespace pretouch

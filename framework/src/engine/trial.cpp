@@ -250,32 +250,6 @@ class TrialRunner {
     return out;
   }
 
-  /// How far the gripper at `world_T_tool` can move along `dir` (world, unit) before a cell of
-  /// the cloud with p >= min_p enters `part` (a box in the tool frame).
-  static double clearanceAlong(const ProbabilisticCloud& cloud, const Pose& world_T_tool,
-                               const Box& part, const Vec3& dir, double min_p) {
-    const Pose tool_T_world = world_T_tool.inverse();
-    const Vec3 d = world_T_tool.linear().transpose() * dir;
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& pt : cloud.points) {
-      if (pt.p < min_p) continue;
-      // The cell sits at q - t d in the moving tool frame: inside the box for t in [lo, hi].
-      const Vec3 q = tool_T_world * pt.position_m;
-      double lo = 0.0, hi = best;
-      for (int i = 0; i < 3 && lo <= hi; ++i) {
-        if (std::abs(d[i]) < 1e-12) {
-          if (q[i] < part.min_m[i] || q[i] > part.max_m[i]) hi = -1.0;
-          continue;
-        }
-        const double a = (q[i] - part.max_m[i]) / d[i], b = (q[i] - part.min_m[i]) / d[i];
-        lo = std::max(lo, std::min(a, b));
-        hi = std::min(hi, std::max(a, b));
-      }
-      if (lo <= hi) best = lo;
-    }
-    return best;
-  }
-
   /// Whether a sensed cell (p >= probe_obstacle_min_p) lies on the sensor's axis where the
   /// travel from `world_T_sensor` is blocked after `blocked_m`.
   bool sensedCellOnAxis(const ProbabilisticCloud& cloud, const Pose& world_T_sensor,
@@ -408,13 +382,13 @@ class TrialRunner {
       // Only the probing fingertip carries the sensor: the palm and the other finger must not
       // reach even a hypothesised cell (it may be glass), or they would touch unannounced.
       const Finger other = f == Finger::left ? Finger::right : Finger::left;
-      // A cell is met when the part reaches its near side, not its centre: grow the part by one
-      // cell (half a cell for the extent, half for what inside the cell the surface may be).
-      const Vec3 grow = Vec3::Constant(map_.resolution());
+      // Half a cell more than the cells' own extent: a cell's p says little about where in the
+      // cell the surface is, and a believed cell may sit a cell off the true surface.
+      const Vec3 margin = Vec3::Constant(0.5 * map_.resolution());
       for (Box part : {c_.gripper.palm, c_.gripper.fingerBox(other, opening)}) {
-        part.min_m -= grow, part.max_m += grow;
+        part.min_m -= margin, part.max_m += margin;
         free_m =
-            std::min(free_m, clearanceAlong(cloud, world_T_tool, part, dir, sensed_only.saved));
+            std::min(free_m, sweepClearance(cloud, world_T_tool, part, dir, sensed_only.saved));
       }
       if (free_m < 0.5 * start_dist) {
         freeTo(motion->travel_m);

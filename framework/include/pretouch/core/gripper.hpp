@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "pretouch/core/cloud.hpp"
+#include "pretouch/core/export.hpp"
 #include "pretouch/core/pose.hpp"
 
 namespace pretouch {
@@ -107,5 +109,12 @@ struct GripperModel {
   /// Inward direction of a finger's motion when closing, tool frame.
   static Vec3 closingDirection(Finger f) { return Vec3(0.0, f == Finger::left ? -1.0 : 1.0, 0.0); }
 };
+
+/// How far `part` (a box in the frame `world_T_frame`) can move along the unit world direction
+/// `dir_world` before a cell of `cloud` with p >= min_p meets it. A cell is a cube of the cloud's
+/// resolution: the part meets it when it reaches the cube, not its centre. 0 when a cell already
+/// touches the part; infinity when none is ever met.
+PRETOUCH_API double sweepClearance(const ProbabilisticCloud& cloud, const Pose& world_T_frame,
+                                   const Box& part, const Vec3& dir_world, double min_p);
 
 }  // namespace pretouch
