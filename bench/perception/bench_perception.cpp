@@ -97,8 +97,8 @@ const char* kStageName[kStages] = {"kinect integrate", "tabletop segmentation", 
 
 struct Figures {
   std::vector<double> wall[kStages], cpu[kStages];
-  std::vector<double> steady_wall, steady_cpu;  // integrate into a map that holds the scene
-  kinect::IntegrateTimings timings;
+  std::vector<double> steady_wall, steady_cpu;    // integrate into a map that holds the scene
+  std::vector<kinect::IntegrateTimings> timings;  // one per frame
   ScanStats scan;
   std::size_t objects = 0, prior_cells = 0;
   std::unique_ptr<OccupancyMap> map;  // the last frame's map after the depth model
@@ -120,7 +120,8 @@ void BM_PerceptionFrame(benchmark::State& state) {
     auto depth_only = std::make_unique<OccupancyMap>();
     state.ResumeTiming();
     Stopwatch sw;
-    g.scan = f.kinect.integrate(f.frame, f.workspace, *map, &g.timings);
+    kinect::IntegrateTimings timings;
+    g.scan = f.kinect.integrate(f.frame, f.workspace, *map, &timings);
     const auto integrate = sw.lap();
     const TabletopSegmentation seg = segmentTabletop(f.frame, f.tabletopParams());
     const auto segment = sw.lap();
@@ -136,6 +137,7 @@ void BM_PerceptionFrame(benchmark::State& state) {
       tw += laps[s].first, tc += laps[s].second;
     }
     g.wall[kTotal].push_back(tw), g.cpu[kTotal].push_back(tc);
+    g.timings.push_back(timings);
     g.objects = seg.object_pixels.size();
     g.prior_cells = occ.cells_written + trans.cells_written;
     f.kinect.integrate(f.frame, f.workspace, *depth_only);
@@ -184,6 +186,22 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Each part's median over the frames: one frame's figures move by milliseconds with whatever
+// else runs on the machine.
+kinect::IntegrateTimings medianTimings(const std::vector<kinect::IntegrateTimings>& all) {
+  kinect::IntegrateTimings m = all.back();
+  auto of = [&](double kinect::IntegrateTimings::*field) {
+    std::vector<double> v;
+    for (const auto& t : all) v.push_back(t.*field);
+    m.*field = median(v);
+  };
+  using T = kinect::IntegrateTimings;
+  for (auto field : {&T::keys_s, &T::merge_s, &T::apply_s, &T::keys_cpu_s, &T::keys_cpu_max_s,
+                     &T::endpoints_cpu_max_s, &T::merge_cpu_s, &T::apply_cpu_s})
+    of(field);
+  return m;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -228,28 +246,29 @@ int main(int argc, char** argv) {
     std::cerr << "bench_perception: perception/frame did not run; no summary\n";
     return 1;
   }
+  const kinect::IntegrateTimings timings = medianTimings(g.timings);
   const Box& ws = f.workspace;
   std::printf("\nframe: sim coffee_press (trial seed 1), %zu pixels, %zu returns, %zu used\n",
               f.frame.points_camera.size(), f.frame.validCount(), g.scan.points_used);
   std::printf("workspace: [%.2f %.2f %.2f] - [%.2f %.2f %.2f] m; map 5 mm\n", ws.min_m.x(),
               ws.min_m.y(), ws.min_m.z(), ws.max_m.x(), ws.max_m.y(), ws.max_m.z());
   std::printf("kinect: %zu rays, %zu walk steps, %zu free + %zu occupied cells updated\n",
-              g.timings.rays, g.timings.steps, g.scan.free_cells, g.scan.occupied_cells);
+              timings.rays, timings.steps, g.scan.free_cells, g.scan.occupied_cells);
   std::printf(
-      "  integrate parts (last frame, wall): keys %.2f ms (cpu %.2f summed, busiest thread "
+      "  integrate parts (median per part, wall): keys %.2f ms (cpu %.2f summed, busiest thread "
       "%.2f), merge %.2f ms, apply %.2f ms (cpu %.2f)\n",
-      1e3 * g.timings.keys_s, 1e3 * g.timings.keys_cpu_s, 1e3 * g.timings.keys_cpu_max_s,
-      1e3 * g.timings.merge_s, 1e3 * g.timings.apply_s, 1e3 * g.timings.apply_cpu_s);
+      1e3 * timings.keys_s, 1e3 * timings.keys_cpu_s, 1e3 * timings.keys_cpu_max_s,
+      1e3 * timings.merge_s, 1e3 * timings.apply_s, 1e3 * timings.apply_cpu_s);
   std::printf("    of the keys: endpoints %.2f ms cpu (busiest thread); merge cpu %.2f ms\n",
-              1e3 * g.timings.endpoints_cpu_max_s, 1e3 * g.timings.merge_cpu_s);
+              1e3 * timings.endpoints_cpu_max_s, 1e3 * timings.merge_cpu_s);
   std::printf("segmentation: %zu objects; priors wrote %zu cells\n", g.objects, g.prior_cells);
   // On an idle 2-core machine the wall time of a frame is about its critical path: the busiest
   // thread of the parallel ray walks, then the serial parts.
   // Segmentation and priors: the smaller of wall and CPU time (segmentation uses two threads).
   auto idle = [&](int s) { return std::min(median(g.wall[s]), median(g.cpu[s])); };
   const double critical =
-      1e3 * (g.timings.keys_cpu_max_s + g.timings.merge_cpu_s + g.timings.apply_cpu_s) +
-      idle(kSegment) + idle(kOcclusion) + idle(kTransparency);
+      1e3 * (timings.keys_cpu_max_s + timings.merge_cpu_s + timings.apply_cpu_s) + idle(kSegment) +
+      idle(kOcclusion) + idle(kTransparency);
   std::printf(
       "critical path from cpu times (busiest walk thread + serial parts; about the wall time "
       "on an idle machine): %.2f ms\n",

@@ -155,6 +155,231 @@ std::size_t OccupancyMap::applyScanCells(const std::vector<ScanCell>& cells) {
 }
 
 namespace {
+
+// Writes one node after another in the manner of applyScanCells: the descent from the root is
+// shared with the previous write, and the inner nodes of a subtree are refreshed (maximum of
+// their children) once the writes leave it.
+class PathWriter {
+ public:
+  explicit PathWriter(octomap::OcTree& t) : t_(t) {}
+
+  /// Creates the root if the tree is empty: octomap keeps it protected, and an update of zero
+  /// through updateNode creates it (with the path to `key`, which the scan then writes).
+  void ensureRoot(const CellKey& key) {
+    if (t_.getRoot() == nullptr) t_.updateNode(key, 0.0f, true);
+    path_[0] = t_.getRoot();
+  }
+
+  /// Adds `log_odds` to the node at depth `stop` on the way to `key` (16: the cell itself, less:
+  /// the block of 2^(16 - stop) cells per axis that starts at `key`), creating and expanding
+  /// nodes as octomap's updateNode does. A block whose node has children is not written (false):
+  /// the caller writes its parts.
+  bool write(const CellKey& key, unsigned stop, float log_odds) {
+    return visit(key, stop, [&](octomap::OcTreeNode* n) { t_.updateNodeLogOdds(n, log_odds); });
+  }
+  /// Sets the cell's log-odds (clamped to the tree's thresholds, as octomap's setNodeValue).
+  void set(const CellKey& key, float log_odds) {
+    const float l =
+        std::min(std::max(log_odds, t_.getClampingThresMinLog()), t_.getClampingThresMaxLog());
+    visit(key, kDepth, [&](octomap::OcTreeNode* n) { n->setLogOdds(l); });
+  }
+  /// Refreshes the inner nodes on the last path (the writes are done).
+  void finish() {
+    if (!have_prev_) return;
+    for (unsigned d = prev_stop_; d-- > 0;) path_[d]->updateOccupancyChildren();
+    have_prev_ = false;
+  }
+
+ private:
+  template <class Update>
+  bool visit(const CellKey& key, unsigned stop, Update update) {
+    unsigned shared = 0;  // depth of the deepest node shared with the previous write's path
+    if (have_prev_) {
+      const unsigned diff =
+          static_cast<unsigned>((key[0] ^ prev_[0]) | (key[1] ^ prev_[1]) | (key[2] ^ prev_[2])) &
+          0xffffu;
+      shared = diff == 0 ? kDepth : static_cast<unsigned>(__builtin_clz(diff)) - 16u;
+      shared = std::min({shared, prev_stop_, stop});
+      // Leaving the subtrees below `shared`: refresh their inner nodes bottom-up.
+      for (unsigned d = prev_stop_; d-- > shared + 1;) path_[d]->updateOccupancyChildren();
+    }
+    bool written = true;
+    unsigned d = shared;
+    for (; d < stop; ++d) {
+      octomap::OcTreeNode* node = path_[d];
+      const unsigned bit = kDepth - 1 - d;
+      const unsigned pos =
+          ((key[0] >> bit) & 1u) | (((key[1] >> bit) & 1u) << 1) | (((key[2] >> bit) & 1u) << 2);
+      bool created = false;
+      if (!t_.nodeChildExists(node, pos)) {
+        if (!just_created_[d] && !t_.nodeHasChildren(node)) {  // (a new node has none)
+          t_.expandNode(node);
+        } else {
+          t_.createNodeChild(node, pos);
+          created = true;
+        }
+      }
+      path_[d + 1] = t_.getNodeChild(node, pos);
+      just_created_[d + 1] = created;
+    }
+    if (stop < kDepth && t_.nodeHasChildren(path_[stop]))
+      written = false;  // finer cells exist there
+    else
+      update(path_[stop]);
+    prev_ = key;
+    prev_stop_ = stop;
+    have_prev_ = true;
+    return written;
+  }
+
+  static constexpr unsigned kDepth = 16;  // OcTreeKey has 16 bits per axis.
+  octomap::OcTree& t_;
+  std::array<octomap::OcTreeNode*, kDepth + 1> path_{};
+  std::array<bool, kDepth + 1> just_created_{};
+  unsigned prev_stop_ = kDepth;
+  bool have_prev_ = false;
+  CellKey prev_;
+};
+
+// Cell (x, y, z) within a block of the one whose local Morton index is m.
+inline CellKey cellOfBlock(const CellKey& origin, unsigned m) {
+  const auto compact = [](unsigned v) { return (v & 1u) | ((v >> 2) & 2u) | ((v >> 4) & 4u); };
+  return CellKey(static_cast<octomap::key_type>(origin[0] + compact(m)),
+                 static_cast<octomap::key_type>(origin[1] + compact(m >> 1)),
+                 static_cast<octomap::key_type>(origin[2] + compact(m >> 2)));
+}
+
+// The cells [m0, m0 + 8^level) of a block (local Morton order), all misses where `free` says so
+// and hits where `occupied` does: the whole group as one node when it is all misses, else its
+// eight parts.
+void writeBlockPart(PathWriter& w, const CellKey& origin, const std::uint64_t* free,
+                    const std::uint64_t* occupied, unsigned m0, unsigned level, float l_hit,
+                    float l_miss) {
+  constexpr unsigned kDepth = 16;
+  if (level == 0) {
+    const std::uint64_t bit = std::uint64_t(1) << (m0 & 63u);
+    if (occupied[m0 >> 6] & bit)
+      w.write(cellOfBlock(origin, m0), kDepth, l_hit);
+    else if (free[m0 >> 6] & bit)
+      w.write(cellOfBlock(origin, m0), kDepth, l_miss);
+    return;
+  }
+  const unsigned n = 1u << (3 * level);  // cells in the group
+  bool any = false, all_free = true;
+  if (n >= 64) {
+    for (unsigned i = m0 >> 6; i < (m0 + n) >> 6; ++i) {
+      any = any || (free[i] | occupied[i]) != 0;
+      all_free = all_free && free[i] == ~std::uint64_t(0) && occupied[i] == 0;
+    }
+  } else {
+    const std::uint64_t mask = ((std::uint64_t(1) << n) - 1) << (m0 & 63u);
+    const std::uint64_t f = free[m0 >> 6] & mask, o = occupied[m0 >> 6] & mask;
+    any = (f | o) != 0;
+    all_free = f == mask && o == 0;
+  }
+  if (!any) return;
+  if (all_free && w.write(cellOfBlock(origin, m0), kDepth - level, l_miss)) return;
+  if (level == 1) {  // the group's cells one by one, in Morton order
+    const unsigned shift = m0 & 63u;
+    const unsigned f = static_cast<unsigned>(free[m0 >> 6] >> shift) & 0xffu,
+                   o = static_cast<unsigned>(occupied[m0 >> 6] >> shift) & 0xffu;
+    for (unsigned cells = f | o; cells; cells &= cells - 1) {
+      const unsigned c = static_cast<unsigned>(__builtin_ctz(cells));
+      w.write(cellOfBlock(origin, m0 + c), kDepth, (o >> c) & 1u ? l_hit : l_miss);
+    }
+    return;
+  }
+  for (unsigned c = 0; c < 8; ++c)
+    writeBlockPart(w, origin, free, occupied, m0 + c * (n / 8), level - 1, l_hit, l_miss);
+}
+
+// Bits set in v (without a popcnt instruction the builtin is a library call).
+inline std::size_t popcount64(std::uint64_t v) {
+  v = v - ((v >> 1) & 0x5555555555555555ULL);
+  v = (v & 0x3333333333333333ULL) + ((v >> 2) & 0x3333333333333333ULL);
+  v = (v + (v >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
+  return static_cast<std::size_t>((v * 0x0101010101010101ULL) >> 56);
+}
+
+std::uint64_t blockCode(const CellKey& origin) {
+  std::uint64_t code = 0;
+  for (unsigned b = 0; b < 13; ++b)
+    for (unsigned a = 0; a < 3; ++a)
+      code |= std::uint64_t((origin[a] >> (b + 3)) & 1u) << (3 * b + a);
+  return code;
+}
+
+}  // namespace
+
+std::size_t OccupancyMap::applyScanBlocks(const std::vector<ScanBlock>& blocks) {
+  // No allocation here: a large one makes malloc sort every small free chunk first, and the
+  // nodes are best taken straight from those of a map freed before.
+  const auto cellsOf = [](const ScanBlock& b) {
+    std::size_t n = 0;
+    for (unsigned w = 0; w < 8; ++w) n += popcount64(b.free[w] | b.occupied[w]);
+    return n;
+  };
+  const auto allFree = [](const ScanBlock& b) {
+    for (unsigned w = 0; w < 8; ++w)
+      if (b.free[w] != ~std::uint64_t(0) || b.occupied[w] != 0) return false;
+    return true;
+  };
+  octomap::OcTree& t = *tree_;
+  const float l_hit = t.getProbHitLog(), l_miss = t.getProbMissLog();
+  PathWriter w(t);
+  bool rooted = false;
+  // Largest group written as one node: 2^kMaxBlock cells per axis (as applyScanCells).
+  constexpr unsigned kMaxBlock = 8;
+  constexpr unsigned kDepth = 16;
+  std::size_t cells = 0;
+  std::size_t free_end = 0;  // blocks[i, free_end) are all-miss blocks with consecutive codes
+  for (std::size_t i = 0; i < blocks.size();) {
+    const ScanBlock& b = blocks[i];
+    const std::size_t n = cellsOf(b);
+    if (n == 0) {
+      ++i;
+      continue;
+    }
+    if (!rooted) {
+      unsigned m = 0;
+      while (!(((b.free[m >> 6] | b.occupied[m >> 6]) >> (m & 63u)) & 1u)) ++m;
+      w.ensureRoot(cellOfBlock(b.origin, m));
+      rooted = true;
+    }
+    std::size_t group = 1;  // blocks written by this step
+    if (allFree(b)) {
+      const std::uint64_t code = blockCode(b.origin);
+      if (free_end <= i) {
+        free_end = i + 1;
+        std::uint64_t next = code;
+        while (free_end < blocks.size() && allFree(blocks[free_end]) &&
+               blockCode(blocks[free_end].origin) == ++next)
+          ++free_end;
+      }
+      // A group of 8^k blocks: its first block's code is a multiple of 8^k, and the run holds
+      // the next 8^k - 1 codes.
+      for (unsigned level = kMaxBlock - 3; level >= 1; --level) {
+        const std::size_t len = std::size_t(1) << (3 * level);
+        if (i + len > free_end || (code & (len - 1)) != 0) continue;
+        if (w.write(b.origin, kDepth - 3 - level, l_miss)) {
+          group = len;
+          break;
+        }  // finer nodes exist there: a smaller group, or the block alone
+      }
+    }
+    if (group == 1) {
+      writeBlockPart(w, b.origin, b.free.data(), b.occupied.data(), 0, 3, l_hit, l_miss);
+      cells += n;
+    } else {
+      cells += group * 512;
+    }
+    i += group;
+  }
+  w.finish();
+  return cells;
+}
+
+namespace {
 // Collapses repeated keys, keeping per cell the value chosen by `better(new, old)`.
 template <class Better>
 std::unordered_map<CellKey, double, CellKey::KeyHash> collapse(
@@ -183,20 +408,43 @@ std::size_t OccupancyMap::applyPrior(const std::vector<std::pair<CellKey, double
   const auto unique = collapse(cells, [](double a, double b) { return a > b; });
   const float lmin = static_cast<float>(logit(params_.clamp_min));
   const float lmax = static_cast<float>(logit(params_.clamp_max));
-  std::size_t changed = 0;
+  // In Morton order, so that the lookups and the writes share their descent with the previous
+  // cell and only the touched inner nodes are refreshed (equal to octomap's
+  // updateInnerOccupancy over the whole tree, whose other inner nodes are already up to date).
+  std::vector<std::pair<std::uint64_t, std::pair<CellKey, float>>> order;
+  order.reserve(unique.size());
   for (const auto& [k, p] : unique) {
-    const float l = std::clamp(static_cast<float>(logit(p)), lmin, lmax);
-    octomap::OcTreeNode* node = tree_->search(k);
+    std::uint64_t m = 0;
+    for (unsigned bit = 0; bit < 16; ++bit)
+      m |= (std::uint64_t((k[0] >> bit) & 1u) << (3 * bit)) |
+           (std::uint64_t((k[1] >> bit) & 1u) << (3 * bit + 1)) |
+           (std::uint64_t((k[2] >> bit) & 1u) << (3 * bit + 2));
+    order.push_back({m, {k, std::clamp(static_cast<float>(logit(p)), lmin, lmax)}});
+  }
+  std::sort(order.begin(), order.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  octomap::OcTree& t = *tree_;
+  CellSearch search(t);
+  PathWriter w(t);
+  bool rooted = false;  // the writer holds the root (made if the tree is empty)
+  std::size_t changed = 0;
+  for (const auto& [m, cell] : order) {
+    const auto& [k, l] = cell;
+    const octomap::OcTreeNode* node = search.find(k);
     if (rule == PriorRule::set) {
       // Keep evidence that is stronger than the inference, in either direction.
       if (node && std::abs(node->getLogOdds()) >= std::abs(l)) continue;
-      tree_->setNodeValue(k, l, true);
-    } else {
-      tree_->updateNode(k, l, true);
+      if (!rooted) w.ensureRoot(k), rooted = true;
+      w.set(k, l);
+    } else if (!(node && ((l >= 0 && node->getLogOdds() >= t.getClampingThresMaxLog()) ||
+                          (l <= 0 && node->getLogOdds() <= t.getClampingThresMinLog())))) {
+      // (octomap's updateNode leaves a cell already at the threshold in l's direction as is)
+      if (!rooted) w.ensureRoot(k), rooted = true;
+      w.write(k, 16, l);
     }
     ++changed;
   }
-  tree_->updateInnerOccupancy();
+  w.finish();
   return changed;
 }
 

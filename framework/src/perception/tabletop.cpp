@@ -34,6 +34,29 @@ bool boxEmpty(const Box& b) {
   return (b.max_m.array() <= b.min_m.array()).any();
 }
 
+/// fn(0) on a second thread and fn(1) on the caller's, both finished on return; the first
+/// exception is rethrown (this is a 2-core machine).
+template <class Fn>
+void inTwoHalves(Fn&& fn) {
+  std::exception_ptr error;
+  std::thread first([&] {
+    try {
+      fn(0);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  std::exception_ptr own;
+  try {
+    fn(1);
+  } catch (...) {
+    own = std::current_exception();
+  }
+  first.join();
+  if (error) std::rethrow_exception(error);
+  if (own) std::rethrow_exception(own);
+}
+
 /// Least-squares plane through `pts[idx]`: normal (unit, pointing to +z of world) and offset.
 template <class Points>
 bool fitPlane(const Points& pts, const std::vector<int>& idx, Vec3* normal, double* offset) {
@@ -81,6 +104,105 @@ struct CellEq {
   bool operator()(const Eigen::Vector3i& a, const Eigen::Vector3i& b) const { return a == b; }
 };
 
+/// The clusters of PCL's EuclideanClusterExtraction (minimum size 1, no maximum) over `pts`:
+/// points closer than `tolerance` are linked, PCL's way (float squared distance, summed x, y,
+/// z, strictly below float(double(tolerance)^2), as its FLANN radius search), and the clusters
+/// come in PCL's order (found from the lowest unclustered index, each sorted, then sorted by
+/// size, largest first, with its very sort call). Found on a grid of cells a little wider than
+/// the tolerance, so a point's neighbours lie in its own and the 26 adjacent cells: a tenth of
+/// the kd-tree's time. Falls back to PCL when the grid would be huge.
+std::vector<std::vector<int>> euclideanClusters(const std::vector<Eigen::Vector3f>& pts,
+                                                float tolerance) {
+  std::vector<std::vector<int>> clusters;
+  const int n = static_cast<int>(pts.size());
+  if (n == 0) return clusters;
+  const float r2 = static_cast<float>(double(tolerance) * double(tolerance));
+  const double cell = double(tolerance) * 1.001 + 1e-9;  // any pair within range: adjacent cells
+  Eigen::Vector3f lo = pts[0], hi = pts[0];
+  for (const auto& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  long dims[3];
+  double cells = 1;
+  for (int a = 0; a < 3; ++a) {
+    dims[a] = static_cast<long>(std::floor((double(hi[a]) - lo[a]) / cell)) + 1;
+    cells *= double(dims[a]);
+  }
+  auto cellOf = [&](const Eigen::Vector3f& p, int a) {
+    return std::min(dims[a] - 1, static_cast<long>(std::floor((double(p[a]) - lo[a]) / cell)));
+  };
+  std::vector<int> parent(n);
+  for (int i = 0; i < n; ++i) parent[i] = i;
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  if (!(tolerance > 0) || cells > double(1 << 18)) {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& p : pts) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(cloud);
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    ec.setClusterTolerance(tolerance);
+    ec.setMinClusterSize(1);
+    ec.setMaxClusterSize(std::numeric_limits<int>::max());
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(cloud);
+    std::vector<pcl::PointIndices> found;
+    ec.extract(found);
+    for (auto& c : found) clusters.push_back(std::move(c.indices));
+    return clusters;
+  }
+  // Points by cell (a counting sort), then each point against the points of the cells at or
+  // after its own in the 27-neighbourhood's first half (each pair once).
+  std::vector<long> key(n);
+  for (int i = 0; i < n; ++i)
+    key[i] = cellOf(pts[i], 0) + dims[0] * (cellOf(pts[i], 1) + dims[1] * cellOf(pts[i], 2));
+  std::vector<int> start(static_cast<std::size_t>(cells) + 1, 0), sorted(n);
+  for (int i = 0; i < n; ++i) ++start[key[i] + 1];
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int i = 0; i < n; ++i) sorted[fill[key[i]]++] = i;
+  }
+  auto linked = [&](int i, int j) {
+    float d = 0;  // FLANN's L2_Simple: diff = a - b, result += diff * diff
+    for (int a = 0; a < 3; ++a) {
+      const float diff = pts[i][a] - pts[j][a];
+      d += diff * diff;
+    }
+    return d < r2;
+  };
+  for (int i = 0; i < n; ++i) {
+    const long cx = key[i] % dims[0], cy = (key[i] / dims[0]) % dims[1],
+               cz = key[i] / (dims[0] * dims[1]);
+    for (long dz = 0; dz <= 1; ++dz)
+      for (long dy = (dz ? -1 : 0); dy <= 1; ++dy)
+        for (long dx = (dz || dy ? -1 : 0); dx <= 1; ++dx) {
+          const long x = cx + dx, y = cy + dy, z = cz + dz;
+          if (x < 0 || y < 0 || x >= dims[0] || y >= dims[1] || z >= dims[2]) continue;
+          const long c = x + dims[0] * (y + dims[1] * z);
+          for (int s = start[c]; s < start[c + 1]; ++s) {
+            const int j = sorted[s];
+            if (c == key[i] && j <= i) continue;  // own cell: each pair once
+            if (!linked(i, j)) continue;
+            const int ri = root(i), rj = root(j);
+            if (ri != rj) parent[std::max(ri, rj)] = std::min(ri, rj);
+          }
+        }
+  }
+  // Clusters by their lowest index (PCL's seeds), members in ascending order.
+  std::vector<int> cluster_of(n, -1);
+  for (int i = 0; i < n; ++i) {
+    const int r = root(i);
+    if (cluster_of[r] < 0)
+      cluster_of[r] = static_cast<int>(clusters.size()), clusters.emplace_back();
+    clusters[cluster_of[r]].push_back(i);
+  }
+  std::sort(
+      clusters.rbegin(), clusters.rend(),
+      [](const std::vector<int>& a, const std::vector<int>& b) { return a.size() < b.size(); });
+  return clusters;
+}
+
 }  // namespace
 
 TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopParams& params) {
@@ -96,31 +218,56 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   std::vector<int> usable;
   std::vector<int> pixels[2];
   std::vector<Vec3> positions[2];
+  // RANSAC runs on a strided subsample: the table fills much of a tabletop frame, so a few
+  // thousand points pin it down as well as 300k do. Every n-th pixel in each image direction of
+  // an organised frame (every n^2-th point of an unorganised one), collected in the same pass.
+  const int stride = std::max(1, params.ransac_stride_px);
+  const int width = frame.organised() ? frame.intrinsics.width_px : static_cast<int>(n);
+  std::vector<pcl::PointXYZ> samples[2];
   {
     auto find = [&](int h) {
       const std::size_t begin = n * h / 2, end = n * (h + 1) / 2;
-      pixels[h].reserve(end - begin);
-      positions[h].reserve(end - begin);
+      // Written through plain pointers into room for every pixel, cut to size after (push_back
+      // was an out-of-line call per point here). Eigen's vectors start uninitialised.
+      pixels[h].resize(end - begin);
+      positions[h].resize(end - begin);
+      int* pixel_out = pixels[h].data();
+      Vec3* position_out = positions[h].data();
+      // Pixel i's row and column modulo the stride, counted along instead of divided.
+      const std::size_t period = frame.organised() ? 0 : std::size_t(stride) * stride;
+      int col = 0, row_mod = 0, col_mod = 0;
+      std::size_t i_mod = 0;
+      if (frame.organised()) {
+        col = static_cast<int>(begin % width);
+        row_mod = static_cast<int>((begin / width) % stride), col_mod = col % stride;
+      } else {
+        i_mod = begin % period;
+      }
       for (std::size_t i = begin; i < end; ++i) {
+        const bool sampled = frame.organised() ? (row_mod == 0 && col_mod == 0) : i_mod == 0;
+        if (frame.organised()) {
+          if (++col_mod == stride) col_mod = 0;
+          if (++col == width) {
+            col = col_mod = 0;
+            if (++row_mod == stride) row_mod = 0;
+          }
+        } else if (++i_mod == period) {
+          i_mod = 0;
+        }
         const Vec3f& p = frame.points_camera[i];
         if (!p.allFinite() || p.z() <= 0.0f) continue;  // no return, or behind the camera
         const Vec3 w = toWorld(m, p);
         if (!w.allFinite() || (crop && !params.workspace.contains(w))) continue;
-        pixels[h].push_back(static_cast<int>(i));
-        positions[h].push_back(w);
+        *pixel_out++ = static_cast<int>(i);
+        *position_out++ = w;
+        if (sampled)
+          samples[h].push_back(pcl::PointXYZ(static_cast<float>(w.x()), static_cast<float>(w.y()),
+                                             static_cast<float>(w.z())));
       }
+      pixels[h].resize(static_cast<std::size_t>(pixel_out - pixels[h].data()));
+      positions[h].resize(static_cast<std::size_t>(position_out - positions[h].data()));
     };
-    std::exception_ptr error;
-    std::thread second([&] {
-      try {
-        find(1);
-      } catch (...) {
-        error = std::current_exception();
-      }
-    });
-    find(0);
-    second.join();
-    if (error) std::rethrow_exception(error);
+    inTwoHalves(find);
     usable = std::move(pixels[0]);
     usable.insert(usable.end(), pixels[1].begin(), pixels[1].end());
   }
@@ -133,19 +280,10 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   const int n_usable = static_cast<int>(usable.size());
   if (n_usable < std::max(3, params.min_table_points)) return out;
 
-  // RANSAC on a strided subsample: the table fills much of a tabletop frame, so a few thousand
-  // points pin it down as well as 300k do.
-  const int stride = std::max(1, params.ransac_stride_px);
   pcl::PointCloud<pcl::PointXYZ>::Ptr sample(new pcl::PointCloud<pcl::PointXYZ>);
-  const int width = frame.organised() ? frame.intrinsics.width_px : static_cast<int>(n);
-  for (int u = 0; u < n_usable; ++u) {
-    const int i = usable[u];
-    const int row = i / width, col = i % width;
-    if (frame.organised() ? (row % stride || col % stride) : (i % (stride * stride))) continue;
-    const Vec3& w = world[u];
-    sample->push_back(pcl::PointXYZ(static_cast<float>(w.x()), static_cast<float>(w.y()),
-                                    static_cast<float>(w.z())));
-  }
+  sample->reserve(samples[0].size() + samples[1].size());
+  for (const auto& half : samples)
+    for (const auto& q : half) sample->push_back(q);
   if (sample->size() < 3) return out;
 
   pcl::SACSegmentation<pcl::PointXYZ> sac;
@@ -172,10 +310,22 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   // Inliers in the full frame, then a least-squares refit (twice: the second pass drops the
   // noise tails the RANSAC plane's small tilt let in).
   std::vector<int> inliers;  // indices into usable / world
+  std::vector<int> half_inliers;
   for (int pass = 0; pass < 2; ++pass) {
-    inliers.clear();
-    for (int u = 0; u < n_usable; ++u)
-      if (std::abs(normal.dot(world[u]) + offset) <= params.plane_distance_m) inliers.push_back(u);
+    // Each half of the points (those of each half of the pixels) on its own thread, joined in
+    // order: the single loop's list.
+    inliers.clear(), half_inliers.clear();
+    inTwoHalves([&](int h) {
+      std::vector<int>& into = h == 0 ? inliers : half_inliers;
+      const int base = h == 0 ? 0 : world.split;
+      const std::vector<Vec3>& pts = positions[h];
+      into.resize(pts.size());
+      int* o = into.data();
+      for (int j = 0; j < static_cast<int>(pts.size()); ++j)
+        if (std::abs(normal.dot(pts[j]) + offset) <= params.plane_distance_m) *o++ = base + j;
+      into.resize(static_cast<std::size_t>(o - into.data()));
+    });
+    inliers.insert(inliers.end(), half_inliers.begin(), half_inliers.end());
     if (!fitPlane(world, inliers, &normal, &offset)) return out;
   }
   if (static_cast<int>(inliers.size()) < params.min_table_points) return out;
@@ -185,13 +335,16 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
   out.table.normal = normal;
   out.table.offset_m = offset;
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int u : inliers) lo = lo.cwiseMin(world[u]), hi = hi.cwiseMax(world[u]);
+  out.table_pixels.resize(inliers.size());
+  for (std::size_t j = 0; j < inliers.size(); ++j) {
+    const int u = inliers[j];
+    lo = lo.cwiseMin(world[u]), hi = hi.cwiseMax(world[u]);
+    out.table_pixels[j] = usable[u];
+  }
   const Vec3 mid = 0.5 * (lo + hi);
   out.table.centre_m = mid - (normal.dot(mid) + offset) * normal;
   out.table.extent_x_m = hi.x() - lo.x();
   out.table.extent_y_m = hi.y() - lo.y();
-  out.table_pixels.resize(inliers.size());
-  for (std::size_t j = 0; j < inliers.size(); ++j) out.table_pixels[j] = usable[inliers[j]];
 
   // Object points: above the band, below the ceiling, over the table top.
   std::vector<int> above;  // indices into usable / world
@@ -220,27 +373,18 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
     ++counts[it->second];
     pixel_voxel[a] = it->second;
   }
-  pcl::PointCloud<pcl::PointXYZ>::Ptr centroids(new pcl::PointCloud<pcl::PointXYZ>);
-  centroids->reserve(sums.size());
+  std::vector<Eigen::Vector3f> centroids;
+  centroids.reserve(sums.size());
   for (std::size_t v = 0; v < sums.size(); ++v) {
     const Vec3 c = sums[v] / counts[v];
-    centroids->push_back(pcl::PointXYZ(static_cast<float>(c.x()), static_cast<float>(c.y()),
-                                       static_cast<float>(c.z())));
+    centroids.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()),
+                           static_cast<float>(c.z()));
   }
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-  tree->setInputCloud(centroids);
-  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
-  ec.setClusterTolerance(params.cluster_tolerance_m);
-  ec.setMinClusterSize(1);
-  ec.setMaxClusterSize(std::numeric_limits<int>::max());
-  ec.setSearchMethod(tree);
-  ec.setInputCloud(centroids);
-  std::vector<pcl::PointIndices> voxel_clusters;
-  ec.extract(voxel_clusters);
-
+  const std::vector<std::vector<int>> voxel_clusters =
+      euclideanClusters(centroids, static_cast<float>(params.cluster_tolerance_m));
   std::vector<int> cluster_of_voxel(sums.size(), -1);
   for (std::size_t c = 0; c < voxel_clusters.size(); ++c)
-    for (int v : voxel_clusters[c].indices) cluster_of_voxel[v] = static_cast<int>(c);
+    for (int v : voxel_clusters[c]) cluster_of_voxel[v] = static_cast<int>(c);
   std::vector<std::vector<int>> clusters(voxel_clusters.size());
   for (std::size_t a = 0; a < above.size(); ++a) {
     const int c = cluster_of_voxel[pixel_voxel[a]];

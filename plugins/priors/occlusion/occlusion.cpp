@@ -59,49 +59,64 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
       ++a.n;
     }
 
-  std::vector<std::pair<CellKey, double>> cells;
-  octomap::KeyRay ray;
-  for (const auto& [key, acc] : surface) {
-    const priors::CellState s0 = priors::cellState(tree, key);
-    if (s0.sensed != Sensed::occupied) continue;  // the scan did not keep this cell occupied
-    const Vec3 p = acc.sum / acc.n;
-    Vec3 d = p - origin;
-    if (d.norm() < 1e-9) continue;
-    d.normalize();
-    // Length behind the surface: to the table plane (if the ray descends towards it), capped.
-    double length = max_depth_m_;
-    if (scene.table_found) {
-      const double h = scene.table.height(p), down = -scene.table.normal.dot(d);
-      if (h <= 0) continue;  // the point is on or under the table
-      if (down > 1e-9) length = std::min(length, h / down);
-    }
-    if (!(length > 0)) continue;
-    const Vec3 end = p + length * d;
-    if (!tree.computeRayKeys(priors::toOcto(p), priors::toOcto(end), ray)) continue;
-    ++stats.rays;
-    Vec3 start = p;
-    double p0 = s0.p;
-    for (const auto& k : ray) {
-      if (k == key) continue;
-      const Vec3 c = map.centreOf(k);
-      if (scene.table_found && scene.table.height(c) < 0) break;  // truncated at the table
-      const double x = std::max(0.0, (c - start).dot(d));
-      const priors::CellState s = priors::cellState(tree, k);
-      if (s.sensed == Sensed::occupied &&
-          surface.count(k)) {  // another surface of this frame: restart
-        start = p + (c - p).dot(d) * d;
-        p0 = s.p;
-        continue;
+  // One ray per surface cell; each half of the cells on its own thread, the cells found joined
+  // in the single loop's order.
+  std::vector<const std::pair<const CellKey, Acc>*> sources;
+  sources.reserve(surface.size());
+  for (const auto& entry : surface) sources.push_back(&entry);
+  std::vector<std::pair<CellKey, double>> found[2];
+  std::size_t rays[2] = {0, 0};
+  priors::inTwoHalves([&](int half) {
+    std::vector<std::pair<CellKey, double>>& cells = found[half];
+    octomap::KeyRay ray;
+    CellSearch search(tree);  // a ray's cells share most of their descent from the root
+    for (std::size_t j = sources.size() * half / 2, j1 = sources.size() * (half + 1) / 2; j < j1;
+         ++j) {
+      const auto& [key, acc] = *sources[j];
+      const priors::CellState s0 = priors::cellState(search, key);
+      if (s0.sensed != Sensed::occupied) continue;  // the scan did not keep this cell occupied
+      const Vec3 p = acc.sum / acc.n;
+      Vec3 d = p - origin;
+      if (d.norm() < 1e-9) continue;
+      d.normalize();
+      // Length behind the surface: to the table plane (if the ray descends towards it), capped.
+      double length = max_depth_m_;
+      if (scene.table_found) {
+        const double h = scene.table.height(p), down = -scene.table.normal.dot(d);
+        if (h <= 0) continue;  // the point is on or under the table
+        if (down > 1e-9) length = std::min(length, h / down);
       }
-      if (s.sensed == Sensed::free) {
-        if (x > free_tolerance_m_) break;
-        continue;
+      if (!(length > 0)) continue;
+      const Vec3 end = p + length * d;
+      if (!tree.computeRayKeys(priors::toOcto(p), priors::toOcto(end), ray)) continue;
+      ++rays[half];
+      Vec3 start = p;
+      double p0 = s0.p;
+      for (const auto& k : ray) {
+        if (k == key) continue;
+        const Vec3 c = map.centreOf(k);
+        if (scene.table_found && scene.table.height(c) < 0) break;  // truncated at the table
+        const double x = std::max(0.0, (c - start).dot(d));
+        const priors::CellState s = priors::cellState(search, k);
+        if (s.sensed == Sensed::occupied &&
+            surface.count(k)) {  // another surface of this frame: restart
+          start = p + (c - p).dot(d) * d;
+          p0 = s.p;
+          continue;
+        }
+        if (s.sensed == Sensed::free) {
+          if (x > free_tolerance_m_) break;
+          continue;
+        }
+        const double q = decay(p0, decay_per_m_, x);
+        if (q <= min_p_) break;
+        cells.emplace_back(k, q);
       }
-      const double q = decay(p0, decay_per_m_, x);
-      if (q <= min_p_) break;
-      cells.emplace_back(k, q);
     }
-  }
+  });
+  stats.rays = rays[0] + rays[1];
+  std::vector<std::pair<CellKey, double>>& cells = found[0];
+  cells.insert(cells.end(), found[1].begin(), found[1].end());
   stats.cells_written = cells.empty() ? 0 : map.applyPrior(cells, rule_);
   return stats;
 }

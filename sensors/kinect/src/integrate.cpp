@@ -7,13 +7,23 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <exception>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define PRETOUCH_KINECT_AVX2 1
+#endif
 
 #include "pretouch/core/error.hpp"
 #include "pretouch/kinect/kinect_sensor.hpp"
@@ -31,6 +41,14 @@ double threadCpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// Bits set in v (without a popcnt instruction the builtin is a library call).
+inline std::size_t popcount64(std::uint64_t v) {
+  v = v - ((v >> 1) & 0x5555555555555555ULL);
+  v = (v & 0x3333333333333333ULL) + ((v >> 2) & 0x3333333333333333ULL);
+  v = (v + (v >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
+  return static_cast<std::size_t>((v * 0x0101010101010101ULL) >> 56);
 }
 
 // Spreads 3 bits to positions 0, 3, 6 (Morton interleave, x lowest as in octomap's child index).
@@ -51,6 +69,44 @@ struct KeyBox {
   }
 };
 
+// octomap's coordToKeyChecked and keyToCoord with the same arithmetic (the same
+// keys and bits), inline and with floor done by truncation: without SSE4.1 std::floor is a
+// library call, and there are three per point and six per ray.
+class KeyMath {
+ public:
+  explicit KeyMath(const octomap::OcTree& t)
+      : res_(t.getResolution()), factor_(1.0 / t.getResolution()) {}
+  static constexpr int kMaxVal = 32768;  // octomap's tree_max_val at depth 16
+  /// floor(coordinate / res) + 32768, false outside [0, 65536) (octomap's test).
+  bool key(double coordinate, octomap::key_type* k) const {
+    const double scaled = factor_ * coordinate;
+    if (!(scaled > -1e9 && scaled < 1e9)) return false;  // also NaN
+    int i = static_cast<int>(scaled);
+    i -= scaled < i;  // truncation rounds negative values up
+    i += kMaxVal;
+    if (i < 0 || i >= 2 * kMaxVal) return false;
+    *k = static_cast<octomap::key_type>(i);
+    return true;
+  }
+  bool key(double x, double y, double z, CellKey* k) const {
+    return key(x, &(*k)[0]) && key(y, &(*k)[1]) && key(z, &(*k)[2]);
+  }
+  bool key(const octomap::point3d& p, CellKey* k) const { return key(p(0), p(1), p(2), k); }
+  double coord(int key) const { return (double(key - kMaxVal) + 0.5) * res_; }
+  double factor() const { return factor_; }
+  octomap::point3d coord(const CellKey& k) const {
+    return octomap::point3d(float(coord(k[0])), float(coord(k[1])), float(coord(k[2])));
+  }
+
+ private:
+  double res_, factor_;
+};
+
+}  // namespace
+
+// Types of the buffers that one call leaves to the next (KinectSensor keeps them).
+namespace detail {
+
 // 8 x 8 x 8 cells; bit i of the 512 is the cell whose local Morton code is i.
 struct Block {  // 128 bytes, no padding (DenseAddress writes its words directly)
   std::array<std::uint64_t, 8> free{};
@@ -61,13 +117,21 @@ struct Block {  // 128 bytes, no padding (DenseAddress writes its words directly
 class Marks {
  public:
   /// `dense`: every block exists from the start (block i at index i), so a ray walk can address
-  /// a cell's bit directly (see DenseAddress); otherwise blocks are made on first touch.
-  Marks(const std::array<int, 3>& block_lo, const std::array<int, 3>& blocks_n, bool dense = false)
-      : lo_(block_lo), n_(blocks_n), index_(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1) {
+  /// a cell's bit directly (see DenseAddress); otherwise blocks are made on first touch. Keeps
+  /// the memory of an earlier use.
+  void reset(const std::array<int, 3>& block_lo, const std::array<int, 3>& blocks_n, bool dense) {
+    lo_ = block_lo, n_ = blocks_n;
+    const std::size_t count = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+    index_.resize(count);
     if (dense) {
-      for (std::size_t i = 0; i < index_.size(); ++i) index_[i] = static_cast<int>(i);
-      blocks_.resize(index_.size());
+      for (std::size_t i = 0; i < count; ++i) index_[i] = static_cast<int>(i);
+      blocks_.assign(count, Block{});
+    } else {
+      std::fill(index_.begin(), index_.end(), -1);
+      blocks_.clear();
     }
+    last_ = {-1, -1, -1};
+    last_block_ = -1;
   }
 
   void mark(const CellKey& k, bool occupied) { mark(k[0], k[1], k[2], occupied); }
@@ -96,12 +160,48 @@ class Marks {
   std::vector<Block>& blocks() { return blocks_; }
 
  private:
-  std::array<int, 3> lo_, n_;
+  std::array<int, 3> lo_{}, n_{};
   std::vector<int> index_;
   std::vector<Block> blocks_;
   std::array<int, 3> last_{{-1, -1, -1}};
   int last_block_ = -1;
 };
+
+struct RayEnd {
+  octomap::point3d end;  // cell centre of the endpoint, or the max-range end
+  bool occupied_end = false;
+};
+
+// A block with a cell, by its Morton code.
+struct BlockEntry {
+  std::uint64_t morton;
+  int block;
+  std::array<int, 3> b;  // absolute block coordinates
+};
+
+struct IntegrateScratch {
+  std::mutex mutex;                              // one call at a time uses the kept buffers
+  std::vector<std::vector<RayEnd>> part_ends;    // per thread
+  std::vector<std::vector<std::uint64_t>> seen;  // per thread: the endpoint cache
+  std::vector<std::vector<std::uint64_t>> keys;  // per thread: the points' cells
+  std::vector<RayEnd> ends;
+  std::vector<Marks> marks;                      // per thread
+  std::vector<std::vector<std::uint8_t>> cells;  // per thread: a CellGrid's bytes, all zero
+  std::vector<BlockEntry> order;
+  std::vector<ScanBlock> chunk;
+};
+
+std::shared_ptr<IntegrateScratch> makeIntegrateScratch() {
+  return std::make_shared<IntegrateScratch>();
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::Block;
+using detail::Marks;
+using detail::RayEnd;
 
 // Bit addresses of cells in a dense Marks: block entry * 512 + local Morton index, split into
 // one table per axis so that a walk step on one axis costs one table read (the address is the
@@ -128,9 +228,17 @@ struct DenseAddress {
   }
 };
 
-struct RayEnd {
-  octomap::point3d end;  // cell centre of the endpoint, or the max-range end
-  bool occupied_end = false;
+// One byte per cell over the dense marks' cells (x fastest): a walk step sets a byte with one
+// store at an address that moves by a fixed amount per axis, where a bit in a Block needs a
+// table read and a read-modify-write. The bytes are folded into the blocks after the walks.
+struct CellGrid {
+  std::array<int, 3> key_lo{}, n{};  // cells [key_lo, key_lo + n) per axis
+  std::array<std::ptrdiff_t, 3> stride{};
+  CellGrid(const std::array<int, 3>& block_lo, const std::array<int, 3>& blocks_n) {
+    for (int a = 0; a < 3; ++a) key_lo[a] = block_lo[a] * 8, n[a] = blocks_n[a] * 8;
+    stride = {1, n[0], std::ptrdiff_t(n[0]) * n[1]};
+  }
+  std::size_t cells() const { return std::size_t(n[0]) * n[1] * n[2]; }
 };
 
 // Runs fn(t) on `threads` threads (t = 0 on the caller's), rethrowing the first exception.
@@ -158,7 +266,7 @@ class Walker {
  public:
   Walker(const octomap::OcTree& tree, const octomap::point3d& origin, bool origin_ok,
          const KeyBox& box)
-      : tree_(tree), origin_(origin), origin_ok_(origin_ok), box_(box) {
+      : tree_(tree), km_(tree), origin_(origin), origin_ok_(origin_ok), box_(box) {
     if (origin_ok_) key_origin_ = tree.coordToKey(origin);
     const double res = tree.getResolution();
     for (int i = 0; i < 3; ++i) {
@@ -181,7 +289,7 @@ class Walker {
   /// False if the ray has no cell in the clip box.
   bool begin(const octomap::point3d& end, Start* s) const {
     if (!origin_ok_) return false;
-    if (!tree_.coordToKeyChecked(end, s->key_end)) return false;
+    if (!km_.key(end, &s->key_end)) return false;
     if (key_origin_ == s->key_end) return false;
     octomap::point3d direction = end - origin_;
     const float length = static_cast<float>(direction.norm());
@@ -210,13 +318,13 @@ class Walker {
     if (t0 > 0.0) {
       const double p[3] = {origin_(0) + t0 * direction(0), origin_(1) + t0 * direction(1),
                            origin_(2) + t0 * direction(2)};
-      if (!tree_.coordToKeyChecked(p[0], p[1], p[2], current)) return false;
+      if (!km_.key(p[0], p[1], p[2], &current)) return false;
     }
     for (int i = 0; i < 3; ++i) {
       const float d = direction(i);
       s->step[i] = d > 0.0f ? 1 : (d < 0.0f ? -1 : 0);
       if (s->step[i] != 0) {
-        double border = tree_.keyToCoord(current[i]);
+        double border = km_.coord(current[i]);
         border += static_cast<float>(s->step[i] * res * 0.5);
         s->t_max[i] = (border - origin_(i)) / d;
         s->t_delta[i] = res / std::fabs(d);
@@ -335,14 +443,270 @@ class Walker {
     }
   }
 
+  /// A ray on a CellGrid: the walk's state plus how far it may go without its stop tests.
+  struct GridRay {
+    double t[3], d[3];              // next border crossing per axis, spacing of crossings
+    std::ptrdiff_t delta[3];        // address change of a step per axis
+    std::ptrdiff_t addr = 0;        // current cell
+    std::ptrdiff_t addr_end = -1;   // the end cell, -1 if it is off the grid
+    double limit = 0;               // min(length, clip exit), as walkDense
+    std::ptrdiff_t free_steps = 0;  // steps that cannot meet a stop test
+  };
+  enum class GridStart { none, ready, off_grid };
+
+  /// begin() on a CellGrid; marks the entry cell when ready. A walk ends at the cell of its stop
+  /// point (origin + limit * direction: with the limit at the length that is the end cell), and
+  /// every step moves one axis one cell towards it, so it takes as many steps as the cells
+  /// between the entry cell and that one along the three axes, all but the last marking a cell.
+  /// The walk's sums carry rounding errors some 1e-12 cells, the stop point's up to 1e-5 (the
+  /// end point is a float): only a stop point within 1e-3 cells of a border can end the walk in
+  /// the neighbouring cell instead, one step fewer per such axis. So the walk takes at least the
+  /// distance less the axes near a border, and one step fewer than that need no stop test. It
+  /// stays between its entry and stop cells on every axis (a cell more in rounding), so a walk
+  /// whose two cells are two cells inside the grid stays on it (the workspace grid has a spare
+  /// block on every side of the clip box, so that is every ray there; off_grid is left to
+  /// walkDense's checked steps).
+  GridStart startGrid(const octomap::point3d& end, const CellGrid& g, std::uint8_t* cells,
+                      GridRay* r) const {
+    Start s;
+    if (!begin(end, &s)) return GridStart::none;
+    r->limit = std::min(s.length, s.t1);
+    const double f = r->limit / s.length;
+    const octomap::point3d dir = end - origin_;
+    bool on_grid = true, end_on_grid = true;
+    std::ptrdiff_t distance = 0, addr = 0, addr_end = 0;
+    int near_border = 0;
+    for (int a = 0; a < 3; ++a) {
+      const int i = s.current[a] - g.key_lo[a];
+      const double scaled = km_.factor() * (double(origin_(a)) + f * double(dir(a)));
+      const int floor = static_cast<int>(scaled) - (scaled < static_cast<int>(scaled));
+      const double frac = scaled - floor;
+      near_border += frac < 1e-3 || frac > 1.0 - 1e-3;
+      const int stop = floor + KeyMath::kMaxVal - g.key_lo[a];
+      const int j = s.key_end[a] - g.key_lo[a];
+      on_grid = on_grid && i >= 2 && i + 2 < g.n[a] && stop >= 2 && stop + 2 < g.n[a];
+      end_on_grid = end_on_grid && j >= 0 && j < g.n[a];
+      distance += std::abs(stop - i);
+      addr += i * g.stride[a];
+      addr_end += j * g.stride[a];
+      r->t[a] = s.t_max[a];
+      r->d[a] = s.t_delta[a];
+      r->delta[a] = s.step[a] * g.stride[a];
+    }
+    if (!on_grid) return GridStart::off_grid;
+    r->addr = addr;
+    r->addr_end = end_on_grid ? addr_end : -1;
+    r->free_steps = std::max<std::ptrdiff_t>(0, distance - near_border - 1);
+    cells[addr] = 1;
+    return GridStart::ready;
+  }
+
+  /// The rest of a grid walk with every stop test of computeRayKeys (walkDense's loop on grid
+  /// addresses). Returns the steps walked.
+  static std::size_t finishGrid(const GridRay& r, std::uint8_t* cells) {
+    std::size_t steps = 0;
+    std::ptrdiff_t addr = r.addr;
+    const std::ptrdiff_t ex = r.delta[0], ey = r.delta[1], ez = r.delta[2], addr_end = r.addr_end;
+    double tx = r.t[0], ty = r.t[1], tz = r.t[2];
+    const double dx = r.d[0], dy = r.d[1], dz = r.d[2], limit = r.limit;
+    for (;;) {
+      // Same choice of axis as computeRayKeys, ties included.
+      if (tx < ty) {
+        if (tx < tz)
+          addr += ex, tx += dx;
+        else
+          addr += ez, tz += dz;
+      } else if (ty < tz) {
+        addr += ey, ty += dy;
+      } else {
+        addr += ez, tz += dz;
+      }
+      ++steps;
+      if (addr == addr_end) return steps;
+      const double t_xy = ty < tx ? ty : tx;
+      if ((tz < t_xy ? tz : t_xy) > limit) return steps;
+      cells[addr] = 1;
+    }
+  }
+
+  /// Walks ends[0], ends[stride], ... (count rays) into `cells`; rays off the grid go to
+  /// walkDense's checked walk into `words`. Returns the steps walked.
+  std::size_t walkGrid(const RayEnd* ends, std::size_t count, std::size_t stride, const CellGrid& g,
+                       std::uint8_t* cells, const DenseAddress& da, std::uint64_t* words) const {
+#if defined(PRETOUCH_KINECT_AVX2)
+    if (haveAvx2()) return walkGridAvx2(ends, count, stride, g, cells, da, words);
+#endif
+    std::size_t steps = 0;
+    GridRay r;
+    for (std::size_t i = 0; i < count; ++i) {
+      const octomap::point3d& e = ends[i * stride].end;
+      const GridStart st = startGrid(e, g, cells, &r);
+      if (st == GridStart::ready)
+        steps += finishGrid(r, cells);
+      else if (st == GridStart::off_grid)
+        steps += walkDense(e, da, words);
+    }
+    return steps;
+  }
+
+#if defined(PRETOUCH_KINECT_AVX2)
+  static bool haveAvx2() {
+    static const bool have = __builtin_cpu_supports("avx2");
+    return have;
+  }
+
+  /// One step of four rays at once: the same choice of axis as computeRayKeys (x if tx < ty and
+  /// tx < tz, else y if ty < tz, else z), made with masks instead of branches, the same sums.
+  [[gnu::target("avx2"), gnu::always_inline]] static inline void stepFour(
+      __m256d& tx, __m256d& ty, __m256d& tz, __m256i& addr, const double* d,
+      const std::int64_t* delta, std::int64_t* out) {
+    const __m256d x_lt_y = _mm256_cmp_pd(tx, ty, _CMP_LT_OQ);
+    const __m256d z_first = _mm256_cmp_pd(tz, _mm256_min_pd(tx, ty), _CMP_LE_OQ);
+    const __m256d x_first = _mm256_andnot_pd(z_first, x_lt_y);
+    const __m256d y_first = _mm256_andnot_pd(_mm256_or_pd(z_first, x_lt_y),
+                                             _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+    tx = _mm256_add_pd(tx, _mm256_and_pd(_mm256_load_pd(d), x_first));
+    ty = _mm256_add_pd(ty, _mm256_and_pd(_mm256_load_pd(d + 8), y_first));
+    tz = _mm256_add_pd(tz, _mm256_and_pd(_mm256_load_pd(d + 16), z_first));
+    const __m256i dx = _mm256_load_si256(reinterpret_cast<const __m256i*>(delta));
+    const __m256i dy = _mm256_load_si256(reinterpret_cast<const __m256i*>(delta + 8));
+    const __m256i dz = _mm256_load_si256(reinterpret_cast<const __m256i*>(delta + 16));
+    const __m256i step =
+        _mm256_or_si256(_mm256_or_si256(_mm256_and_si256(dx, _mm256_castpd_si256(x_first)),
+                                        _mm256_and_si256(dy, _mm256_castpd_si256(y_first))),
+                        _mm256_and_si256(dz, _mm256_castpd_si256(z_first)));
+    addr = _mm256_add_epi64(addr, step);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out), addr);
+  }
+
+  /// walkGrid with eight rays in flight: each advances its free steps in the vector lanes (no
+  /// branch on the data: the one-ray walk's axis choice is as unpredictable as the ray's slope),
+  /// then finishes with finishGrid's stop tests, and its lane takes the next ray.
+  [[gnu::target("avx2")]] std::size_t walkGridAvx2(const RayEnd* ends, std::size_t count,
+                                                   std::size_t stride, const CellGrid& g,
+                                                   std::uint8_t* cells, const DenseAddress& da,
+                                                   std::uint64_t* words) const {
+    constexpr int kLanes = 8;  // two groups of four: two independent chains of compare and add
+    alignas(32) double t[3][kLanes], d[3][kLanes];
+    alignas(32) std::int64_t delta[3][kLanes], addr[kLanes], out[kLanes];
+    GridRay lane[kLanes];
+    std::ptrdiff_t left[kLanes];
+    bool live[kLanes];
+    std::size_t next = 0, steps = 0;
+    auto load = [&](int k) {
+      while (next < count) {
+        const octomap::point3d& e = ends[next * stride].end;
+        ++next;
+        const GridStart st = startGrid(e, g, cells, &lane[k]);
+        if (st == GridStart::off_grid) steps += walkDense(e, da, words);
+        if (st != GridStart::ready) continue;
+        for (int a = 0; a < 3; ++a)
+          t[a][k] = lane[k].t[a], d[a][k] = lane[k].d[a], delta[a][k] = lane[k].delta[a];
+        addr[k] = lane[k].addr;
+        left[k] = lane[k].free_steps;
+        return true;
+      }
+      return false;
+    };
+    auto finish = [&](int k) {
+      GridRay& r = lane[k];
+      for (int a = 0; a < 3; ++a) r.t[a] = t[a][k];
+      r.addr = addr[k];
+      steps += finishGrid(r, cells);
+    };
+    int alive = 0;
+    for (int k = 0; k < kLanes; ++k) alive += live[k] = load(k);
+    while (alive == kLanes) {
+      std::ptrdiff_t run = left[0];
+      for (int k = 1; k < kLanes; ++k) run = std::min(run, left[k]);
+      if (run > 0) {
+        __m256d tx0 = _mm256_load_pd(t[0]), ty0 = _mm256_load_pd(t[1]), tz0 = _mm256_load_pd(t[2]);
+        __m256d tx1 = _mm256_load_pd(t[0] + 4), ty1 = _mm256_load_pd(t[1] + 4),
+                tz1 = _mm256_load_pd(t[2] + 4);
+        __m256i a0 = _mm256_load_si256(reinterpret_cast<const __m256i*>(addr));
+        __m256i a1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(addr + 4));
+        for (std::ptrdiff_t r = 0; r < run; ++r) {
+          stepFour(tx0, ty0, tz0, a0, d[0], delta[0], out);
+          stepFour(tx1, ty1, tz1, a1, d[0] + 4, delta[0] + 4, out + 4);
+          for (int k = 0; k < kLanes; ++k) cells[out[k]] = 1;
+        }
+        _mm256_store_pd(t[0], tx0), _mm256_store_pd(t[1], ty0), _mm256_store_pd(t[2], tz0);
+        _mm256_store_pd(t[0] + 4, tx1), _mm256_store_pd(t[1] + 4, ty1);
+        _mm256_store_pd(t[2] + 4, tz1);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(addr), a0);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(addr + 4), a1);
+        steps += std::size_t(run) * kLanes;
+      }
+      for (int k = 0; k < kLanes; ++k) {
+        left[k] -= run;
+        if (left[k] > 0) continue;
+        finish(k);
+        if (!(live[k] = load(k))) --alive;
+      }
+    }
+    for (int k = 0; k < kLanes; ++k)
+      if (live[k]) finish(k);  // free steps still left are walked with the stop tests
+    return steps;
+  }
+#endif
+
  private:
   const octomap::OcTree& tree_;
+  KeyMath km_;
   octomap::point3d origin_;
   bool origin_ok_;
   CellKey key_origin_;
   KeyBox box_;
   double lo_[3], hi_[3];
 };
+
+// Folds a thread's CellGrid into its dense Marks (the grid's cells are the marks' cells) and
+// clears the grid. Along each row of the grid (x, at one y and z), eight bytes are one block's
+// row of cells, and each half of those one row of a 4 x 4 x 4 word of the block.
+void foldCells(const CellGrid& g, std::uint8_t* grid, Marks& m) {
+  // The Morton bits of x = 0..3 within a word (x0 -> bit 0, x1 -> bit 3) of a row's four cells.
+  static const auto row_bits = [] {
+    std::array<std::uint64_t, 16> r{};
+    for (unsigned n = 0; n < 16; ++n)
+      for (unsigned x = 0; x < 4; ++x)
+        if ((n >> x) & 1u) r[n] |= std::uint64_t(1) << ((x & 1u) | ((x & 2u) << 2));
+    return r;
+  }();
+  const int row_blocks = g.n[0] / 8;
+  for (int z = 0; z < g.n[2]; ++z)
+    for (int y = 0; y < g.n[1]; ++y) {
+      std::uint8_t* row = grid + g.stride[1] * y + g.stride[2] * z;
+      // The row's place within its blocks' words (y and z's low two bits) and the word.
+      const int ly = y & 7, lz = z & 7;
+      const unsigned shift = ((ly & 1) << 1) | ((ly & 2) << 3) | ((lz & 1) << 2) | ((lz & 2) << 4);
+      const unsigned w = ((ly >> 2) & 1) << 1 | ((lz >> 2) & 1) << 2;
+      Block* blocks = m.blocks().data() + m.entry(0, y >> 3, z >> 3);
+      auto fold = [&](int bx, unsigned cells) {  // bit x set: cell x of block bx's row
+        std::uint64_t* free = blocks[bx].free.data();
+        free[w] |= row_bits[cells & 15u] << shift;
+        free[w | 1u] |= row_bits[cells >> 4] << shift;
+      };
+      int bx = 0;
+#if defined(__SSE2__)
+      // Sixteen cells (two blocks) at a time: each byte 0 or 1, shifted to its top bit.
+      for (; bx + 2 <= row_blocks; bx += 2) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + bx * 8));
+        const unsigned cells = static_cast<unsigned>(_mm_movemask_epi8(_mm_slli_epi16(v, 7)));
+        if (!cells) continue;
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(row + bx * 8), _mm_setzero_si128());
+        if (cells & 0xffu) fold(bx, cells & 0xffu);
+        if (cells >> 8) fold(bx + 1, cells >> 8);
+      }
+#endif
+      for (; bx < row_blocks; ++bx) {
+        unsigned cells = 0;
+        for (int x = 0; x < 8; ++x) cells |= unsigned(row[bx * 8 + x]) << x;
+        if (!cells) continue;
+        std::memset(row + bx * 8, 0, 8);
+        fold(bx, cells);
+      }
+    }
+}
 
 bool isEmptyBox(const Box& b) {
   return b.min_m == b.max_m;
@@ -358,7 +722,7 @@ octomap::point3d sensorOriginWorld(const DepthFrame& frame) {
 
 namespace {
 // The one place a camera point becomes a world point, shared by worldPoints() and integrate().
-inline bool toWorld(const Pose& T, const Vec3f& pc, octomap::point3d* out) {
+[[gnu::always_inline]] inline bool toWorld(const Pose& T, const Vec3f& pc, octomap::point3d* out) {
   if (!pc.allFinite() || !(pc.z() > 0.0f)) return false;
   // T * pc with the operations of Eigen's Transform * vector in the same order (the same bits),
   // inline: Eigen's out-of-line call was a third of the endpoint pass.
@@ -370,6 +734,42 @@ inline bool toWorld(const Pose& T, const Vec3f& pc, octomap::point3d* out) {
   *out = octomap::point3d(static_cast<float>(w.x()), static_cast<float>(w.y()),
                           static_cast<float>(w.z()));
   return std::isfinite((*out)(0)) && std::isfinite((*out)(1)) && std::isfinite((*out)(2));
+}
+
+// The cells of the points toWorld() accepts whose keys are in range (KeyMath::key), packed
+// x | y << 16 | z << 32, in point order; returns the end of `out`. The same values as toWorld
+// and KeyMath one point at a time, computed for every point and kept or not without a branch.
+const std::uint64_t* pointCells(const Pose& T, const Vec3f* pts, std::size_t count,
+                                const KeyMath& km, std::uint64_t* out) {
+  const Eigen::Matrix4d& m = T.matrix();
+  const double m00 = m(0, 0), m01 = m(0, 1), m02 = m(0, 2), m03 = m(0, 3);
+  const double m10 = m(1, 0), m11 = m(1, 1), m12 = m(1, 2), m13 = m(1, 3);
+  const double m20 = m(2, 0), m21 = m(2, 1), m22 = m(2, 2), m23 = m(2, 3);
+  const double factor = km.factor();
+  constexpr float kMax = std::numeric_limits<float>::max();
+  for (std::size_t i = 0; i < count; ++i) {
+    const Vec3f& pc = pts[i];
+    const double x = pc.x(), y = pc.y(), z = pc.z();
+    const float wx = static_cast<float>(((m00 * x + m01 * y) + m02 * z) + m03);
+    const float wy = static_cast<float>(((m10 * x + m11 * y) + m12 * z) + m13);
+    const float wz = static_cast<float>(((m20 * x + m21 * y) + m22 * z) + m23);
+    const double sx = factor * wx, sy = factor * wy, sz = factor * wz;
+    // Finite with z > 0 (every comparison with NaN is false), the world point finite and its
+    // scaled coordinates where KeyMath::key takes them.
+    bool ok = (pc.z() > 0.0f) & (std::fabs(pc.x()) <= kMax) & (std::fabs(pc.y()) <= kMax) &
+              (pc.z() <= kMax);
+    ok &= (sx > -1e9) & (sx < 1e9) & (sy > -1e9) & (sy < 1e9) & (sz > -1e9) & (sz < 1e9);
+    const double cx = ok ? sx : 0.0, cy = ok ? sy : 0.0, cz = ok ? sz : 0.0;
+    int ix = static_cast<int>(cx), iy = static_cast<int>(cy), iz = static_cast<int>(cz);
+    ix -= cx < ix, iy -= cy < iy, iz -= cz < iz;  // floor
+    ix += KeyMath::kMaxVal, iy += KeyMath::kMaxVal, iz += KeyMath::kMaxVal;
+    ok &= (unsigned(ix) < 2u * KeyMath::kMaxVal) & (unsigned(iy) < 2u * KeyMath::kMaxVal) &
+          (unsigned(iz) < 2u * KeyMath::kMaxVal);
+    *out = std::uint64_t(unsigned(ix)) | (std::uint64_t(unsigned(iy)) << 16) |
+           (std::uint64_t(unsigned(iz)) << 32);
+    out += ok;
+  }
+  return out;
 }
 }  // namespace
 
@@ -404,12 +804,24 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
   const octomap::point3d origin = sensorOriginWorld(frame);
   CellKey key_origin;
   const bool origin_ok = tree.coordToKeyChecked(origin, key_origin);
+  const KeyMath km(tree);
+
+  // Buffers that outlive the call: fresh pages cost about 10 us each on this kind of virtual
+  // machine (a 4 MB cell grid would cost 10 ms a frame), and a large allocation makes malloc
+  // sort all small free chunks first (those of a map freed just before: milliseconds). A
+  // concurrent call uses its own.
+  std::unique_lock<std::mutex> lock(scratch_->mutex, std::try_to_lock);
+  detail::IntegrateScratch own;
+  detail::IntegrateScratch& scratch = lock.owns_lock() ? *scratch_ : own;
+  scratch.part_ends.resize(std::max<std::size_t>(scratch.part_ends.size(), threads));
+  scratch.seen.resize(std::max<std::size_t>(scratch.seen.size(), threads));
+  scratch.keys.resize(std::max<std::size_t>(scratch.keys.size(), threads));
 
   // ---- pass 1: endpoints to cell centres, roughly unique (a lossy cache per thread: a
   // repeated endpoint only costs a repeated ray, never a different result) ----
   struct Part {
-    std::vector<RayEnd> ends;
-    std::size_t used = 0;
+    const RayEnd* ends = nullptr;
+    std::size_t count = 0;
     std::array<int, 3> lo{{1 << 30, 1 << 30, 1 << 30}}, hi{{-1, -1, -1}};
   };
   std::vector<Part> parts(threads);
@@ -419,21 +831,35 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
     const double c0 = threadCpu_s();
     Part& part = parts[t];
     const std::size_t begin = n * t / threads, end = n * (t + 1) / threads;
+    // Written through a plain pointer into room for every pixel (kept from call to call):
+    // push_back's size and capacity stay in memory through the loop.
+    std::vector<RayEnd>& buffer = scratch.part_ends[t];
+    if (buffer.size() < end - begin) buffer.resize(end - begin);
+    RayEnd* out = buffer.data();
     constexpr std::size_t kCache = 1 << 14;
-    std::vector<std::uint64_t> cache(kCache, ~std::uint64_t(0));
-    part.ends.reserve((end - begin) / 4);
-    octomap::point3d p;
-    for (std::size_t i = begin; i < end; ++i) {
-      if (!toWorld(frame.world_T_camera, frame.points_camera[i], &p)) continue;
-      CellKey k;
-      if (!tree.coordToKeyChecked(p, k)) continue;
-      const std::uint64_t packed =
-          std::uint64_t(k[0]) | (std::uint64_t(k[1]) << 16) | (std::uint64_t(k[2]) << 32);
+    std::vector<std::uint64_t>& cache = scratch.seen[t];
+    cache.assign(kCache, ~std::uint64_t(0));
+    // The usable points' cells first, without a branch per point (which point is usable, and
+    // whether its cell is a repeat, cannot be predicted); then the repeats are dropped.
+    std::vector<std::uint64_t>& keys = scratch.keys[t];
+    if (keys.size() < end - begin) keys.resize(end - begin);
+    const std::uint64_t* keys_end =
+        pointCells(frame.world_T_camera, &frame.points_camera[begin], end - begin, km, keys.data());
+    // The previous pixel's cell: it was just looked up, so the cache holds it; neighbouring
+    // pixels often share a cell, and this test is cheaper than the cache's.
+    std::uint64_t last = ~std::uint64_t(0);
+    for (const std::uint64_t* kp = keys.data(); kp < keys_end; ++kp) {
+      const std::uint64_t packed = *kp;
+      const CellKey k(static_cast<octomap::key_type>(packed & 0xffffu),
+                      static_cast<octomap::key_type>((packed >> 16) & 0xffffu),
+                      static_cast<octomap::key_type>(packed >> 32));
+      if (packed == last) continue;
+      last = packed;
       std::uint64_t& slot = cache[(packed * 0x9e3779b97f4a7c15ULL) >> 50];
       if (slot == packed) continue;
       slot = packed;
       RayEnd r;
-      const octomap::point3d centre = tree.keyToCoord(k);
+      const octomap::point3d centre = km.coord(k);
       if (maxrange < 0.0 || (centre - origin).norm() <= maxrange) {
         r.end = centre;
         r.occupied_end = true;
@@ -441,25 +867,23 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
         const octomap::point3d direction = (centre - origin).normalized();
         r.end = origin + direction * static_cast<float>(maxrange);
       }
-      part.ends.push_back(r);
+      *out++ = r;
       if (!crop) {
         CellKey ke;
-        if (tree.coordToKeyChecked(r.end, ke))
+        if (km.key(r.end, &ke))
           for (int a = 0; a < 3; ++a)
             part.lo[a] = std::min<int>(part.lo[a], ke[a]),
             part.hi[a] = std::max<int>(part.hi[a], ke[a]);
       }
     }
+    part.ends = buffer.data();
+    part.count = static_cast<std::size_t>(out - buffer.data());
     cpu[t] += threadCpu_s() - c0;
   });
   if (timings) timings->endpoints_cpu_max_s = *std::max_element(cpu.begin(), cpu.end());
-  std::vector<RayEnd> ends;
-  {
-    std::size_t total = 0;
-    for (auto& p : parts) total += p.ends.size();
-    ends.reserve(total);
-    for (auto& p : parts) ends.insert(ends.end(), p.ends.begin(), p.ends.end());
-  }
+  std::vector<RayEnd>& ends = scratch.ends;
+  ends.clear();
+  for (auto& p : parts) ends.insert(ends.end(), p.ends, p.ends + p.count);
 
   // ---- the key box ----
   KeyBox box;
@@ -515,9 +939,18 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
   // ---- pass 2: ray walks, marks per thread ----
   if (dense)
     for (int a = 0; a < 3; ++a) block_lo[a] -= 1, blocks_n[a] += 2;
-  std::vector<Marks> marks;
-  marks.reserve(threads);
-  for (int t = 0; t < threads; ++t) marks.emplace_back(block_lo, blocks_n, dense);
+  std::vector<Marks>& marks = scratch.marks;
+  marks.resize(std::max<std::size_t>(marks.size(), threads));
+  for (int t = 0; t < threads; ++t) marks[t].reset(block_lo, blocks_n, dense);
+  std::unique_ptr<CellGrid> grid;
+  if (dense) {
+    grid = std::make_unique<CellGrid>(block_lo, blocks_n);
+    auto& cells = scratch.cells;
+    cells.resize(std::max<std::size_t>(cells.size(), threads));
+    // Zero on creation; folding the cells into the blocks clears them again.
+    for (int t = 0; t < threads; ++t)
+      if (cells[t].size() != grid->cells()) cells[t].assign(grid->cells(), 0);
+  }
   std::vector<std::size_t> used(threads, 0), steps(threads, 0);
   const Walker walker(tree, origin, origin_ok, box);
   std::unique_ptr<DenseAddress> address;
@@ -525,22 +958,29 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
   parallel(threads, [&](int t) {
     const double c0 = threadCpu_s();
     Marks& m = marks[t];
-    std::uint64_t* words = dense ? reinterpret_cast<std::uint64_t*>(m.blocks().data()) : nullptr;
+    if (dense) {
+      const std::size_t count =
+          ends.size() > std::size_t(t) ? (ends.size() - t + threads - 1) / threads : 0;
+      steps[t] += walker.walkGrid(ends.data() + t, count, threads, *grid, scratch.cells[t].data(),
+                                  *address, reinterpret_cast<std::uint64_t*>(m.blocks().data()));
+    }
     for (std::size_t i = t; i < ends.size(); i += threads) {
       const RayEnd& r = ends[i];
-      if (dense)
-        steps[t] += walker.walkDense(r.end, *address, words);
-      else
+      if (!dense)
         steps[t] += walker.walk(
             r.end, [&m](int x, int y, int z)
                        __attribute__((always_inline)) { m.mark(x, y, z, false); });
       if (r.occupied_end) {
         CellKey k;
-        if (tree.coordToKeyChecked(r.end, k) && box.contains(k)) {
+        if (km.key(r.end, &k) && box.contains(k)) {
           m.mark(k, true);
           ++used[t];
         }
       }
+    }
+    if (dense) {
+      // Fold the thread's cells into its blocks while they are still in its caches.
+      foldCells(*grid, scratch.cells[t].data(), m);
     }
     cpu[t] += threadCpu_s() - c0;
   });
@@ -558,42 +998,7 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
   if (timings) timings->keys_s = std::chrono::duration<double>(t_keys - t_start).count();
 
   const double merge_cpu0 = threadCpu_s();
-  // ---- merge: OR the threads' blocks into the first, then emit in Morton order ----
-  Marks& into = marks[0];
-  for (int t = 1; t < threads; ++t) {
-    auto& idx = marks[t].index();
-    auto& blocks = marks[t].blocks();
-    for (std::size_t e = 0; e < idx.size(); ++e) {
-      if (idx[e] < 0) continue;
-      int& dst = into.index()[e];
-      if (dst < 0) {
-        dst = static_cast<int>(into.blocks().size());
-        into.blocks().push_back(blocks[idx[e]]);
-        continue;
-      }
-      Block& d = into.blocks()[dst];
-      const Block& s = blocks[idx[e]];
-      for (int w = 0; w < 8; ++w) d.free[w] |= s.free[w], d.occupied[w] |= s.occupied[w];
-    }
-  }
-  struct Entry {
-    std::uint64_t morton;
-    int block;
-    std::array<int, 3> b;
-  };
-  std::vector<Entry> order;
-  order.reserve(into.blocks().size());
-  for (int bz = 0; bz < blocks_n[2]; ++bz)
-    for (int by = 0; by < blocks_n[1]; ++by)
-      for (int bx = 0; bx < blocks_n[0]; ++bx) {
-        const int b = into.index()[into.entry(bx, by, bz)];
-        if (b < 0) continue;
-        const std::array<int, 3> abs{bx + block_lo[0], by + block_lo[1], bz + block_lo[2]};
-        order.push_back(
-            {spread13(abs[0]) | (spread13(abs[1]) << 1) | (spread13(abs[2]) << 2), b, abs});
-      }
-  std::sort(order.begin(), order.end(),
-            [](const Entry& a, const Entry& b) { return a.morton < b.morton; });
+  // ---- merge: the threads' marks (and cells) into the first's blocks, masked to the key box ----
   static const auto local = [] {
     std::array<std::array<std::uint8_t, 3>, 512> l{};
     for (unsigned x = 0; x < 8; ++x)
@@ -605,8 +1010,6 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
         }
     return l;
   }();
-  // Cells outside the key box (spare blocks, the outer part of edge blocks) are masked off
-  // first, so every block's count is exact and the threads emit straight into their slices.
   // axis_masks[a][lo][hi]: the cells of a block whose local coordinate on axis a is in [lo, hi].
   static const auto axis_masks = [] {
     std::array<std::array<std::array<std::array<std::uint64_t, 8>, 8>, 8>, 3> m{};
@@ -618,13 +1021,13 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
               m[a][lo][hi][c >> 6] |= std::uint64_t(1) << (c & 63u);
     return m;
   }();
-  for (const Entry& e : order) {
-    Block& blk = into.blocks()[e.block];
+  // Cells outside the key box (spare blocks, the outer part of edge blocks) are masked off.
+  auto maskToBox = [&](Block& blk, const std::array<int, 3>& abs) {
     int lo[3], hi[3];
     bool inside = true;
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max(box.lo[a] - e.b[a] * 8, 0);
-      hi[a] = std::min(box.hi[a] - e.b[a] * 8, 7);
+      lo[a] = std::max(box.lo[a] - abs[a] * 8, 0);
+      hi[a] = std::min(box.hi[a] - abs[a] * 8, 7);
       inside = inside && lo[a] <= hi[a];
     }
     for (unsigned w = 0; w < 8; ++w) {
@@ -634,48 +1037,87 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
                                         : 0;
       blk.free[w] &= keep, blk.occupied[w] &= keep;
     }
+  };
+  Marks& into = marks[0];
+  if (dense) {
+    // Every block exists in every thread's marks at the same index.
+    for (std::size_t e = 0; e < into.blocks().size(); ++e) {
+      Block& d = into.blocks()[e];
+      for (int u = 1; u < threads; ++u) {
+        const Block& s = marks[u].blocks()[e];
+        for (int w = 0; w < 8; ++w) d.free[w] |= s.free[w], d.occupied[w] |= s.occupied[w];
+      }
+    }
+  } else {
+    for (int t = 1; t < threads; ++t) {
+      auto& idx = marks[t].index();
+      auto& blocks = marks[t].blocks();
+      for (std::size_t e = 0; e < idx.size(); ++e) {
+        if (idx[e] < 0) continue;
+        int& dst = into.index()[e];
+        if (dst < 0) {
+          dst = static_cast<int>(into.blocks().size());
+          into.blocks().push_back(blocks[idx[e]]);
+          continue;
+        }
+        Block& d = into.blocks()[dst];
+        const Block& s = blocks[idx[e]];
+        for (int w = 0; w < 8; ++w) d.free[w] |= s.free[w], d.occupied[w] |= s.occupied[w];
+      }
+    }
   }
+  // Blocks with a cell, in Morton order.
+  using Entry = detail::BlockEntry;
+  std::vector<Entry>& order = scratch.order;
+  order.clear();
+  for (int bz = 0; bz < blocks_n[2]; ++bz)
+    for (int by = 0; by < blocks_n[1]; ++by)
+      for (int bx = 0; bx < blocks_n[0]; ++bx) {
+        const int b = into.index()[into.entry(bx, by, bz)];
+        if (b < 0) continue;
+        const std::array<int, 3> abs{bx + block_lo[0], by + block_lo[1], bz + block_lo[2]};
+        Block& blk = into.blocks()[b];
+        maskToBox(blk, abs);
+        std::uint64_t any = 0;
+        for (int w = 0; w < 8; ++w) any |= blk.free[w] | blk.occupied[w];
+        if (!any) continue;
+        order.push_back(
+            {spread13(abs[0]) | (spread13(abs[1]) << 1) | (spread13(abs[2]) << 2), b, abs});
+      }
+  std::sort(order.begin(), order.end(),
+            [](const Entry& a, const Entry& b) { return a.morton < b.morton; });
 
-  // ---- emit and apply in chunks ----
-  // A small reused buffer instead of one list of every cell: fresh pages are expensive (about
-  // 10 us each on this kind of virtual machine), and a first frame pays for every one. Chunks
-  // end only where a 32 x 32 x 32-cell group (64 blocks in Morton order) begins, so no block of
-  // free cells that applyScanCells writes as one node of up to that size is split.
-  constexpr std::size_t kChunkCells = std::size_t(1) << 16;
-  std::vector<ScanCell> chunk;
-  chunk.reserve(kChunkCells + 64 * 512);
+  // ---- apply in chunks of blocks ----
+  // A reused buffer; chunks end only where a 64 x 64 x 64-cell group (512 blocks in Morton
+  // order) begins, so no group of free cells up to that size that applyScanBlocks writes as one
+  // node is split.
+  constexpr std::size_t kChunkBlocks = 4096;
+  std::vector<ScanBlock>& chunk = scratch.chunk;
+  chunk.clear();
   double apply_s = 0.0, apply_cpu_s = 0.0;
   auto flush = [&] {
     if (chunk.empty()) return;
     const auto a0 = Clock::now();
     const double c0 = threadCpu_s();
-    stats.cells_updated += map.applyScanCells(chunk);
+    stats.cells_updated += map.applyScanBlocks(chunk);
     apply_s += secondsSince(a0);
     apply_cpu_s += threadCpu_s() - c0;
     chunk.clear();
   };
   for (const Entry& e : order) {
-    if ((e.morton & 63u) == 0 && chunk.size() >= kChunkCells) flush();
+    if ((e.morton & 511u) == 0 && chunk.size() >= kChunkBlocks) flush();
     const Block& blk = into.blocks()[e.block];
+    ScanBlock sb;
+    sb.origin = CellKey(static_cast<octomap::key_type>(e.b[0] * 8),
+                        static_cast<octomap::key_type>(e.b[1] * 8),
+                        static_cast<octomap::key_type>(e.b[2] * 8));
     for (unsigned w = 0; w < 8; ++w) {
-      const std::uint64_t occ = blk.occupied[w];
-      std::uint64_t any = blk.free[w] | occ;
-      while (any) {
-        const unsigned bit = static_cast<unsigned>(__builtin_ctzll(any));
-        any &= any - 1;
-        const auto& l = local[w * 64 + bit];
-        ScanCell c;
-        c.key = CellKey(static_cast<octomap::key_type>(e.b[0] * 8 + l[0]),
-                        static_cast<octomap::key_type>(e.b[1] * 8 + l[1]),
-                        static_cast<octomap::key_type>(e.b[2] * 8 + l[2]));
-        c.occupied = (occ >> bit) & 1u;
-        if (c.occupied)
-          ++stats.occupied_cells;
-        else
-          ++stats.free_cells;
-        chunk.push_back(c);
-      }
+      sb.occupied[w] = blk.occupied[w];
+      sb.free[w] = blk.free[w] & ~blk.occupied[w];  // occupied wins
+      stats.occupied_cells += popcount64(sb.occupied[w]);
+      stats.free_cells += popcount64(sb.free[w]);
     }
+    chunk.push_back(sb);
   }
   flush();
   if (timings) {

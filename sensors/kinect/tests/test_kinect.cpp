@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 
 #include "pretouch/core/error.hpp"
@@ -421,4 +422,139 @@ TEST(OccupancyMapBulk, WholeFreeBlocksAreWrittenAsOneNodeWithTheSameCellValues) 
          ++it, ++jt)
       ASSERT_FLOAT_EQ(it->getLogOdds(), jt->getLogOdds());
   }
+}
+
+namespace {
+// Cells as the blocks of applyScanBlocks, in Morton order of the blocks.
+std::vector<ScanBlock> toBlocks(const CellKeySet& free, const CellKeySet& occupied) {
+  auto spread = [](unsigned v, unsigned bits) {
+    std::uint64_t out = 0;
+    for (unsigned b = 0; b < bits; ++b) out |= std::uint64_t((v >> b) & 1u) << (3 * b);
+    return out;
+  };
+  std::map<std::uint64_t, ScanBlock> blocks;
+  auto add = [&](const CellKey& k, bool occ) {
+    const std::uint64_t code =
+        spread(k[0] >> 3, 13) | (spread(k[1] >> 3, 13) << 1) | (spread(k[2] >> 3, 13) << 2);
+    ScanBlock& b = blocks[code];
+    b.origin = CellKey(k[0] & ~7u, k[1] & ~7u, k[2] & ~7u);
+    const unsigned m = static_cast<unsigned>(spread(k[0] & 7u, 3) | (spread(k[1] & 7u, 3) << 1) |
+                                             (spread(k[2] & 7u, 3) << 2));
+    (occ ? b.occupied : b.free)[m >> 6] |= std::uint64_t(1) << (m & 63u);
+  };
+  for (const auto& k : free) add(k, false);
+  for (const auto& k : occupied) add(k, true);
+  std::vector<ScanBlock> out;
+  for (const auto& [code, b] : blocks) out.push_back(b);
+  return out;
+}
+void expectInnerNodesAreChildMaxima(const OccupancyMap& m) {
+  octomap::OcTree copy(*m.tree());
+  copy.updateInnerOccupancy();
+  for (auto it = m.tree()->begin_tree(), jt = copy.begin_tree(); it != m.tree()->end_tree();
+       ++it, ++jt)
+    ASSERT_FLOAT_EQ(it->getLogOdds(), jt->getLogOdds());
+}
+}  // namespace
+
+TEST(OccupancyMapBulk, ApplyScanBlocksEqualsApplyScan) {
+  // Random cells on a tree that already holds a pruned block (exercises node expansion); a cell
+  // in both sets is a hit.
+  OccupancyMap a, b;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> coord(32768 - 40, 32768 + 40);
+  CellKeySet pre;
+  for (unsigned x = 32768; x < 32776; ++x)
+    for (unsigned y = 32768; y < 32776; ++y)
+      for (unsigned z = 32768; z < 32776; ++z) pre.insert(CellKey(x, y, z));
+  for (OccupancyMap* m : {&a, &b}) {
+    m->applyScan({}, pre);
+    std::const_pointer_cast<octomap::OcTree>(m->tree())->prune();
+  }
+  CellKeySet free, occupied;
+  for (int i = 0; i < 20000; ++i) free.insert(CellKey(coord(rng), coord(rng), coord(rng)));
+  for (int i = 0; i < 3000; ++i) occupied.insert(CellKey(coord(rng), coord(rng), coord(rng)));
+  free.insert(CellKey(32770, 32770, 32770));  // inside the pruned block
+  occupied.insert(*free.begin());
+  EXPECT_EQ(a.applyScan(free, occupied), b.applyScanBlocks(toBlocks(free, occupied)));
+  for (const auto& k : free) ASSERT_FLOAT_EQ(a.probability(k), b.probability(k));
+  for (const auto& k : occupied) ASSERT_FLOAT_EQ(a.probability(k), b.probability(k));
+  EXPECT_EQ(a.knownCells(), b.knownCells());
+  expectInnerNodesAreChildMaxima(b);
+  EXPECT_EQ(b.applyScanBlocks({}), 0u);
+}
+
+TEST(OccupancyMapBulk, ApplyScanBlocksWritesWholeGroupsOfMissesAsOneNode) {
+  // A dense region of misses, with and without a few hits, over a tree that holds a pruned
+  // occupied block, a lone finer cell and an older free block; blocks in Morton order and
+  // reversed, on an empty map and on one that already holds the same scan.
+  for (bool hits : {false, true})
+    for (bool reversed : {false, true}) {
+      OccupancyMap a, b;
+      CellKeySet pre_occupied, pre_free;
+      for (unsigned x = 32768; x < 32776; ++x)
+        for (unsigned y = 32768; y < 32776; ++y)
+          for (unsigned z = 32768; z < 32776; ++z) pre_occupied.insert(CellKey(x, y, z));
+      pre_occupied.insert(CellKey(32790, 32781, 32777));  // a lone leaf inside a later group
+      for (unsigned x = 32800; x < 32804; ++x)
+        for (unsigned y = 32768; y < 32772; ++y)
+          for (unsigned z = 32768; z < 32772; ++z) pre_free.insert(CellKey(x, y, z));
+      for (OccupancyMap* m : {&a, &b}) {
+        m->applyScan(pre_free, pre_occupied);
+        std::const_pointer_cast<octomap::OcTree>(m->tree())->prune();
+      }
+      CellKeySet free, occupied;
+      for (unsigned x = 32764; x < 32836; ++x)
+        for (unsigned y = 32764; y < 32800; ++y)
+          for (unsigned z = 32764; z < 32800; ++z) {
+            const bool occ = hits && (x * 7 + y * 3 + z) % 97 == 0;
+            (occ ? occupied : free).insert(CellKey(x, y, z));
+          }
+      std::vector<ScanBlock> blocks = toBlocks(free, occupied);
+      if (reversed) std::reverse(blocks.begin(), blocks.end());
+      for (int frame = 0; frame < 2; ++frame) {
+        EXPECT_EQ(a.applyScan(free, occupied), b.applyScanBlocks(blocks));
+        for (const auto& k : free) ASSERT_FLOAT_EQ(a.probability(k), b.probability(k));
+        for (const auto& k : occupied) ASSERT_FLOAT_EQ(a.probability(k), b.probability(k));
+        for (const auto& k : pre_occupied) ASSERT_FLOAT_EQ(a.probability(k), b.probability(k));
+        EXPECT_EQ(a.knownCells(), b.knownCells());
+        expectInnerNodesAreChildMaxima(b);
+        if (!reversed) {
+          EXPECT_LT(b.tree()->getNumLeafNodes(), (free.size() + occupied.size()) / 4);
+        }
+      }
+    }
+}
+
+TEST(KinectIntegrate, WorkspaceWalkEqualsTheWholeScanWalkInTheWorkspace) {
+  // The workspace's vectorised walk against the one-cell-at-a-time walk of an uncropped scan,
+  // cell by cell, with rays cut at max range inside the box (ends off the cell centres) and a
+  // frame whose points are shuffled (no order between neighbouring rays).
+  KinectOptions o = smallCamera();
+  o.integration_max_range_m = 1.1;
+  const KinectSensor s(o);
+  DepthFrame f = s.render(integrationScene(), benchCameraPose(), 5);
+  std::mt19937 rng(7);
+  std::shuffle(f.points_camera.begin(), f.points_camera.end(), rng);
+  const Box ws = benchWorkspace();
+  OccupancyMap cropped, whole;
+  const ScanStats st = s.integrate(f, ws, cropped);
+  s.integrate(f, Box{}, whole);
+  EXPECT_GT(st.free_cells, 10000u);
+  const auto& a = *cropped.tree();
+  const auto& b = *whole.tree();
+  const auto lo = a.coordToKey(ws.min_m.x(), ws.min_m.y(), ws.min_m.z());
+  const auto hi = a.coordToKey(ws.max_m.x(), ws.max_m.y(), ws.max_m.z());
+  std::size_t known = 0;
+  for (unsigned x = lo[0]; x <= hi[0]; ++x)
+    for (unsigned y = lo[1]; y <= hi[1]; ++y)
+      for (unsigned z = lo[2]; z <= hi[2]; ++z) {
+        const octomap::OcTreeKey k(x, y, z);
+        const auto *m = a.search(k), *n = b.search(k);
+        ASSERT_EQ(m != nullptr, n != nullptr) << x << " " << y << " " << z;
+        if (!m) continue;
+        ASSERT_EQ(m->getLogOdds(), n->getLogOdds()) << x << " " << y << " " << z;
+        ++known;
+      }
+  EXPECT_GT(known, 10000u);
 }

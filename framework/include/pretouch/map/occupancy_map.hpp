@@ -1,6 +1,9 @@
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <unordered_set>
@@ -49,6 +52,14 @@ struct ScanCell {
   bool occupied = false;
 };
 
+/// 8 x 8 x 8 cells of a bulk scan update. `origin` is the block's lowest key (each coordinate a
+/// multiple of 8); bit i of the 512 bits of `free` and `occupied` is the cell whose Morton index
+/// within the block is i (x lowest: the bits of x, y and z interleaved as x0 y0 z0 x1 y1 ...).
+struct ScanBlock {
+  CellKey origin;
+  std::array<std::uint64_t, 8> free{}, occupied{};
+};
+
 /// The probabilistic occupancy grid of the scene over `octomap::OcTree`. Cells nobody has written
 /// are unknown (p = 0.5). Not thread-safe for writes; const methods may run concurrently while
 /// nobody writes. Move-only (the tree can be large).
@@ -85,6 +96,14 @@ class PRETOUCH_API OccupancyMap {
   /// one node (the form octomap's pruning gives eight equal children): the same value for every
   /// cell, far fewer nodes to allocate. Returns the number of cells updated.
   std::size_t applyScanCells(const std::vector<ScanCell>& cells);
+  /// The same update as applyScanCells for cells given as blocks: every cell whose `occupied`
+  /// bit is set gets a hit, every other cell whose `free` bit is set a miss. Each block must
+  /// appear at most once. Any order is correct; blocks in Morton order of their origins are
+  /// fastest. A complete aligned group of 2^b x 2^b x 2^b misses (within a block, or whole
+  /// blocks of misses one after the other in Morton order) where the tree holds nothing finer
+  /// than one node for the group is written as that node, as in applyScanCells. Returns the
+  /// number of cells updated.
+  std::size_t applyScanBlocks(const std::vector<ScanBlock>& blocks);
   /// One update with an explicit inverse-model probability per cell (pretouch sensors): each
   /// key's log-odds moves by logit(p), clamped. Keys repeated in the list are applied once, with
   /// the probability furthest from 0.5.
@@ -118,6 +137,49 @@ class PRETOUCH_API OccupancyMap {
  private:
   OccupancyMapParams params_;
   std::shared_ptr<octomap::OcTree> tree_;
+};
+
+/// octomap's `search(key)` (the cell's node, or the pruned node that covers it, or nullptr where
+/// nothing covers it) for many keys: each search starts from the deepest node it shares with the
+/// previous one, so keys along a ray or in Morton order cost a step or two instead of sixteen.
+/// Nodes may be added to the tree between searches, never removed.
+class CellSearch {
+ public:
+  explicit CellSearch(const octomap::OcTree& tree) : tree_(tree) {}
+
+  const octomap::OcTreeNode* find(const CellKey& key) {
+    const octomap::OcTreeNode* root = tree_.getRoot();
+    if (root == nullptr) return nullptr;
+    unsigned d = 0;
+    if (root == path_[0]) {
+      const unsigned diff =
+          static_cast<unsigned>((key[0] ^ prev_[0]) | (key[1] ^ prev_[1]) | (key[2] ^ prev_[2])) &
+          0xffffu;
+      d = diff == 0 ? kDepth : static_cast<unsigned>(__builtin_clz(diff)) - 16u;
+      d = std::min(d, valid_);
+    }
+    path_[0] = root;
+    prev_ = key;
+    for (; d < kDepth; ++d) {
+      const unsigned bit = kDepth - 1 - d;
+      const unsigned pos =
+          ((key[0] >> bit) & 1u) | (((key[1] >> bit) & 1u) << 1) | (((key[2] >> bit) & 1u) << 2);
+      if (!tree_.nodeChildExists(path_[d], pos)) {
+        valid_ = d;
+        return tree_.nodeHasChildren(path_[d]) ? nullptr : path_[d];
+      }
+      path_[d + 1] = tree_.getNodeChild(path_[d], pos);
+    }
+    valid_ = kDepth;
+    return path_[kDepth];
+  }
+
+ private:
+  static constexpr unsigned kDepth = 16;
+  const octomap::OcTree& tree_;
+  std::array<const octomap::OcTreeNode*, kDepth + 1> path_{};
+  unsigned valid_ = 0;  // path_[0..valid_] lead to prev_
+  CellKey prev_;
 };
 
 /// Writes a probabilistic cloud as an ASCII PCD (fields x y z intensity, intensity = p), which

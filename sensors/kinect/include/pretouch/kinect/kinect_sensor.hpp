@@ -1,5 +1,7 @@
 #pragma once
 
+#include <memory>
+
 #include <octomap/Pointcloud.h>
 
 #include "pretouch/plugin/depth_sensor.hpp"
@@ -22,7 +24,7 @@ struct KinectOptions {
 /// Where the inverse model's time went, for benchmarks.
 struct IntegrateTimings {
   double keys_s = 0.0;          ///< Endpoints, ray walks and per-thread cell marks.
-  double merge_s = 0.0;         ///< Merging the threads' marks into one ordered cell list.
+  double merge_s = 0.0;         ///< Merging the threads' marks into one ordered block list.
   double apply_s = 0.0;         ///< Writing the cells into the map.
   double keys_cpu_s = 0.0;      ///< CPU time of the key phase, summed over threads.
   double keys_cpu_max_s = 0.0;  ///< ... of its busiest thread (the wall time on an idle machine).
@@ -32,6 +34,11 @@ struct IntegrateTimings {
   std::size_t rays = 0;   ///< Rays cast (endpoint cells after the per-thread dedupe).
   std::size_t steps = 0;  ///< Voxel-walk steps inside the clip box, all rays.
 };
+
+namespace detail {
+struct IntegrateScratch;  // buffers one integrate call leaves to the next
+std::shared_ptr<IntegrateScratch> makeIntegrateScratch();
+}  // namespace detail
 
 /// The Kinect v1 as a DepthSensor.
 ///
@@ -69,6 +76,9 @@ class KinectSensor final : public DepthSensor {
 
  private:
   KinectOptions options_;
+  // integrate()'s large buffers, kept between calls (guarded inside; a concurrent call makes its
+  // own), so that a frame does not pay for fresh pages. Copies share them.
+  std::shared_ptr<detail::IntegrateScratch> scratch_ = detail::makeIntegrateScratch();
 };
 
 /// The points the inverse model uses, in the world frame and in octomap's float type, in pixel

@@ -3,7 +3,9 @@
 // Helpers both shape priors use: the combination rule parameter and reads of what the sensor
 // left in the map.
 
+#include <exception>
 #include <string>
+#include <thread>
 
 #include "pretouch/config/params.hpp"
 #include "pretouch/core/depth_frame.hpp"
@@ -30,21 +32,57 @@ struct CellState {
   Sensed sensed = Sensed::unknown;
   double p = 0.5;
 };
-inline CellState cellState(const octomap::OcTree& tree, const CellKey& key) {
-  const octomap::OcTreeNode* n = tree.search(key);
+inline CellState cellState(const octomap::OcTreeNode* n) {
   if (!n) return {};
   const double p = n->getOccupancy();
   return {p > 0.5 ? Sensed::occupied : (p < 0.5 ? Sensed::free : Sensed::unknown), p};
 }
+inline CellState cellState(const octomap::OcTree& tree, const CellKey& key) {
+  return cellState(tree.search(key));
+}
+/// The same through a CellSearch (cheaper for neighbouring keys, as along a ray).
+inline CellState cellState(CellSearch& search, const CellKey& key) {
+  return cellState(search.find(key));
+}
 
 /// World position of pixel `i`, or false when it has no usable return (non-finite, behind the
 /// camera, or an index outside the frame).
-inline bool pixelWorld(const DepthFrame& frame, long i, Vec3* out) {
+[[gnu::always_inline]] inline bool pixelWorld(const DepthFrame& frame, long i, Vec3* out) {
   if (i < 0 || i >= static_cast<long>(frame.points_camera.size())) return false;
   const Vec3f& p = frame.points_camera[static_cast<std::size_t>(i)];
   if (!p.allFinite() || p.z() <= 0.0f) return false;
-  *out = frame.world_T_camera * p.cast<double>();
+  // world_T_camera * p with the operations of Eigen's Transform * vector in the same order (the
+  // same bits), inline: the out-of-line call cost more than the rest of a prior's pixel loop.
+  const Eigen::Matrix4d& m = frame.world_T_camera.matrix();
+  const double x = p.x(), y = p.y(), z = p.z();
+  *out = Vec3(((m(0, 0) * x + m(0, 1) * y) + m(0, 2) * z) + m(0, 3),
+              ((m(1, 0) * x + m(1, 1) * y) + m(1, 2) * z) + m(1, 3),
+              ((m(2, 0) * x + m(2, 1) * y) + m(2, 2) * z) + m(2, 3));
   return out->allFinite();
+}
+
+/// fn(0) on a second thread and fn(1) on the caller's, both finished on return; the first
+/// exception is rethrown. For the priors' independent loops: this is a 2-core machine, and a
+/// loop split in two halves whose outputs are joined in order gives the single loop's result.
+template <class Fn>
+void inTwoHalves(Fn&& fn) {
+  std::exception_ptr error;
+  std::thread first([&] {
+    try {
+      fn(0);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  std::exception_ptr own;
+  try {
+    fn(1);
+  } catch (...) {
+    own = std::current_exception();
+  }
+  first.join();
+  if (error) std::rethrow_exception(error);
+  if (own) std::rethrow_exception(own);
 }
 
 inline octomap::point3d toOcto(const Vec3& v) {
