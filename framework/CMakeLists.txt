@@ -9,6 +9,9 @@ add_library(pretouch SHARED
   src/plugin/plugin_registry.cpp
   src/engine/engine.cpp
   src/engine/trial.cpp
+  src/engine/trial_record.cpp
+  src/experiment/experiment.cpp
+  src/experiment/results_store.cpp
   src/perception/tabletop.cpp
 )
 add_library(pretouch::framework ALIAS pretouch)
@@ -18,9 +21,10 @@ target_include_directories(pretouch PUBLIC
 target_compile_definitions(pretouch PUBLIC
   BOOST_DLL_USE_STD_FS
   PRETOUCH_FRAMEWORK_VERSION="${PROJECT_VERSION}")
+find_package(SQLite3 REQUIRED)
 target_link_libraries(pretouch
   PUBLIC Eigen3::Eigen pretouch_octomap Boost::headers ${CMAKE_DL_LIBS}
-  PRIVATE yaml-cpp Threads::Threads)
+  PRIVATE yaml-cpp Threads::Threads SQLite::SQLite3)
 
 # PCL only inside libpretouch (tabletop segmentation, PCD I/O): no public header includes it.
 # Its config drags VTK, Qt and OpenNI into every target otherwise.

@@ -17,3 +17,12 @@ add_test(NAME docs.config_reference_is_current
   COMMAND ${CMAKE_COMMAND} -E env PRETOUCH=$<TARGET_FILE:pretouch_cli> REF=${PROJECT_SOURCE_DIR}/docs/config-reference.md
           bash -c "\"$PRETOUCH\" plugins --markdown 2>/dev/null | diff -u \"$REF\" - && echo 'config reference is current'")
 set_tests_properties(docs.config_reference_is_current PROPERTIES LABELS "integration")
+
+# `pretouch bench` end to end: the command run as a user would, the database read back.
+add_executable(test_bench test_bench.cpp)
+target_link_libraries(test_bench PRIVATE pretouch::framework GTest::gtest_main)
+target_compile_definitions(test_bench PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              PRETOUCH_TEST_PLUGIN_DIR="${PRETOUCH_TEST_PLUGIN_DIR}"
+                                              PRETOUCH_CLI="$<TARGET_FILE:pretouch_cli>")
+add_dependencies(test_bench pretouch_test_plugins pretouch_cli)
+gtest_discover_tests(test_bench DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration")

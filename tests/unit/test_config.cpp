@@ -161,18 +161,12 @@ TEST(Config, EveryProblemIsCollected) {
   EXPECT_EQ(problems(f).size(), 4u);  // unknown planner, unknown key 'nam', missing name, range
 }
 
-TEST(Config, ExperimentVariantsAreValidatedEach) {
+TEST(Config, AnExperimentSectionPointsToExperimentFiles) {
   TempDir t;
-  t.file("scene.yaml", "table: {}\n");
-  const auto f =
-      t.file("c.yaml",
-             "experiment:\n  name: cmp\n  scenes: [scene.yaml]\n  trials_per_scene: 2\n"
-             "  variants:\n    - name: a\n      overrides:\n        loop: {max_probes: 2}\n"
-             "    - name: b\n      overrides:\n        loop: {max_probs: 2}\n");
+  const auto f = t.file("c.yaml", "experiment:\n  name: cmp\n");
   const std::string msg = only(problems(f));
-  EXPECT_NE(msg.find("loop.max_probs: in variant 'b': unknown key; did you mean 'max_probes'?"),
-            std::string::npos)
-      << msg;
+  EXPECT_NE(msg.find("experiment: experiments are files of their own"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("pretouch bench"), std::string::npos) << msg;
 }
 
 TEST(Config, ClosestMatch) {

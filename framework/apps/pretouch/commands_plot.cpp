@@ -3,8 +3,6 @@
 // no dependency): one panel per iteration with a front view (world y-z, as the robot looks along
 // +x, so +y is on the left) and a top view (world x-y, +x up) of the probabilistic cloud at one
 // scale, the candidate's contacts and closing axis, and the probes.
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -17,9 +15,9 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "pretouch/engine/trial_record.hpp"
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 namespace pretouch::cli {
 namespace {
@@ -34,185 +32,20 @@ struct CloudPoint {
   double p = 0.0;  ///< Occupancy probability.
 };
 
-struct ProbeRecord {
-  std::string finger;
-  Vec3 start_m = Vec3::Zero();
-  Vec3 direction = Vec3::UnitZ();
-  double travel_m = 0.0, travelled_m = 0.0;
-  bool skipped = false, detected = false, disturbed = false;
-  Vec3 detection_m = Vec3::Zero();
-};
-
-struct IterationRecord {
-  int index = 0;
-  int candidates = 0, rejected = 0;
-  bool has_candidate = false;
-  std::string family;
-  double score = 0.0, opening_m = 0.0, s_left = 0.0, s_right = 0.0;
-  std::array<Vec3, 2> contacts_m{Vec3::Zero(), Vec3::Zero()};
-  Pose grasp = Pose::Identity(), pregrasp = Pose::Identity();
-  std::vector<ProbeRecord> probes;
+/// One iteration as drawn: its record (the framework's trial record) and its cloud, read from
+/// the iter_NN_cloud.pcd beside trial.json and perhaps subsampled.
+struct Panel {
+  IterationRecord rec;
   std::vector<CloudPoint> cloud;
   std::size_t cloud_cells = 0;  ///< Before subsampling.
 };
 
-struct TrialRecord {
-  std::string outcome, reason;
-  std::uint64_t seed = 0;
-  std::vector<IterationRecord> iterations;
+struct Picture {
+  TrialResult trial;
+  std::vector<Panel> panels;
 };
 
 // ---- reading ------------------------------------------------------------------------------
-
-class JsonReader {
- public:
-  explicit JsonReader(std::string file) : file_(std::move(file)) {}
-
-  const json& field(const json& obj, const char* key, const std::string& where) const {
-    if (!obj.is_object()) fail(where, "is not an object");
-    const auto it = obj.find(key);
-    if (it == obj.end()) fail(where + "." + key, "is missing");
-    return *it;
-  }
-  double number(const json& obj, const char* key, const std::string& where) const {
-    const json& v = field(obj, key, where);
-    if (!v.is_number()) fail(where + "." + key, "is not a number");
-    return v.get<double>();
-  }
-  bool boolean(const json& obj, const char* key, const std::string& where) const {
-    const json& v = field(obj, key, where);
-    if (!v.is_boolean()) fail(where + "." + key, "is not true/false");
-    return v.get<bool>();
-  }
-  std::string text(const json& obj, const char* key, const std::string& where) const {
-    const json& v = field(obj, key, where);
-    if (!v.is_string()) fail(where + "." + key, "is not a string");
-    return v.get<std::string>();
-  }
-  Vec3 vec3(const json& v, const std::string& where) const {
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
-        !v[2].is_number())
-      fail(where, "is not [x, y, z] in metres");
-    const Vec3 out(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-    if (!out.allFinite()) fail(where, "is not finite");
-    return out;
-  }
-  Vec3 vec3(const json& obj, const char* key, const std::string& where) const {
-    return vec3(field(obj, key, where), where + "." + key);
-  }
-  Pose pose(const json& obj, const char* key, const std::string& where) const {
-    const json& p = field(obj, key, where);
-    const std::string w = where + "." + key;
-    Pose out = Pose::Identity();
-    out.translation() = vec3(p, "position_m", w);
-    const json& q = field(p, "orientation_xyzw", w);
-    if (!q.is_array() || q.size() != 4 ||
-        !std::all_of(q.begin(), q.end(), [](const json& e) { return e.is_number(); }))
-      fail(w + ".orientation_xyzw", "is not [x, y, z, w]");
-    Eigen::Quaterniond r(q[3].get<double>(), q[0].get<double>(), q[1].get<double>(),
-                         q[2].get<double>());
-    if (!(r.norm() > 1e-9) || !r.coeffs().allFinite())
-      fail(w + ".orientation_xyzw", "is not a rotation (zero or non-finite)");
-    out.linear() = r.normalized().toRotationMatrix();
-    return out;
-  }
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw BadInput(file_ + ": " + where + " " + what +
-                   "; is this a trial.json written by `pretouch run CONFIG --record DIR`?");
-  }
-
- private:
-  std::string file_;
-};
-
-TrialRecord readTrialJson(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in)
-    throw BadInput(path.string() +
-                   ": cannot read the trial record; record a trial with `pretouch run CONFIG "
-                   "--record " +
-                   path.parent_path().string() + "` first");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::exception& e) {
-    throw BadInput(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
-  const JsonReader r(path.string());
-  TrialRecord t;
-  t.outcome = r.text(j, "outcome", "trial");
-  t.reason = j.contains("reason") && j["reason"].is_string() ? j["reason"].get<std::string>() : "";
-  const json& seed = r.field(j, "seed", "trial");
-  if (!seed.is_number_unsigned()) r.fail("trial.seed", "is not a non-negative integer");
-  t.seed = seed.get<std::uint64_t>();
-  const json& its = r.field(j, "iterations", "trial");
-  if (!its.is_array()) r.fail("trial.iterations", "is not a list");
-  for (std::size_t i = 0; i < its.size(); ++i) {
-    const json& ji = its[i];
-    const std::string w = "iterations[" + std::to_string(i) + "]";
-    IterationRecord it;
-    const double index = r.number(ji, "index", w);
-    if (!(index >= 0 && index <= 9999) || index != std::floor(index))
-      r.fail(w + ".index", "is not an iteration number (0-9999)");
-    it.index = static_cast<int>(index);
-    // Counts for the subtitle only: tolerate their absence; the rejected candidates may be a
-    // list of reasons or a count.
-    auto count = [&](const char* key) {
-      if (!ji.contains(key)) return 0;
-      const json& v = ji[key];
-      if (v.is_array()) return static_cast<int>(std::min<std::size_t>(v.size(), 1'000'000));
-      if (v.is_number()) return static_cast<int>(std::clamp(v.get<double>(), 0.0, 1e6));
-      return 0;
-    };
-    it.candidates = count("candidates");
-    it.rejected = count("rejected");
-    if (ji.is_object() && ji.contains("candidate")) {
-      const json& c = ji["candidate"];
-      const std::string wc = w + ".candidate";
-      it.has_candidate = true;
-      it.family = r.text(c, "family", wc);
-      it.score = r.number(c, "score", wc);
-      it.opening_m = r.number(c, "opening_m", wc);
-      it.grasp = r.pose(c, "grasp", wc);
-      it.pregrasp = r.pose(c, "pregrasp", wc);
-      const json& cs = r.field(c, "contacts_m", wc);
-      if (!cs.is_array() || cs.size() != 2) r.fail(wc + ".contacts_m", "is not two points");
-      it.contacts_m[0] = r.vec3(cs[0], wc + ".contacts_m[0]");
-      it.contacts_m[1] = r.vec3(cs[1], wc + ".contacts_m[1]");
-      const json& st = r.field(ji, "stability", w);
-      it.s_left = r.number(st, "left", w + ".stability");
-      it.s_right = r.number(st, "right", w + ".stability");
-    }
-    const json& ps = r.field(ji, "probes", w);
-    if (!ps.is_array()) r.fail(w + ".probes", "is not a list");
-    for (std::size_t k = 0; k < ps.size(); ++k) {
-      const json& jp = ps[k];
-      const std::string wp = w + ".probes[" + std::to_string(k) + "]";
-      ProbeRecord p;
-      p.finger = r.text(jp, "finger", wp);
-      const Pose start = r.pose(jp, "start", wp);
-      p.start_m = start.translation();
-      // The sensor's z axis is its line of travel (trial.json does not store the direction).
-      p.direction = start.linear().col(2);
-      p.travel_m = r.number(jp, "travel_m", wp);
-      p.travelled_m = r.number(jp, "travelled_m", wp);
-      // The reason a probe was not run ("" if it ran); older records: true/false.
-      const json& sk = r.field(jp, "skipped", wp);
-      if (sk.is_string())
-        p.skipped = !sk.get<std::string>().empty();
-      else if (sk.is_boolean())
-        p.skipped = sk.get<bool>();
-      else
-        r.fail(wp + ".skipped", "is neither a reason nor true/false");
-      p.detected = r.boolean(jp, "detected", wp);
-      p.disturbed = r.boolean(jp, "disturbed", wp);
-      p.detection_m = r.vec3(jp, "detection_m", wp);
-      it.probes.push_back(p);
-    }
-    t.iterations.push_back(std::move(it));
-  }
-  return t;
-}
 
 /// Reads a PCD with fields x y z and an occupancy field (`intensity`, as savePcd writes; `p`
 /// also accepted), DATA ascii.
@@ -433,45 +266,49 @@ void drawCross(Svg& s, double x, double y, double r, const std::string& colour,
       << "\" stroke-width=\"2\"/>\n";
 }
 
-void drawOverlay(Svg& s, const View& v, const IterationRecord& it, const std::string& clip) {
+void drawOverlay(Svg& s, const View& v, const Panel& it, const std::string& clip) {
   s.o << "<g clip-path=\"url(#" << clip << ")\">\n";
-  if (it.has_candidate) {
+  if (it.rec.has_candidate) {
     // Approach: pregrasp -> grasp tool origin.
-    const Vec3 a = it.pregrasp.translation(), b = it.grasp.translation();
+    const Vec3 a = it.rec.candidate.world_T_pregrasp.translation(),
+               b = it.rec.candidate.world_T_tool.translation();
     s.line(
         v.px(a), v.py(a), v.px(b), v.py(b),
         "class=\"approach\" stroke=\"#999\" stroke-width=\"1.2\" marker-end=\"url(#head-grey)\"");
     // Closing axis through the contacts' midpoint, as long as the opening.
-    const Vec3 axis = it.grasp.linear() * GripperModel::closingDirection(Finger::left);
-    const Vec3 mid = 0.5 * (it.contacts_m[0] + it.contacts_m[1]);
-    const Vec3 e0 = mid - 0.5 * it.opening_m * axis, e1 = mid + 0.5 * it.opening_m * axis;
+    const Vec3 axis =
+        it.rec.candidate.world_T_tool.linear() * GripperModel::closingDirection(Finger::left);
+    const Vec3 mid =
+        0.5 * (it.rec.candidate.contacts_world[0] + it.rec.candidate.contacts_world[1]);
+    const Vec3 e0 = mid - 0.5 * it.rec.candidate.opening_m * axis,
+               e1 = mid + 0.5 * it.rec.candidate.opening_m * axis;
     s.line(v.px(e0), v.py(e0), v.px(e1), v.py(e1),
            "class=\"closing-axis\" stroke=\"#c0392b\" stroke-width=\"1.5\" "
            "stroke-dasharray=\"5 3\"");
     for (int f = 0; f < 2; ++f) {
-      const Vec3& c = it.contacts_m[f];
+      const Vec3& c = it.rec.candidate.contacts_world[f];
       s.o << "<circle class=\"contact\" cx=\"" << num(v.px(c)) << "\" cy=\"" << num(v.py(c))
           << "\" r=\"5\" fill=\"#fff\" fill-opacity=\"0.6\" stroke=\"#c0392b\" "
              "stroke-width=\"2\"/>\n";
       s.text(v.px(c) + 7, v.py(c) - 5, f == 0 ? "L" : "R", "fill=\"#c0392b\" font-weight=\"bold\"");
     }
   }
-  for (const auto& p : it.probes) {
-    const Vec3 a = p.start_m;
-    if (p.skipped) {
-      const Vec3 b = a + p.travel_m * p.direction;
+  for (const auto& p : it.rec.probes) {
+    const Vec3 a = p.motion.world_T_sensor_start.translation();
+    if (!p.skipped.empty()) {
+      const Vec3 b = a + p.motion.travel_m * p.motion.direction;
       s.line(v.px(a), v.py(a), v.px(b), v.py(b),
              "class=\"probe skipped\" stroke=\"#999\" stroke-width=\"1.5\" "
              "stroke-dasharray=\"2 2\" marker-end=\"url(#head-grey)\"");
       continue;
     }
-    const Vec3 b = a + std::max(p.travelled_m, 1e-4) * p.direction;
+    const Vec3 b = a + std::max(p.result.travelled_m, 1e-4) * p.motion.direction;
     s.line(v.px(a), v.py(a), v.px(b), v.py(b),
            "class=\"probe\" stroke=\"#1f4e99\" stroke-width=\"2\" marker-end=\"url(#head-blue)\"");
-    if (p.disturbed) {
+    if (p.result.disturbed) {
       drawCross(s, v.px(b), v.py(b), 6, "#e01010", "touched");
-    } else if (p.detected) {
-      const Vec3& d = p.detection_m;
+    } else if (p.result.detected) {
+      const Vec3& d = p.result.detection_point_m;
       s.o << "<circle class=\"detection\" cx=\"" << num(v.px(d)) << "\" cy=\"" << num(v.py(d))
           << "\" r=\"4.5\" fill=\"#ff8c00\" stroke=\"#000\" stroke-width=\"1\"/>\n";
     } else {
@@ -492,10 +329,11 @@ std::string shorten(const std::string& s, std::size_t n) {
   return s.substr(0, cut) + " ...";
 }
 
-std::string iterationTitle(const IterationRecord& it) {
-  std::string t = "iteration " + std::to_string(it.index) + ": ";
-  if (it.has_candidate)
-    t += it.family + ", s_left " + num(it.s_left, 2) + ", s_right " + num(it.s_right, 2);
+std::string iterationTitle(const Panel& it) {
+  std::string t = "iteration " + std::to_string(it.rec.index) + ": ";
+  if (it.rec.has_candidate)
+    t += it.rec.candidate.family + ", s_left " + num(it.rec.stability.finger[0].s, 2) +
+         ", s_right " + num(it.rec.stability.finger[1].s, 2);
   else
     t += "no candidate";
   return t;
@@ -504,7 +342,7 @@ std::string iterationTitle(const IterationRecord& it) {
 /// The shown world box: the bulk of the clouds (stray cells far from the object would shrink
 /// the object to a few pixels, so the outer 1 % on each axis may fall outside and is clipped),
 /// the contacts and the probes, padded.
-Box plotBounds(const TrialRecord& t) {
+Box plotBounds(const Picture& t) {
   Box b{Vec3::Constant(1e9), Vec3::Constant(-1e9)};
   auto grow = [&](const Vec3& p) {
     if (!(p.cwiseAbs().maxCoeff() < 100.0)) return;  // not a place on a table
@@ -512,7 +350,7 @@ Box plotBounds(const TrialRecord& t) {
     b.max_m = b.max_m.cwiseMax(p);
   };
   std::array<std::vector<double>, 3> axes;
-  for (const auto& it : t.iterations)
+  for (const auto& it : t.panels)
     for (const auto& c : it.cloud)
       for (int i = 0; i < 3; ++i) axes[i].push_back(c.p_m[i]);
   if (!axes[0].empty()) {
@@ -528,12 +366,13 @@ Box plotBounds(const TrialRecord& t) {
     grow(lo);
     grow(hi);
   }
-  for (const auto& it : t.iterations) {
-    if (it.has_candidate)
-      for (const auto& c : it.contacts_m) grow(c);
-    for (const auto& p : it.probes) {
-      grow(p.start_m);
-      grow(p.start_m + (p.skipped ? p.travel_m : p.travelled_m) * p.direction);
+  for (const auto& it : t.panels) {
+    if (it.rec.has_candidate)
+      for (const auto& c : it.rec.candidate.contacts_world) grow(c);
+    for (const auto& p : it.rec.probes) {
+      grow(p.motion.world_T_sensor_start.translation());
+      grow(p.motion.world_T_sensor_start.translation() +
+           (!p.skipped.empty() ? p.motion.travel_m : p.result.travelled_m) * p.motion.direction);
     }
   }
   if (!(b.min_m.x() <= b.max_m.x())) b = Box{Vec3(0.5, -0.15, 0.75), Vec3(0.9, 0.15, 1.0)};
@@ -551,9 +390,9 @@ Box plotBounds(const TrialRecord& t) {
 
 /// The cell size, from the smallest gap between distinct x coordinates (cloud points are cell
 /// centres); 5 mm if it cannot be told.
-double cellSize_m(const TrialRecord& t) {
+double cellSize_m(const Picture& t) {
   std::vector<double> xs;
-  for (const auto& it : t.iterations)
+  for (const auto& it : t.panels)
     for (const auto& c : it.cloud) xs.push_back(c.p_m.x());
   std::sort(xs.begin(), xs.end());
   double best = 1e9;
@@ -562,7 +401,7 @@ double cellSize_m(const TrialRecord& t) {
   return best < 0.05 ? best : 0.005;
 }
 
-std::string renderSvg(const TrialRecord& t) {
+std::string renderSvg(const Picture& t) {
   const Box b = plotBounds(t);
   const double span_y = b.max_m.y() - b.min_m.y(), span_z = b.max_m.z() - b.min_m.z(),
                span_x = b.max_m.x() - b.min_m.x();
@@ -574,7 +413,7 @@ std::string renderSvg(const TrialRecord& t) {
   const double left = 62, gap = 80, title_h = 56, bottom = 44;
   const double panel_w = std::max(left + view_w + gap + view_w + 20, 500.0);
   const double panel_h = title_h + view_h + bottom;
-  const int n = static_cast<int>(t.iterations.size());
+  const int n = static_cast<int>(t.panels.size());
   const int cols = std::clamp(n, 1, 3);
   const int rows = std::max(1, (n + cols - 1) / cols);
   const double header_h = 92;
@@ -586,7 +425,8 @@ std::string renderSvg(const TrialRecord& t) {
       << "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" << num(width, 0)
       << "\" height=\"" << num(height, 0) << "\" viewBox=\"0 0 " << num(width, 0) << " "
       << num(height, 0) << "\" font-family=\"sans-serif\" font-size=\"11\">\n"
-      << "<title>pretouch trial, seed " << t.seed << ": " << esc(t.outcome) << "</title>\n"
+      << "<title>pretouch trial, seed " << t.trial.seed << ": " << esc(toString(t.trial.outcome))
+      << "</title>\n"
       << "<defs>\n";
   for (const auto& [id, colour] : std::vector<std::pair<std::string, std::string>>{
            {"head-blue", "#1f4e99"}, {"head-grey", "#999"}})
@@ -612,8 +452,9 @@ std::string renderSvg(const TrialRecord& t) {
 
   // Header: what the trial was, the colour bar and the legend.
   s.text(10, 20,
-         "pretouch trial, seed " + std::to_string(t.seed) + ": " + t.outcome +
-             (t.reason.empty() ? "" : " (" + shorten(t.reason, 90) + ")"),
+         "pretouch trial, seed " + std::to_string(t.trial.seed) + ": " +
+             std::string(toString(t.trial.outcome)) +
+             (t.trial.reason.empty() ? "" : " (" + shorten(t.trial.reason, 90) + ")"),
          "font-size=\"14\" font-weight=\"bold\"");
   s.text(10, 38,
          "Probabilistic cloud after each iteration, one scale for all views; front: seen from "
@@ -662,24 +503,27 @@ std::string renderSvg(const TrialRecord& t) {
   s.text(lx + 9, ly2 + 4, "touched the object");
 
   for (int i = 0; i < n; ++i) {
-    const IterationRecord& it = t.iterations[static_cast<std::size_t>(i)];
+    const Panel& it = t.panels[static_cast<std::size_t>(i)];
     const View& front = views[static_cast<std::size_t>(i)][0];
     const View& top = views[static_cast<std::size_t>(i)][1];
     const double px0 = 10 + (i % cols) * panel_w, py0 = header_h + (i / cols) * panel_h;
-    s.o << "<g class=\"panel\" id=\"iteration-" << it.index << "\">\n";
+    s.o << "<g class=\"panel\" id=\"iteration-" << it.rec.index << "\">\n";
     s.o << "<rect x=\"" << num(px0) << "\" y=\"" << num(py0) << "\" width=\"" << num(panel_w - 10)
         << "\" height=\"" << num(panel_h - 8) << "\" fill=\"none\" stroke=\"#ddd\"/>\n";
     s.text(px0 + 8, py0 + 16,
-           iterationTitle(it) + (i == n - 1 ? "; outcome: " + t.outcome : std::string()),
+           iterationTitle(it) + (i == n - 1 ? "; outcome: " + std::string(toString(t.trial.outcome))
+                                            : std::string()),
            "font-weight=\"bold\"");
     std::string sub;
-    if (it.has_candidate)
-      sub = "score " + num(it.score, 2) + ", opening " + num(it.opening_m * 1000, 0) + " mm, ";
+    if (it.rec.has_candidate)
+      sub = "score " + num(it.rec.candidate.score, 2) + ", opening " +
+            num(it.rec.candidate.opening_m * 1000, 0) + " mm, ";
     else
-      sub = std::to_string(it.rejected) + " of " + std::to_string(it.candidates) +
+      sub = std::to_string(it.rec.rejected.size()) + " of " + std::to_string(it.rec.candidates) +
             " candidates rejected, ";
-    sub += std::to_string(it.probes.size()) + " probe" + (it.probes.size() == 1 ? "" : "s") + "; " +
-           std::to_string(it.cloud_cells) + " cells";
+    sub += std::to_string(it.rec.probes.size()) + " probe" +
+           (it.rec.probes.size() == 1 ? "" : "s") + "; " + std::to_string(it.cloud_cells) +
+           " cells";
     if (it.cloud.size() < it.cloud_cells) sub += " (" + std::to_string(it.cloud.size()) + " drawn)";
     const auto outside = std::count_if(it.cloud.begin(), it.cloud.end(),
                                        [&](const CloudPoint& c) { return !inside(b, c.p_m); });
@@ -719,16 +563,28 @@ void plot(const Options& o) {
     throw BadInput(o.dir +
                    ": no such directory; record a trial first with `pretouch run CONFIG --record " +
                    o.dir + "`");
-  TrialRecord t = readTrialJson(dir / "trial.json");
-  const int n = static_cast<int>(t.iterations.size());
+  Picture t;
+  const fs::path record = dir / "trial.json";
+  if (!fs::exists(record))
+    throw BadInput(record.string() +
+                   ": cannot read the trial record; record a trial with `pretouch run CONFIG "
+                   "--record " +
+                   o.dir + "` first");
+  try {
+    t.trial = readTrialJson(record.string());
+  } catch (const Error& e) {
+    throw BadInput(e.what());
+  }
+  for (const auto& it : t.trial.iterations) t.panels.push_back(Panel{it, {}, 0});
+  const int n = static_cast<int>(t.panels.size());
   const int per_view =
       o.max_points > 0 ? o.max_points : std::clamp(8000 / std::max(1, n), 400, 3000);
-  for (auto& it : t.iterations) {
-    it.cloud = readCloudPcd(dir / iterFile(it.index));
+  for (auto& it : t.panels) {
+    it.cloud = readCloudPcd(dir / iterFile(it.rec.index));
     it.cloud_cells = it.cloud.size();
     if (static_cast<int>(it.cloud.size()) > per_view) {
       // A fixed-seed sample, so the same record gives the same picture.
-      std::mt19937 rng(static_cast<unsigned>(it.index));
+      std::mt19937 rng(static_cast<unsigned>(it.rec.index));
       std::vector<CloudPoint> kept;
       std::sample(it.cloud.begin(), it.cloud.end(), std::back_inserter(kept),
                   static_cast<std::size_t>(per_view), rng);
@@ -747,6 +603,12 @@ void plot(const Options& o) {
 }
 
 }  // namespace
+
+void plotTrialDir(const std::string& dir) {
+  Options o;
+  o.dir = dir;
+  plot(o);
+}
 
 void addPlotCommand(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand(

@@ -27,10 +27,6 @@ void addValidateCommand(CLI::App& app, int& exit_code) {
       show("stability", c.stability);
       show("pretouch_sensor", c.pretouch_sensor);
       show("motion", c.motion);
-      if (c.experiment.enabled())
-        std::cout << "\n  experiment: " << c.experiment.name << " (" << c.experiment.variants.size()
-                  << " variants x " << c.experiment.scenes.size() << " scenes x "
-                  << c.experiment.trials_per_scene << " trials)";
       std::cout << "\n";
       exit_code = kExitOk;
     } catch (const ConfigError& e) {

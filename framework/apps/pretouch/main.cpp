@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   addRunCommand(app, exit_code);
   addPerceiveCommand(app, exit_code);
   addPlotCommand(app, exit_code);
+  addBenchCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -9,39 +9,13 @@
 #include <sstream>
 
 #include "pretouch/engine/plugin_registry.hpp"
+#include "section_reader.hpp"
 
 namespace fs = std::filesystem;
 
 namespace pretouch {
+
 namespace {
-
-using Diags = std::vector<Diagnostic>;
-
-std::string joinNames(const std::vector<std::string>& names) {
-  std::string s;
-  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
-  return s.empty() ? "(none)" : s;
-}
-
-std::string kindPhrase(PluginKind k) {
-  switch (k) {
-    case PluginKind::shape_prior:
-      return "shape prior";
-    case PluginKind::grasp_planner:
-      return "grasp planner";
-    case PluginKind::stability_metric:
-      return "stability metric";
-    case PluginKind::depth_sensor:
-      return "depth sensor model";
-    case PluginKind::pretouch_sensor:
-      return "pretouch sensor model";
-    case PluginKind::hardware:
-      return "hardware plugin";
-    case PluginKind::motion_checker:
-      return "motion checker";
-  }
-  return "plugin";
-}
 
 bool parseReal(const std::string& s, double* out) {
   if (s == ".inf" || s == "+.inf" || s == ".Inf") return *out = INFINITY, true;
@@ -76,6 +50,16 @@ std::string rangeText(double min, double max, const std::string& unit) {
   os << "[" << formatValue(min) << ", " << formatValue(max) << "]";
   if (!unit.empty()) os << " " << unit;
   return os.str();
+}
+
+}  // namespace
+
+namespace detail {
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+  return s.empty() ? "(none)" : s;
 }
 
 std::string resolvePath(const std::string& value, const ConfigNode& node) {
@@ -161,77 +145,46 @@ bool convertValue(const ConfigNode& v, const ParamSpec& spec, const std::string&
 }
 
 /// Reads the fixed keys of a framework section and reports unknown ones.
-class SectionReader {
- public:
-  SectionReader(const ConfigNode* node, std::string path, Diags& d)
-      : node_(node), path_(std::move(path)), d_(d) {
-    if (node_ && !node_->isMap() && !node_->isNull()) {
-      d_.push_back({node_->mark, path_, "expected a map of keys"});
-      node_ = nullptr;
-    }
+std::vector<std::string> readPathList(const ConfigNode* node, const std::string& path, Diags& d) {
+  std::vector<std::string> out;
+  if (!node || node->isNull()) return out;
+  if (!node->isSequence()) {
+    d.push_back({node->mark, path, "expected a list of paths"});
+    return out;
   }
-  template <class T>
-  void real(const char* key, T& out, double min, double max, const char* unit = "") {
-    ParamSpec s = realParam(key, 0.0, unit, min, max, "");
-    ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
-      out = static_cast<T>(std::get<double>(v));
+  for (const auto& item : node->items) {
+    if (!item.isScalar())
+      d.push_back({item.mark, path, "expected a path"});
+    else
+      out.push_back(resolvePath(item.scalar, item));
   }
-  template <class T>
-  void integer(const char* key, T& out, double min, double max) {
-    ParamSpec s = intParam(key, 0, min, max, "");
-    ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
-      out = static_cast<T>(std::get<std::int64_t>(v));
-  }
-  void boolean(const char* key, bool& out) {
-    ParamSpec s = boolParam(key, false, "");
-    ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
-      out = std::get<bool>(v);
-  }
-  void text(const char* key, std::string& out, std::vector<std::string> choices = {}) {
-    ParamSpec s = stringParam(key, "", std::move(choices), "");
-    ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
-      out = std::get<std::string>(v);
-  }
-  void vec3(const char* key, Vec3& out, const char* unit) {
-    ParamSpec s = realListParam(key, {}, unit, "");
-    ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) {
-      const auto& xs = std::get<std::vector<double>>(v);
-      if (xs.size() != 3)
-        d_.push_back({n->mark, sub(key), "expected 3 numbers [x, y, z]"});
-      else
-        out = Vec3(xs[0], xs[1], xs[2]);
-    }
-  }
-  /// A key handled elsewhere; marks it known and returns it.
-  const ConfigNode* take(const char* key) {
-    known_.push_back(key);
-    return node_ ? node_->find(key) : nullptr;
-  }
-  std::string sub(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  /// Reports every key nobody took, with a suggestion.
-  void finish() {
-    if (!node_) return;
-    for (const auto& [key, value] : node_->entries) {
-      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      const std::string near = closestMatch(key, known_);
-      d_.push_back({value.key_mark, sub(key),
-                    std::string(path_.empty() ? "unknown section" : "unknown key") +
-                        (near.empty() ? "; known: " + joinNames(known_)
-                                      : "; did you mean '" + near + "'?")});
-    }
-  }
+  return out;
+}
 
- private:
-  const ConfigNode* node_;
-  std::string path_;
-  Diags& d_;
-  std::vector<std::string> known_;
-};
+}  // namespace detail
+
+namespace {
+using namespace detail;
+
+std::string kindPhrase(PluginKind k) {
+  switch (k) {
+    case PluginKind::shape_prior:
+      return "shape prior";
+    case PluginKind::grasp_planner:
+      return "grasp planner";
+    case PluginKind::stability_metric:
+      return "stability metric";
+    case PluginKind::depth_sensor:
+      return "depth sensor model";
+    case PluginKind::pretouch_sensor:
+      return "pretouch sensor model";
+    case PluginKind::hardware:
+      return "hardware plugin";
+    case PluginKind::motion_checker:
+      return "motion checker";
+  }
+  return "plugin";
+}
 
 PluginConfig readPlugin(const ConfigNode* node, PluginKind kind, const std::string& path,
                         const PluginRegistry& registry, Diags& d) {
@@ -326,75 +279,6 @@ void readLoop(const ConfigNode* node, LoopConfig& l, Diags& d) {
   r.finish();
 }
 
-std::vector<std::string> readPathList(const ConfigNode* node, const std::string& path, Diags& d) {
-  std::vector<std::string> out;
-  if (!node || node->isNull()) return out;
-  if (!node->isSequence()) {
-    d.push_back({node->mark, path, "expected a list of paths"});
-    return out;
-  }
-  for (const auto& item : node->items) {
-    if (!item.isScalar())
-      d.push_back({item.mark, path, "expected a path"});
-    else
-      out.push_back(resolvePath(item.scalar, item));
-  }
-  return out;
-}
-
-void readExperiment(const ConfigNode* node, const ConfigNode& tree, const std::string& file,
-                    const PluginRegistry& registry, ExperimentConfig& e, Diags& d) {
-  if (!node) return;
-  SectionReader r(node, "experiment", d);
-  r.text("name", e.name);
-  e.scenes = readPathList(r.take("scenes"), "experiment.scenes", d);
-  r.integer("trials_per_scene", e.trials_per_scene, 1, 100000);
-  r.integer("seed", e.seed, 0, 9.0e15);
-  const ConfigNode* variants = r.take("variants");
-  r.finish();
-  for (const auto& s : e.scenes)
-    if (!fs::exists(s))
-      d.push_back({node->key_mark, "experiment.scenes", "scene file '" + s + "' does not exist"});
-  if (!variants) return;
-  if (!variants->isSequence()) {
-    d.push_back({variants->mark, "experiment.variants", "expected a list of {name, overrides}"});
-    return;
-  }
-  for (std::size_t i = 0; i < variants->items.size(); ++i) {
-    const ConfigNode& v = variants->items[i];
-    const std::string vpath = "experiment.variants[" + std::to_string(i) + "]";
-    ExperimentVariant ev;
-    SectionReader vr(&v, vpath, d);
-    vr.text("name", ev.name);
-    const ConfigNode* overrides = vr.take("overrides");
-    vr.finish();
-    if (ev.name.empty())
-      d.push_back({v.mark, vpath + ".name", "missing; give every variant a name"});
-    if (overrides) {
-      if (!overrides->isMap()) {
-        d.push_back({overrides->mark, vpath + ".overrides", "expected a map of config sections"});
-        continue;
-      }
-      ev.overrides = *overrides;
-      // A variant must itself be a valid config: check it now, not hours into a run.
-      ConfigNode merged = tree;
-      merged.entries.erase(std::remove_if(merged.entries.begin(), merged.entries.end(),
-                                          [](const auto& en) { return en.first == "experiment"; }),
-                           merged.entries.end());
-      mergeInto(merged, *overrides);
-      try {
-        buildConfig(merged, file, registry);
-      } catch (const ConfigError& err) {
-        for (auto diag : err.diagnostics()) {
-          diag.message = "in variant '" + ev.name + "': " + diag.message;
-          d.push_back(diag);
-        }
-      }
-    }
-    e.variants.push_back(std::move(ev));
-  }
-}
-
 }  // namespace
 
 ParamSet validateParams(const ConfigNode* params, const ParamSchema& schema,
@@ -473,7 +357,11 @@ Config buildConfig(const ConfigNode& tree, const std::string& file,
   }
   readLoop(top.take("loop"), c.loop, d);
   top.take("include");
-  readExperiment(top.take("experiment"), tree, file, registry, c.experiment, d);
+  if (const ConfigNode* ex = top.take("experiment"))
+    d.push_back({ex->key_mark, "experiment",
+                 "experiments are files of their own now: move this section to "
+                 "configs/experiments/NAME.yaml (variants, scenes, trials, seed; see "
+                 "docs/experiments.md) and run it with `pretouch bench`"});
   top.finish();
   if (!d.empty()) throw ConfigError(d);
   return c;

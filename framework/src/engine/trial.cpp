@@ -1,4 +1,5 @@
 #include "pretouch/engine/trial.hpp"
+#include "pretouch/engine/trial_record.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -8,8 +9,6 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "pretouch/perception/tabletop.hpp"
 
@@ -620,21 +619,6 @@ class TrialRunner {
   bool done_ = false;
 };
 
-nlohmann::json toJson(const Vec3& v) {
-  return {v.x(), v.y(), v.z()};
-}
-nlohmann::json toJson(const Pose& p) {
-  const Eigen::Quaterniond q(p.linear());
-  return {{"position_m", toJson(p.translation())},
-          {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
-}
-nlohmann::json toJson(const StageTimes& t) {
-  return {
-      {"capture_s", t.capture_s}, {"integrate_s", t.integrate_s}, {"segment_s", t.segment_s},
-      {"priors_s", t.priors_s},   {"plan_s", t.plan_s},           {"stability_s", t.stability_s},
-      {"motion_s", t.motion_s},   {"probe_s", t.probe_s},         {"grasp_s", t.grasp_s}};
-}
-
 }  // namespace
 
 ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
@@ -654,66 +638,6 @@ ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
 
 TrialResult runTrial(Engine& engine, const TrialOptions& options) {
   return TrialRunner(engine, options).run();
-}
-
-void writeTrialJson(const TrialResult& r, const std::string& path) {
-  nlohmann::json j;
-  j["seed"] = r.seed;
-  j["outcome"] = toString(r.outcome);
-  j["reason"] = r.reason;
-  j["probes"] = r.probes;
-  j["grasp_executed"] = r.grasp_executed;
-  j["grasp"] = {
-      {"success", r.grasp.success}, {"disturbed", r.grasp.disturbed}, {"reason", r.grasp.reason}};
-  j["disturbances"] = r.disturbances;
-  j["frame_returns"] = r.frame_returns;
-  j["cells_after_depth"] = r.cells_after_depth;
-  j["cells_after_priors"] = r.cells_after_priors;
-  j["setup_times"] = toJson(r.setup_times);
-  j["elapsed_s"] = r.elapsed_s;
-  j["iterations"] = nlohmann::json::array();
-  for (const auto& it : r.iterations) {
-    nlohmann::json ji{{"index", it.index},           {"cloud_points", it.cloud_points},
-                      {"cloud_mass", it.cloud_mass}, {"candidates", it.candidates},
-                      {"rejected", it.rejected},     {"times", toJson(it.times)}};
-    ji["ranking"] = nlohmann::json::array();
-    for (const auto& g : it.ranking)
-      ji["ranking"].push_back(
-          {{"family", g.family},
-           {"score", g.score},
-           {"grasp", toJson(g.world_T_tool)},
-           {"contacts_m", {toJson(g.contacts_world[0]), toJson(g.contacts_world[1])}}});
-    if (it.has_candidate) {
-      const auto& g = it.candidate;
-      ji["candidate"] = {
-          {"family", g.family},
-          {"score", g.score},
-          {"opening_m", g.opening_m},
-          {"grasp", toJson(g.world_T_tool)},
-          {"pregrasp", toJson(g.world_T_pregrasp)},
-          {"contacts_m", {toJson(g.contacts_world[0]), toJson(g.contacts_world[1])}}};
-      ji["stability"] = {{"left", it.stability.finger[0].s}, {"right", it.stability.finger[1].s}};
-    }
-    ji["probes"] = nlohmann::json::array();
-    for (const auto& p : it.probes) {
-      ji["probes"].push_back({{"finger", toString(p.finger)},
-                              {"target_m", toJson(p.motion.target_m)},
-                              {"start", toJson(p.motion.world_T_sensor_start)},
-                              {"travel_m", p.motion.travel_m},
-                              {"skipped", p.skipped},
-                              {"detected", p.result.detected},
-                              {"detection_m", toJson(p.result.detection_point_m)},
-                              {"travelled_m", p.result.travelled_m},
-                              {"disturbed", p.result.disturbed},
-                              {"measurements", p.measurements},
-                              {"nearest_estimate_m", p.nearest_estimate_m},
-                              {"cells_updated", p.cells_updated}});
-    }
-    j["iterations"].push_back(ji);
-  }
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot write the trial record");
-  out << j.dump(2) << "\n";
 }
 
 }  // namespace pretouch

@@ -53,21 +53,6 @@ struct LoopConfig {
   int max_candidates = 5;  ///< Candidates tried per iteration when one is unreachable.
 };
 
-/// A research comparison: each variant overrides parts of the base config; each runs on every
-/// scene for `trials_per_scene` trials.
-struct ExperimentVariant {
-  std::string name;
-  ConfigNode overrides;  ///< Merged over the base config.
-};
-struct ExperimentConfig {
-  std::string name;
-  std::vector<std::string> scenes;  ///< Paths to scene files (resolved).
-  int trials_per_scene = 0;
-  std::uint64_t seed = 1;
-  std::vector<ExperimentVariant> variants;
-  bool enabled() const { return !scenes.empty(); }
-};
-
 /// A whole validated configuration. Copyable value.
 struct Config {
   std::string file;                      ///< The top-level file it came from.
@@ -79,15 +64,14 @@ struct Config {
   std::vector<PluginConfig> priors;  ///< Applied in this order.
   PriorRule prior_rule = PriorRule::set;
   LoopConfig loop;
-  ExperimentConfig experiment;
   std::uint64_t seed = 1;
-  ConfigNode tree;  ///< The merged document, for experiments and records.
+  ConfigNode tree;  ///< The merged document, for records.
 };
 
 /// Reads, merges and validates a config against the plugins `registry` knows. Collects every
 /// problem and throws ConfigError with all of them; returns a Config only when there are none.
 PRETOUCH_API Config loadConfig(const std::string& path, const PluginRegistry& registry);
-/// The same from an already merged tree (experiments merge variants first).
+/// The same from an already merged tree (after `--set` overrides, or an experiment's).
 PRETOUCH_API Config buildConfig(const ConfigNode& tree, const std::string& file,
                                 const PluginRegistry& registry);
 

@@ -29,6 +29,7 @@ struct ProbeRecord {
   double nearest_estimate_m = -1;  ///< Smallest distance the sensor estimated; -1: none.
   std::size_t cells_updated = 0;   ///< Map cells the probe's readings wrote.
   std::string skipped;             ///< Why the probe was not run (unreachable, budget), else empty.
+  std::string why;                 ///< Why the loop chose this probe.
 };
 
 /// One pass of Algorithm 1's loop: plan, judge, probe.
@@ -81,8 +82,5 @@ PRETOUCH_API TrialResult runTrial(Engine& engine, const TrialOptions& options);
 /// The cells of `map` the planner should see: p > 0.5, inside the workspace, above the table.
 PRETOUCH_API ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
                                             const Box& workspace);
-
-/// Writes `result` as JSON. Throws pretouch::Error if the file cannot be written.
-PRETOUCH_API void writeTrialJson(const TrialResult& result, const std::string& path);
 
 }  // namespace pretouch
