@@ -164,7 +164,7 @@ class Reader {
     return out;
   }
   [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw Error(source_ + ": " + where + " " + what +
+    throw Error(source_ + ": " + (where.empty() ? "the record" : where) + " " + what +
                 "; is this a trial record written by `pretouch run CONFIG --record DIR`?");
   }
 

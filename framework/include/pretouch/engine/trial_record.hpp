@@ -8,8 +8,9 @@ namespace pretouch {
 
 /// The trial record (`trial.json`): one reader and one writer for every command that keeps or
 /// reads trials (`run --record`, `bench`, `plot`, `report`). The layout is documented in
-/// docs/experiments.md. Writing then reading gives back the same TrialResult, bit for bit (doubles
-/// are written with enough digits to round-trip).
+/// docs/experiments.md. Writing then reading gives back the same TrialResult: every number bit for
+/// bit (doubles are written with enough digits to round-trip), except that rotations pass through
+/// a unit quaternion (equal to about 1e-16).
 
 /// The record as JSON text; `indent` < 0 writes one line.
 PRETOUCH_API std::string trialToJson(const TrialResult& result, int indent = 2);
