@@ -10,6 +10,7 @@ add_library(pretouch SHARED
   src/engine/engine.cpp
   src/engine/trial.cpp
   src/engine/trial_record.cpp
+  src/engine/probe_planner.cpp
   src/experiment/experiment.cpp
   src/experiment/results_store.cpp
   src/perception/tabletop.cpp
