@@ -23,7 +23,6 @@ hardware:
 depth_sensor:
   name: kinect           # Kinect v1: 640 x 480, fx = fy = 525; Nguyen-Izadi-Lovell noise; no returns from glass
 
-prior_rule: set          # the paper sets the inferred probability; add_log_odds is the authors' later code
 
 planner:
   name: weighted_pca
@@ -51,7 +50,8 @@ loop:
 
 pretouch_sensor:
   name: seashell
-# Shape priors, applied in this order after the depth model (Section IV; decay 4.0 /m each).
+# Shape priors, applied in this order after the depth model (Section IV; decay 4.0 /m each; each
+# prior's `rule` parameter: set, the paper's, or add_log_odds, the authors' later code).
 priors:
   - name: occlusion
   - name: transparency

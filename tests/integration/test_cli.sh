@@ -36,7 +36,7 @@ check "an unknown plugin is reported" grep -qF "$tmp/typo.yaml:6:9: planner.name
 
 "$PRETOUCH" validate "$tmp/missing.yaml" >/dev/null 2>"$tmp/err2.txt"
 check "a missing file exits 2" test $? -eq 2
-check "a missing file is named" grep -q "cannot read config file" "$tmp/err2.txt"
+check "a missing file is named" grep -q "no such file" "$tmp/err2.txt"
 
 "$PRETOUCH" run "$SRC/configs/default.yaml" --set loop.max_candidates=300 >/dev/null 2>"$tmp/err3.txt"
 check "a bad --set exits 2" test $? -eq 2

@@ -43,6 +43,11 @@ void addBenchCommand(CLI::App& app, int& exit_code);
 /// Draws the trial recorded in `dir` as `dir`/trial.svg. Throws Error on a bad record.
 void plotTrialDir(const std::string& dir);
 
+/// A trial seed from the command line: a whole number in [1, 9e15] (the config's range).
+bool parseSeed(const std::string& text, std::uint64_t* seed);
+/// Creates `dir` if needed and checks it can be written into: "" if so, else why not.
+std::string checkWritableDir(const std::string& dir);
+
 /// Prints every diagnostic of a ConfigError, one per line, to stderr.
 void printDiagnostics(const ConfigError& e);
 

@@ -1,5 +1,6 @@
 // `pretouch run CONFIG`: one trial of Algorithm 1, printed as it goes.
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "commands.hpp"
@@ -29,12 +30,36 @@ LoadedConfig TrialOverrides::load(const std::string& path, const PluginPolicy& p
   return out;
 }
 
+bool parseSeed(const std::string& text, std::uint64_t* seed) {
+  // The config's own range for seeds; CLI11 would wrap "-1" around to 2^64 - 1.
+  if (text.empty() || text.size() > 16 ||
+      text.find_first_not_of("0123456789") != std::string::npos)
+    return false;
+  *seed = std::stoull(text);
+  return *seed >= 1 && *seed <= 9000000000000000ULL;
+}
+
+std::string checkWritableDir(const std::string& dir) {
+  if (dir.empty()) return "an empty path; name the directory to record into";
+  std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    return "is a file; name a directory";
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return "cannot create it (" + ec.message() + ")";
+  // Found out now, not after the capture and the planning.
+  const auto probe = std::filesystem::path(dir) / ".pretouch_write_test";
+  std::ofstream(probe) << "x";
+  if (!std::filesystem::exists(probe, ec)) return "cannot write into it (permissions?)";
+  std::filesystem::remove(probe, ec);
+  return "";
+}
+
 void addRunCommand(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("run", "Run one trial (Algorithm 1) and print each iteration");
   auto opts = std::make_shared<PluginOptions>();
   auto over = std::make_shared<TrialOverrides>();
   auto path = std::make_shared<std::string>();
-  auto seed = std::make_shared<std::uint64_t>(0);
+  auto seed = std::make_shared<std::string>();
   auto record = std::make_shared<std::string>();
   opts->add(*cmd);
   over->add(*cmd);
@@ -44,6 +69,20 @@ void addRunCommand(CLI::App& app, int& exit_code) {
       "--record", *record,
       "Write trial.json and, after each iteration, the map (.bt, .ot) and its cloud (.pcd) here");
   cmd->callback([=, &exit_code] {
+    std::uint64_t trial_seed = 0;
+    if (cmd->count("--seed") && !parseSeed(*seed, &trial_seed)) {
+      std::cerr << "pretouch run: --seed " << *seed
+                << ": expected a whole number from 1 to 9000000000000000\n";
+      exit_code = kExitBadConfig;
+      return;
+    }
+    if (cmd->count("--record")) {
+      if (const std::string why = checkWritableDir(*record); !why.empty()) {
+        std::cerr << "pretouch run: --record '" << *record << "': " << why << "\n";
+        exit_code = kExitBadConfig;
+        return;
+      }
+    }
     LoadedConfig loaded;
     try {
       loaded = over->load(*path, opts->policy());
@@ -54,7 +93,7 @@ void addRunCommand(CLI::App& app, int& exit_code) {
     }
     Engine engine(loaded.config, *loaded.registry);
     TrialOptions options;
-    options.seed = *seed ? *seed : loaded.config.seed;
+    options.seed = trial_seed ? trial_seed : loaded.config.seed;
     options.record_dir = *record;
     options.log = [](const std::string& line) { std::cout << line << std::endl; };
     const TrialResult r = runTrial(engine, options);

@@ -123,7 +123,22 @@ bool convertValue(const ConfigNode& v, const ParamSpec& spec, const std::string&
                       (near.empty() ? "" : "; did you mean '" + near + "'?"));
         }
       }
-      *out = spec.type == ParamType::path ? resolvePath(v.scalar, v) : v.scalar;
+      if (spec.type == ParamType::string) {
+        *out = v.scalar;
+        return true;
+      }
+      // A path parameter names a file the plugin will read: a missing one is a config error
+      // now, not a plugin failure after the run started.
+      const std::string file = resolvePath(v.scalar, v);
+      std::error_code ec;
+      if (!file.empty() && fs::is_directory(file, ec))
+        return fail("'" + file + "' is a directory; name a file in it");
+      if (!file.empty() && !fs::exists(file, ec))
+        return fail("no such file '" + file + "'" +
+                    (v.mark.file.find("--") != std::string::npos
+                         ? " (relative to the current directory)"
+                         : " (relative paths are relative to the file that names them)"));
+      *out = file;
       return true;
     }
     case ParamType::real_list: {
@@ -330,6 +345,11 @@ Config buildConfig(const ConfigNode& tree, const std::string& file,
     r.finish();
     if (ws && !(c.workspace.min_m.array() <= c.workspace.max_m.array()).all())
       d.push_back({ws->key_mark, "workspace", "min_m must not exceed max_m in any coordinate"});
+    else if (ws && ws->isMap() && !(c.workspace.min_m.array() < c.workspace.max_m.array()).all())
+      // An empty box would crop nothing at all (min == max is the "no crop" value inside).
+      d.push_back({ws->key_mark, "workspace",
+                   "has no volume (min_m equals max_m in some coordinate); give a box around the "
+                   "table, or remove the section to crop nothing"});
   }
   readGripper(top.take("gripper"), c.gripper, d);
   c.hardware = readPlugin(top.take("hardware"), PluginKind::hardware, "hardware", registry, d);
@@ -350,11 +370,10 @@ Config buildConfig(const ConfigNode& tree, const std::string& file,
                                       "priors[" + std::to_string(i) + "]", registry, d));
     }
   }
-  {
-    std::string rule = toString(c.prior_rule);
-    top.text("prior_rule", rule, {"set", "add_log_odds"});
-    c.prior_rule = rule == "add_log_odds" ? PriorRule::add_log_odds : PriorRule::set;
-  }
+  if (const ConfigNode* rule = top.take("prior_rule"))
+    d.push_back({rule->key_mark, "prior_rule",
+                 "has no effect here: each prior has its own `rule` parameter (priors: - name: "
+                 "occlusion, params: {rule: set}); remove this key"});
   readLoop(top.take("loop"), c.loop, d);
   top.take("include");
   if (const ConfigNode* ex = top.take("experiment"))

@@ -160,13 +160,18 @@ ConfigNode loadRecursive(const std::string& path, std::vector<std::string>& stac
     throw ConfigError(
         {{included_from, "include", "include loop: " + chain + "; remove one of them"}});
   }
+  const SourceMark where = included_from.file.empty() ? SourceMark{path, 0, 0} : included_from;
+  // A directory opens as an empty stream on Linux and would read as an empty config.
+  if (fs::is_directory(path, ec))
+    throw ConfigError({{where, "", "'" + path + "' is a directory; name a YAML file in it"}});
+  if (!fs::exists(path, ec))
+    throw ConfigError({{where, "",
+                        "no such file '" + path +
+                            "'; check the path (relative paths are relative to the including "
+                            "file)"}});
   std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw ConfigError(
-        {{included_from.file.empty() ? SourceMark{path, 0, 0} : included_from, "",
-          "cannot read config file '" + path +
-              "'; check the path (relative paths are relative to the including file)"}});
-  }
+  if (!in)
+    throw ConfigError({{where, "", "cannot read '" + path + "' (permissions?)"}});
   std::stringstream ss;
   ss << in.rdbuf();
   ConfigNode doc = parseYaml(ss.str(), path);
@@ -279,11 +284,25 @@ void setByPath(ConfigNode& tree, const std::string& key_path, const std::string&
   if (keys.empty() || std::find(keys.begin(), keys.end(), "") != keys.end())
     throw ConfigError(
         {{SourceMark{origin, 0, 0}, key_path, "expected a key path like hardware.params.scene"}});
+  if (keys.front() == "include")
+    throw ConfigError({{SourceMark{origin, 0, 0}, key_path,
+                        "include cannot be set from outside a file (it is resolved when the file "
+                        "is read); write a config that includes both instead"}});
   for (std::size_t i = 0; i < keys.size(); ++i) {
     walked += (i ? "." : "") + keys[i];
     if (node->isNull()) {
       node->kind = ConfigNode::Kind::map;
       node->mark = SourceMark{pseudo_file, 0, 0};
+    }
+    // A scalar on the way is a plugin section's shorthand (`planner: cgal_hull`): going into it
+    // (`planner.params.k`) means its long form, {name: cgal_hull, params: ...}.
+    if (node->isScalar() && i > 0) {
+      ConfigNode name = *node;
+      name.key_mark = name.mark;
+      node->kind = ConfigNode::Kind::map;
+      node->scalar.clear();
+      node->entries.clear();
+      node->entries.emplace_back("name", name);
     }
     if (!node->isMap())
       throw ConfigError({{node->mark, walked, "is not a map; cannot set " + key_path}});

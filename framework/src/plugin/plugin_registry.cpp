@@ -69,6 +69,18 @@ std::string differingField(const std::string& host, const std::string& plugin) {
   return "fingerprints differ";
 }
 
+// The dynamic loader's own words from Boost.DLL's message, without the errno text Boost appends
+// (dlopen sets no errno: that text is whatever errno held, e.g. "Bad file descriptor").
+std::string loaderReason(std::string what, const std::string& path) {
+  const std::string tag = "dlerror system message: ";
+  if (const auto a = what.find(tag); a != std::string::npos) {
+    what = what.substr(a + tag.size());
+    if (const auto b = what.rfind("): "); b != std::string::npos) what = what.substr(0, b);
+  }
+  if (what.rfind(path + ": ", 0) == 0) what = what.substr(path.size() + 2);
+  return what;
+}
+
 // Opens a library and checks its descriptor; throws Error naming the library and the reason.
 std::shared_ptr<PluginRegistry::Loaded> openLibrary(const std::string& path) {
   if (!fs::exists(path)) throw Error(path + ": no such plugin library; check the plugin directory");
@@ -77,7 +89,7 @@ std::shared_ptr<PluginRegistry::Loaded> openLibrary(const std::string& path) {
     loaded->library = std::make_shared<boost::dll::shared_library>(
         fs::path(path), boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
   } catch (const std::exception& e) {
-    throw Error(path + ": cannot load as a shared library (" + std::string(e.what()) +
+    throw Error(path + ": cannot load as a shared library (" + loaderReason(e.what(), path) +
                 "); rebuild the plugin or remove it from the plugin directory");
   }
   if (!loaded->library->has(kAlias)) {
@@ -129,7 +141,10 @@ PluginRegistry::PluginRegistry(const std::vector<std::string>& directories)
   for (const auto& dir : directories_) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) {
-      problems_.push_back(dir + ": plugin directory does not exist");
+      problems_.push_back(dir + (fs::exists(dir, ec)
+                                     ? ": is a file, not a plugin directory; name the directory "
+                                       "that holds the plugin libraries"
+                                     : ": plugin directory does not exist"));
       continue;
     }
     std::vector<fs::path> files;

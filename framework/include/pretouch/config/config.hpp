@@ -62,7 +62,6 @@ struct Config {
   GripperModel gripper;
   PluginConfig hardware, depth_sensor, planner, stability, pretouch_sensor, motion;
   std::vector<PluginConfig> priors;  ///< Applied in this order.
-  PriorRule prior_rule = PriorRule::set;
   LoopConfig loop;
   std::uint64_t seed = 1;
   ConfigNode tree;  ///< The merged document, for records.

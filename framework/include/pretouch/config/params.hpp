@@ -11,8 +11,8 @@
 
 namespace pretouch {
 
-/// The types a plugin parameter can have. `path` is a string that the host resolves relative to
-/// the directory of the config file that set it.
+/// The types a plugin parameter can have. `path` is an input file: the host resolves it relative
+/// to the directory of the config file that set it and refuses one that does not exist.
 enum class ParamType { boolean, integer, real, string, path, real_list };
 PRETOUCH_API const char* toString(ParamType t);
 

@@ -14,7 +14,6 @@ workspace:
   min_m: [0.30, -0.40, 0.60]
   max_m: [1.10, 0.40, 1.10]
 
-prior_rule: set          # the paper sets the inferred probability; add_log_odds is the authors' later code
 
 stability:
   name: knn_mean

@@ -1,0 +1,21 @@
+# The planners on every shipped scene, paired by seed: the paper's weighted PCA planner with the
+# priors and the seashell probes (the default), the CGAL convex-hull planner, and the "traditional"
+# baseline: an unweighted cluster box on what the camera saw, without priors or probes.
+#   pretouch bench configs/experiments/compare_planners.yaml --trials 50
+name: compare_planners
+seed: 1
+trials: 20
+scenes:
+  - ../scenes/coffee_press.yaml
+  - ../scenes/press_jug.yaml
+  - ../scenes/juice_bottle.yaml
+  - ../scenes/box.yaml
+  - ../scenes/mug.yaml
+variants:
+  - name: default
+    config: ../default.yaml
+  - name: cgal_hull
+    config: ../presets/cgal_hull.yaml
+  - name: pca_baseline
+    config: ../presets/pca_baseline.yaml
+    set: ["priors=[]", "pretouch_sensor=null"]
