@@ -16,6 +16,12 @@ int TriMesh::addMaterial(const Material& m) {
 
 void TriMesh::append(const TriMesh& other, const Pose& T) {
   const int base = static_cast<int>(vertices.size());
+  // Owners are kept per triangle as soon as either side has any (the default owner otherwise).
+  if (!other.triangle_owner.empty() || !triangle_owner.empty()) {
+    triangle_owner.resize(triangles.size());
+    for (std::size_t t = 0; t < other.triangles.size(); ++t)
+      triangle_owner.push_back(other.owner(t));
+  }
   for (const Vec3& v : other.vertices) vertices.push_back(T * v);
   std::vector<int> remap(other.materials.size());
   for (std::size_t i = 0; i < other.materials.size(); ++i)
@@ -76,10 +82,12 @@ void TriMesh::removeDegenerate() {
     if (n.norm() <= 1e-14) continue;
     triangles[out] = tri;
     triangle_material[out] = triangle_material[t];
+    if (!triangle_owner.empty()) triangle_owner[out] = triangle_owner[t];
     ++out;
   }
   triangles.resize(out);
   triangle_material.resize(out);
+  if (!triangle_owner.empty()) triangle_owner.resize(out);
 }
 
 }  // namespace pretouch::sim

@@ -15,10 +15,21 @@ namespace pretouch::sim {
 /// meshes are accepted (ray casts flip normals towards the ray, collision tests use the surface).
 /// Copyable value.
 struct TriMesh {
+  /// Which piece of its object a triangle belongs to: the part of the object file that made it
+  /// (each part is its own closed surface, so inside tests count crossings per part) and the body
+  /// (see ObjectModel::bodies). Indices are the owning object's.
+  struct Owner {
+    int part = 0;
+    int body = 0;
+  };
+
   std::vector<Vec3> vertices;
   std::vector<std::array<int, 3>> triangles;
   std::vector<int> triangle_material;  ///< Index into `materials`, one per triangle.
   std::vector<Material> materials;
+  /// One per triangle, or empty when every triangle is part 0 of body 0 (a mesh made by one
+  /// tessellator or read from one file); owner() hides the difference.
+  std::vector<Owner> triangle_owner;
 
   /// Index of the material named like `m` (adding it if new).
   int addMaterial(const Material& m);
@@ -33,6 +44,11 @@ struct TriMesh {
   /// Drops triangles whose area is (numerically) zero.
   void removeDegenerate();
   std::size_t size() const { return triangles.size(); }
+  Owner owner(std::size_t triangle) const {
+    return triangle_owner.empty() ? Owner{} : triangle_owner[triangle];
+  }
+  /// Sets every triangle's owner.
+  void setOwner(const Owner& o) { triangle_owner.assign(triangles.size(), o); }
 };
 
 }  // namespace pretouch::sim

@@ -14,12 +14,15 @@ namespace pretouch::sim {
 namespace fs = std::filesystem;
 
 TriMesh latheMesh(const std::vector<std::pair<double, double>>& profile,
-                  const std::vector<Material>& band_material, int segments) {
+                  const std::vector<Material>& band_material, int segments,
+                  const std::vector<int>& band_body) {
   TriMesh m;
   const std::size_t n = profile.size();
-  std::vector<int> band(n);
-  for (std::size_t i = 0; i < n; ++i)
+  std::vector<int> band(n), body(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
     band[i] = m.addMaterial(band_material[std::min(i, band_material.size() - 1)]);
+    if (!band_body.empty()) body[i] = band_body[std::min(i, band_body.size() - 1)];
+  }
   // One ring of `segments` vertices per point, or a single vertex where the radius is zero (an
   // apex).
   std::vector<int> ring_start(n);
@@ -40,28 +43,182 @@ TriMesh latheMesh(const std::vector<std::pair<double, double>>& profile,
   auto at = [&](std::size_t i, int k) {
     return apex[i] ? ring_start[i] : ring_start[i] + (k % segments);
   };
-  auto add = [&](int a, int b, int c, int mat) {
+  auto add = [&](int a, int b, int c, std::size_t i) {
     if (a == b || b == c || a == c) return;
     m.triangles.push_back({a, b, c});
-    m.triangle_material.push_back(mat);
+    m.triangle_material.push_back(band[i]);
+    if (!band_body.empty()) m.triangle_owner.push_back({0, body[i]});
   };
   for (std::size_t i = 0; i + 1 < n; ++i) {
     if (apex[i] && apex[i + 1]) continue;
     for (int k = 0; k < segments; ++k) {
-      // Counter-clockwise seen from outside, for a profile that goes upwards.
-      add(at(i, k), at(i, k + 1), at(i + 1, k + 1), band[i]);
-      add(at(i, k), at(i + 1, k + 1), at(i + 1, k), band[i]);
+      // Counter-clockwise seen from outside while the solid lies left of the profile's way in
+      // the r-z plane: outwards on a band going up, inwards (into the hollow) on one coming down.
+      add(at(i, k), at(i, k + 1), at(i + 1, k + 1), i);
+      add(at(i, k), at(i + 1, k + 1), at(i + 1, k), i);
     }
   }
+  // The caps face down at the first point and up at the last, whichever way the profile ran in
+  // between: a counter-clockwise profile has the solid above its first point's cap and below its
+  // last point's.
   if (!apex.front()) {
     const int c = static_cast<int>(m.vertices.size());
     m.vertices.emplace_back(0.0, 0.0, profile.front().first);
-    for (int k = 0; k < segments; ++k) add(c, at(0, k + 1), at(0, k), band.front());
+    for (int k = 0; k < segments; ++k) add(c, at(0, k + 1), at(0, k), 0);
   }
   if (!apex.back()) {
     const int c = static_cast<int>(m.vertices.size());
     m.vertices.emplace_back(0.0, 0.0, profile.back().first);
-    for (int k = 0; k < segments; ++k) add(c, at(n - 1, k), at(n - 1, k + 1), band[n - 1]);
+    for (int k = 0; k < segments; ++k) add(c, at(n - 1, k), at(n - 1, k + 1), n - 1);
+  }
+  return m;
+}
+
+namespace {
+
+using Rz = Eigen::Vector2d;  // a profile point as (r, z)
+
+double cross2(const Rz& a, const Rz& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+// Side of `v` from the line o -> u: +1 left, -1 right, 0 on it. The tolerance (m^2) is far below
+// any band a profile would list and far above rounding on centimetre coordinates.
+int side(const Rz& o, const Rz& u, const Rz& v) {
+  const double c = cross2(u - o, v - o);
+  return c > 1e-14 ? 1 : c < -1e-14 ? -1 : 0;
+}
+
+bool withinBox(const Rz& a, const Rz& b, const Rz& p) {
+  constexpr double kTol = 1e-9;
+  return p.x() >= std::min(a.x(), b.x()) - kTol && p.x() <= std::max(a.x(), b.x()) + kTol &&
+         p.y() >= std::min(a.y(), b.y()) - kTol && p.y() <= std::max(a.y(), b.y()) + kTol;
+}
+
+// The closed segments [a, b] and [c, d] share a point (touching counts).
+bool segmentsMeet(const Rz& a, const Rz& b, const Rz& c, const Rz& d) {
+  const int s1 = side(c, d, a), s2 = side(c, d, b), s3 = side(a, b, c), s4 = side(a, b, d);
+  if (s1 * s2 < 0 && s3 * s4 < 0) return true;
+  return (s1 == 0 && withinBox(c, d, a)) || (s2 == 0 && withinBox(c, d, b)) ||
+         (s3 == 0 && withinBox(a, b, c)) || (s4 == 0 && withinBox(a, b, d));
+}
+
+}  // namespace
+
+std::optional<ProfileProblem> checkLatheProfile(
+    const std::vector<std::pair<double, double>>& profile) {
+  const std::size_t n = profile.size();
+  for (std::size_t i = 1; i < n; ++i)
+    if (profile[i] == profile[i - 1]) return ProfileProblem{"repeats the point before it", i};
+  // The polygon the lathe turns: the profile, its top cap to the axis, the axis down (or up) to
+  // the first point's height, the bottom cap out to the first point. `from` names the profile
+  // point each edge starts at, for messages; `what` the edge.
+  std::vector<Rz> loop;
+  std::vector<std::size_t> from;
+  std::vector<std::string> what;
+  for (std::size_t i = 0; i < n; ++i) {
+    loop.emplace_back(profile[i].second, profile[i].first);
+    from.push_back(i);
+    what.push_back(i + 1 < n ? "the band from profile[" + std::to_string(i) + "]" : "the top cap");
+  }
+  if (profile.back().second > 0.0) {
+    loop.emplace_back(0.0, profile.back().first);
+    from.push_back(n - 1);
+    what.push_back("the axis");
+  } else {
+    what.back() = "the axis";
+  }
+  if (profile.front().second > 0.0 && profile.front().first != profile.back().first) {
+    loop.emplace_back(0.0, profile.front().first);
+    from.push_back(0);
+    what.push_back("the bottom cap");
+  } else if (profile.front().second > 0.0) {
+    // Both ends at one height: the two caps lie on one line and overlap.
+    return ProfileProblem{"the profile ends at the height it starts at (z_m " +
+                              std::to_string(profile.front().first) +
+                              "), where the cap from its first point to the axis lies; end it "
+                              "above or below that height",
+                          n - 1};
+  }
+  const std::size_t m = loop.size();
+  if (m < 3) return ProfileProblem{"the profile encloses nothing; give it some width", 0};
+  auto next = [&](std::size_t e) { return (e + 1) % m; };
+  for (std::size_t e = 0; e < m; ++e) {
+    // Adjacent edges share a corner; they must not double back along each other.
+    const Rz u = loop[next(e)] - loop[e], v = loop[next(next(e))] - loop[next(e)];
+    if (std::abs(cross2(u, v)) <= 1e-14 && u.dot(v) < 0.0)
+      return ProfileProblem{what[next(e)] + " doubles back along " + what[e], from[next(e)]};
+    for (std::size_t f = e + 2; f < m; ++f) {
+      if (e == 0 && f == m - 1) continue;  // adjacent across the wrap
+      if (segmentsMeet(loop[e], loop[next(e)], loop[f], loop[next(f)]))
+        return ProfileProblem{what[f] + " crosses or touches " + what[e] +
+                                  "; a lathe profile must not meet itself (it touches the axis "
+                                  "only at its ends)",
+                              from[f]};
+    }
+  }
+  double area2 = 0.0;
+  for (std::size_t e = 0; e < m; ++e) area2 += cross2(loop[e], loop[next(e)]);
+  if (area2 < 0.0) {
+    std::size_t down = 0;
+    for (std::size_t i = 1; i < n && down == 0; ++i)
+      if (profile[i].first < profile[i - 1].first) down = i;
+    return ProfileProblem{
+        "the profile runs clockwise in the r-z plane: it goes downwards on its outside (z_m " +
+            std::to_string(profile[down].first) + " after " +
+            std::to_string(profile[down == 0 ? 0 : down - 1].first) +
+            "); list the outside bottom to top, then, for a hollow object, the inside top to "
+            "bottom",
+        down};
+  }
+  return std::nullopt;
+}
+
+TriMesh torusMesh(double major_radius_m, double minor_radius_m, double sweep_rad, bool upright,
+                  int segments, int tube_segments, const Material& mat) {
+  TriMesh m;
+  const int id = m.addMaterial(mat);
+  const bool full = sweep_rad >= 2.0 * M_PI - 1e-9;
+  const int rings = full ? segments : segments + 1;
+  // Flat ring coordinates (arc in x-y, symmetric about +x); an upright ring turns them +90 deg
+  // about x, so the arc lies in x-z with its ends above and below.
+  auto place = [&](const Vec3& p) { return upright ? Vec3(p.x(), -p.z(), p.y()) : p; };
+  auto theta = [&](int i) {
+    return full ? 2.0 * M_PI * i / segments : -0.5 * sweep_rad + sweep_rad * i / segments;
+  };
+  for (int i = 0; i < rings; ++i) {
+    const Vec3 e_r(std::cos(theta(i)), std::sin(theta(i)), 0.0);
+    for (int k = 0; k < tube_segments; ++k) {
+      const double phi = 2.0 * M_PI * k / tube_segments;
+      m.vertices.push_back(
+          place(major_radius_m * e_r +
+                minor_radius_m * (std::cos(phi) * e_r + std::sin(phi) * Vec3::UnitZ())));
+    }
+  }
+  auto at = [&](int i, int k) { return (i % rings) * tube_segments + (k % tube_segments); };
+  auto add = [&](int a, int b, int c) {
+    m.triangles.push_back({a, b, c});
+    m.triangle_material.push_back(id);
+  };
+  // Along the arc then round the tube is counter-clockwise seen from outside (the arc's tangent
+  // crossed with the tube's is the outward normal).
+  for (int i = 0; i < (full ? rings : rings - 1); ++i)
+    for (int k = 0; k < tube_segments; ++k) {
+      add(at(i, k), at(i + 1, k), at(i + 1, k + 1));
+      add(at(i, k), at(i + 1, k + 1), at(i, k + 1));
+    }
+  if (!full) {
+    // End discs, facing back along the arc at its start and forward at its end.
+    for (const int i : {0, rings - 1}) {
+      const int c = static_cast<int>(m.vertices.size());
+      m.vertices.push_back(
+          place(major_radius_m * Vec3(std::cos(theta(i)), std::sin(theta(i)), 0.0)));
+      for (int k = 0; k < tube_segments; ++k)
+        if (i == 0)
+          add(c, at(i, k), at(i, k + 1));
+        else
+          add(c, at(i, k + 1), at(i, k));
+    }
   }
   return m;
 }
@@ -165,33 +322,95 @@ const Material& namedMaterial(const YamlMap& y, const std::string& key, const Ma
   return it->second;
 }
 
+/// The bodies an object file declares, by name, with the object itself as body 0; counts which
+/// are used so that a body no part belongs to is reported.
+struct Bodies {
+  std::vector<Body> list;
+  std::vector<const ConfigNode*> declared_at;  // null for body 0
+  std::vector<bool> used;
+
+  int named(const YamlMap& y, const std::string& key) {
+    const std::string name = y.string(key);
+    for (std::size_t i = 0; i < list.size(); ++i)
+      if (list[i].name == name) {
+        used[i] = true;
+        return static_cast<int>(i);
+      }
+    std::vector<std::string> names;
+    for (const Body& b : list) names.push_back(b.name);
+    const std::string near = closestMatch(name, names);
+    y.fail(key, "unknown body '" + name + "'" +
+                    (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                    "; declare it under 'bodies:' (parts that name no body belong to '" +
+                    list.front().name + "')");
+  }
+};
+
+Bodies readBodies(const YamlMap& top, const std::string& object_name) {
+  Bodies b;
+  b.list.push_back(Body{object_name, false, ""});
+  b.declared_at.push_back(nullptr);
+  b.used.push_back(false);
+  if (!top.has("bodies")) return b;
+  YamlMap m(top.node("bodies"), "bodies");
+  for (const auto& [name, node] : m.self().entries) {
+    if (name == object_name)
+      m.fail(name, "'" + name +
+                       "' is the object's own name, which is the body of every part that names "
+                       "no other; give this body a name of its own");
+    YamlMap y(node, m.keyPath(name));
+    y.onlyKeys({"detaches", "when_lifted"});
+    Body body{name, y.boolean("detaches", false), ""};
+    if (y.has("when_lifted")) {
+      if (!body.detaches)
+        y.fail("when_lifted",
+               "only a body that detaches comes away when lifted; set "
+               "'detaches: true' or drop 'when_lifted'");
+      body.when_lifted = y.string("when_lifted");
+      if (body.when_lifted.empty())
+        y.fail("when_lifted", "say what the body does, e.g. 'slides out of the lid'");
+    } else if (body.detaches) {
+      body.when_lifted = "comes away from the rest";
+    }
+    b.list.push_back(body);
+    b.declared_at.push_back(&node);
+    b.used.push_back(false);
+  }
+  return b;
+}
+
 struct PartResult {
   TriMesh mesh;
   bool closed = false;
 };
 
-PartResult readPart(const ConfigNode& n, const std::string& path, const Materials& mats) {
+PartResult readPart(const ConfigNode& n, const std::string& path, const Materials& mats,
+                    Bodies& bodies, int part_index) {
   YamlMap y(n, path);
   const std::string type = y.string("type");
+  const int body = y.has("body") ? bodies.named(y, "body") : 0;
   PartResult out;
+  TriMesh& mesh = out.mesh;
+  // Every tessellated part is closed; a mesh file's is whatever the file holds.
+  out.closed = type != "mesh";
   if (type == "lathe") {
-    y.onlyKeys({"type", "segments", "profile", "offset_m", "yaw_rad"});
+    y.onlyKeys({"type", "segments", "profile", "body", "offset_m", "yaw_rad"});
     const int segments = static_cast<int>(y.integer("segments", 48, 3, 4096));
     const ConfigNode& list = y.node("profile");
     if (!list.isSequence() || list.items.size() < 2)
       failAt(list, y.keyPath("profile"),
-             "expected a list of at least two {z_m, r_m, material} points, bottom to top");
+             "expected a list of at least two {z_m, r_m, material} points: the outside bottom to "
+             "top, then any inside top to bottom");
     std::vector<std::pair<double, double>> profile;
     std::vector<Material> bands;
+    std::vector<int> band_bodies;
+    std::vector<std::string> point_paths;
     for (std::size_t i = 0; i < list.items.size(); ++i) {
       const std::string p = y.keyPath("profile") + "[" + std::to_string(i) + "]";
       YamlMap pt(list.items[i], p);
-      pt.onlyKeys({"z_m", "r_m", "material"});
+      pt.onlyKeys({"z_m", "r_m", "material", "body"});
       const double z = pt.real("z_m"), r = pt.realIn("r_m", 0.0, 0.0, 10.0);
       if (!pt.has("r_m")) pt.fail("r_m", "missing required key 'r_m'");
-      if (!profile.empty() && z < profile.back().first)
-        pt.fail("z_m", "the profile goes downwards (z_m " + std::to_string(z) + " after " +
-                           std::to_string(profile.back().first) + "); list points bottom to top");
       profile.emplace_back(z, r);
       const bool last = i + 1 == list.items.size();
       if (pt.has("material"))
@@ -200,27 +419,57 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
         pt.fail("material", "missing 'material' for the band from this point to the next");
       else
         bands.push_back(bands.back());
+      // A band belongs to the part's body unless it names its own; the last point (the top cap,
+      // if any) goes with the band below it, as its material does.
+      if (pt.has("body"))
+        band_bodies.push_back(bodies.named(pt, "body"));
+      else
+        band_bodies.push_back(last ? band_bodies.back() : body);
     }
-    out.mesh = latheMesh(profile, bands, segments);
-    out.closed = true;
+    if (const auto problem = checkLatheProfile(profile)) {
+      const ConfigNode& at = list.items[problem->point];
+      failAt(at, y.keyPath("profile") + "[" + std::to_string(problem->point) + "]", problem->what);
+    }
+    mesh = latheMesh(profile, bands, segments, band_bodies);
+    for (auto& o : mesh.triangle_owner) o.part = part_index;
   } else if (type == "box") {
-    y.onlyKeys({"type", "size_m", "material", "offset_m", "yaw_rad"});
+    y.onlyKeys({"type", "size_m", "material", "body", "offset_m", "yaw_rad"});
     const Vec3 s = y.vec3("size_m");
     if ((s.array() <= 0).any()) y.fail("size_m", "every side must be positive");
-    out.mesh = boxMesh(s, namedMaterial(y, "material", mats));
-    out.closed = true;
+    mesh = boxMesh(s, namedMaterial(y, "material", mats));
   } else if (type == "cylinder") {
-    y.onlyKeys({"type", "radius_m", "height_m", "segments", "material", "offset_m", "yaw_rad"});
+    y.onlyKeys(
+        {"type", "radius_m", "height_m", "segments", "material", "body", "offset_m", "yaw_rad"});
     const double r = y.realIn("radius_m", 0.0, 1e-4, 10.0),
                  h = y.realIn("height_m", 0.0, 1e-4, 10.0);
     if (!y.has("radius_m")) y.fail("radius_m", "missing required key 'radius_m'");
     if (!y.has("height_m")) y.fail("height_m", "missing required key 'height_m'");
-    out.mesh = cylinderMesh(r, h, static_cast<int>(y.integer("segments", 48, 3, 4096)),
-                            namedMaterial(y, "material", mats));
-    out.closed = true;
+    mesh = cylinderMesh(r, h, static_cast<int>(y.integer("segments", 48, 3, 4096)),
+                        namedMaterial(y, "material", mats));
+  } else if (type == "torus") {
+    y.onlyKeys({"type", "major_radius_m", "minor_radius_m", "sweep_rad", "axis", "segments",
+                "tube_segments", "material", "body", "offset_m", "yaw_rad"});
+    if (!y.has("major_radius_m")) y.fail("major_radius_m", "missing required key 'major_radius_m'");
+    if (!y.has("minor_radius_m")) y.fail("minor_radius_m", "missing required key 'minor_radius_m'");
+    const double major = y.realIn("major_radius_m", 0.0, 1e-4, 10.0),
+                 minor = y.realIn("minor_radius_m", 0.0, 1e-4, 10.0);
+    if (minor >= major)
+      y.fail("minor_radius_m", "the tube (minor_radius_m " + std::to_string(minor) +
+                                   ") must be thinner than the arc's radius (major_radius_m " +
+                                   std::to_string(major) + "), or the ring passes through itself");
+    const double sweep = y.realIn("sweep_rad", 2.0 * M_PI, 1e-3, 2.0 * M_PI + 1e-6);
+    const std::string axis = y.string("axis", "z");
+    if (axis != "z" && axis != "y")
+      y.fail("axis", "axis '" + axis +
+                         "' is not one of z (a ring lying flat) or y (upright in the x-z plane, "
+                         "like a mug's handle); turn it about z with yaw_rad");
+    mesh = torusMesh(major, minor, sweep, axis == "y",
+                     static_cast<int>(y.integer("segments", 48, 3, 4096)),
+                     static_cast<int>(y.integer("tube_segments", 16, 3, 4096)),
+                     namedMaterial(y, "material", mats));
   } else if (type == "mesh") {
     y.onlyKeys({"type", "file", "scale", "up_axis", "origin", "transparent_below_opacity",
-                "default_material", "materials", "offset_m", "yaw_rad"});
+                "default_material", "materials", "body", "offset_m", "yaw_rad"});
     MeshImportOptions o;
     if (y.has("scale")) {
       const ConfigNode& s = y.node("scale");
@@ -239,7 +488,7 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
     if (y.has("default_material")) o.default_material = namedMaterial(y, "default_material", mats);
     const std::string file = y.path("file");
     try {
-      out.mesh = importMesh(file, o);
+      mesh = importMesh(file, o);
     } catch (const Error& e) {
       failAt(y.node("file"), y.keyPath("file"), e.what());
     }
@@ -250,17 +499,18 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
       for (const auto& [file_name, node] : map.self().entries) {
         const Material& decl = namedMaterial(map, file_name, mats);
         bool found = false;
-        for (Material& m : out.mesh.materials)
+        for (Material& m : mesh.materials)
           if (m.name == file_name) m = decl, m.name = file_name, found = true;
         if (!found) map.fail(file_name, "the mesh has no material named '" + file_name + "'");
       }
     }
-    out.closed = out.mesh.closed();
+    out.closed = mesh.closed();
   } else {
-    y.fail("type", "unknown part type '" + type + "'; one of lathe, box, cylinder, mesh");
+    y.fail("type", "unknown part type '" + type + "'; one of lathe, box, cylinder, torus, mesh");
   }
+  if (mesh.triangle_owner.empty()) mesh.setOwner({part_index, body});
   const Vec3 offset = y.vec3("offset_m", Vec3::Zero());
-  out.mesh.transform(makePose(offset, 0, 0, y.real("yaw_rad", 0.0)));
+  mesh.transform(makePose(offset, 0, 0, y.real("yaw_rad", 0.0)));
   return out;
 }
 
@@ -269,7 +519,7 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
 ObjectModel loadObjectModel(const std::string& yaml_path) {
   const ConfigNode root = loadYamlFile(yaml_path);
   YamlMap y(root, "");
-  y.onlyKeys({"name", "materials", "parts"});
+  y.onlyKeys({"name", "materials", "bodies", "parts"});
   ObjectModel model;
   model.file = yaml_path;
   model.name = y.string("name", fs::path(yaml_path).stem().string());
@@ -279,16 +529,31 @@ ObjectModel loadObjectModel(const std::string& yaml_path) {
     for (const auto& [name, node] : m.self().entries)
       mats[name] = readMaterial(node, name, m.keyPath(name));
   }
+  Bodies bodies = readBodies(y, model.name);
   const ConfigNode& parts = y.node("parts");
   if (!parts.isSequence() || parts.items.empty())
     failAt(parts, "parts", "expected a list of at least one part");
   model.closed = true;
   for (std::size_t i = 0; i < parts.items.size(); ++i) {
-    PartResult p = readPart(parts.items[i], "parts[" + std::to_string(i) + "]", mats);
+    PartResult p = readPart(parts.items[i], "parts[" + std::to_string(i) + "]", mats, bodies,
+                            static_cast<int>(i));
     model.closed = model.closed && p.closed;
     model.mesh.append(p.mesh);
   }
   model.mesh.removeDegenerate();
+  for (std::size_t b = 1; b < bodies.list.size(); ++b)
+    if (!bodies.used[b])
+      failAt(*bodies.declared_at[b], "bodies." + bodies.list[b].name,
+             "no part or band belongs to this body; name it with 'body: " + bodies.list[b].name +
+                 "' on a part or a lathe profile point, or drop it");
+  bool stays = false;
+  for (std::size_t t = 0; t < model.mesh.size(); ++t)
+    stays = stays || !bodies.list[static_cast<std::size_t>(model.mesh.owner(t).body)].detaches;
+  if (!stays)
+    failAt(y.node("bodies"), "bodies",
+           "every part belongs to a body that detaches, so nothing would lift the object; "
+           "leave the part that holds the rest without a body (or in one that does not detach)");
+  model.bodies = bodies.list;
   return model;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -7,14 +8,30 @@
 
 namespace pretouch::sim {
 
+/// A piece of an object that may move apart from the rest: a French press's plunger slides out
+/// of its lid, a pot's lid lifts off. Body 0 of every object is the object itself (named like
+/// it); a grasp lifts the object only if it holds a body that does not detach. Copyable value.
+struct Body {
+  std::string name;
+  /// Lifted by this body alone, the object stays behind.
+  bool detaches = false;
+  /// What the body does when it is lifted, for the judge's reasons ("slides out of the lid");
+  /// empty unless it detaches.
+  std::string when_lifted;
+};
+
 /// One object as `configs/objects/*.yaml` describes it, tessellated. Object frame: z up, origin
 /// at the centre of the object's footprint on the table (so placing it means setting x, y, yaw
 /// on the table top). Copyable value.
 struct ObjectModel {
   std::string name;
-  std::string file;     ///< The YAML it came from.
-  TriMesh mesh;         ///< Object frame.
-  bool closed = false;  ///< Every part is a closed surface, so "inside" is defined.
+  std::string file;  ///< The YAML it came from.
+  TriMesh mesh;      ///< Object frame; TriMesh::owner() names each triangle's part and body.
+  /// Every part is a closed surface, so "inside" is defined (as inside any one part: parts may
+  /// overlap, like a handle whose ends sink into a mug's wall).
+  bool closed = false;
+  /// Index 0 is the object itself; the rest as the file declares them. Never empty once loaded.
+  std::vector<Body> bodies{Body{}};
 };
 
 /// How a mesh file becomes an object part.
@@ -35,10 +52,33 @@ struct MeshImportOptions {
 ObjectModel loadObjectModel(const std::string& yaml_path);
 
 /// Tessellators (object frame, z up, base at z = 0 unless the profile says otherwise).
-/// `profile` holds (z_m, r_m) points bottom to top; `band_material[i]` paints the band from
-/// point i to i + 1, the caps take the first and last band's material.
+/// `profile` holds (z_m, r_m) points: the outside bottom to top, and for a hollow solid then the
+/// inside top to bottom (the solid on the left of the profile's way in the r-z half plane, so
+/// the faces wind counter-clockwise seen from outside); a point off the axis at either end is
+/// joined to the axis by a flat cap. `band_material[i]` paints the band from point i to i + 1,
+/// the caps take the first and last band's material; `band_body[i]` likewise names the band's
+/// body (empty: all body 0). checkLatheProfile() says whether a profile makes a closed solid.
 TriMesh latheMesh(const std::vector<std::pair<double, double>>& profile,
-                  const std::vector<Material>& band_material, int segments);
+                  const std::vector<Material>& band_material, int segments,
+                  const std::vector<int>& band_body = {});
+
+/// Why a lathe profile (as latheMesh() takes it) does not bound a solid: what is wrong and the
+/// profile point where it shows.
+struct ProfileProblem {
+  std::string what;
+  std::size_t point = 0;
+};
+/// The profile with its caps and the stretch of axis between them must be a simple polygon that
+/// runs counter-clockwise in the r-z half plane (r to the right, z up); nothing if it is.
+std::optional<ProfileProblem> checkLatheProfile(
+    const std::vector<std::pair<double, double>>& profile);
+
+/// A tube of radius `minor_radius_m` swept along an arc of radius `major_radius_m` about the
+/// origin: the arc lies in the x-y plane (`upright` false: a ring lying flat) or in the x-z
+/// plane (`upright` true: a mug's handle), spanning `sweep_rad` symmetrically about +x. A sweep
+/// short of a full turn ends in flat discs, so the surface is always closed.
+TriMesh torusMesh(double major_radius_m, double minor_radius_m, double sweep_rad, bool upright,
+                  int segments, int tube_segments, const Material& m);
 TriMesh boxMesh(const Vec3& size_m, const Material& m);
 TriMesh cylinderMesh(double radius_m, double height_m, int segments, const Material& m);
 

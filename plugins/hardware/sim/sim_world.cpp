@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace pretouch::sim {
 
@@ -30,7 +31,8 @@ SimWorld::SimWorld(const TableSpec& table, const std::vector<ObjectModel>& model
       mesh_(worldMesh(models, poses, table, &triangle_object_)),
       index_(mesh_.vertices, mesh_.triangles) {
   for (std::size_t i = 0; i < models.size(); ++i)
-    placed_.push_back({models[i].name, tablePose(table, poses.at(i)), models[i].closed});
+    placed_.push_back(
+        {models[i].name, tablePose(table, poses.at(i)), models[i].closed, models[i].bodies});
   triangle_normal_.reserve(mesh_.triangles.size());
   for (const auto& t : mesh_.triangles) {
     const Vec3& a = mesh_.vertices[static_cast<std::size_t>(t[0])];
@@ -87,11 +89,19 @@ RayHit SimWorld::tableHit(const Vec3& o, const Vec3& d, double max_range_m) cons
 }
 
 RayHit SimWorld::castRay(const Vec3& o, const Vec3& direction, double max_range_m) const {
+  return castRayToBody(o, direction, max_range_m).ray;
+}
+
+SimWorld::BodyHit SimWorld::castRayToBody(const Vec3& o, const Vec3& direction,
+                                          double max_range_m) const {
   const Vec3 d = direction.normalized();  // distances are along a unit ray, whatever was passed
-  RayHit best = tableHit(o, d, max_range_m);
-  const double limit = best.hit ? best.distance_m : max_range_m;
+  BodyHit best{tableHit(o, d, max_range_m), -1};
+  const double limit = best.ray.hit ? best.ray.distance_m : max_range_m;
   const TriangleIndex::Hit h = index_.firstHit(o, d, limit);
-  if (h.hit) best = hitFromTriangle(h, o, d);
+  if (h.hit) {
+    best.ray = hitFromTriangle(h, o, d);
+    best.body = mesh_.owner(static_cast<std::size_t>(h.triangle)).body;
+  }
   return best;
 }
 
@@ -141,13 +151,17 @@ double SimWorld::distanceToObjects(const Vec3& p) const {
 bool SimWorld::insideObject(const Vec3& p, int* object_id) const {
   // Parity along a direction skewed off the axes, so that the ray does not run along the seams
   // of tessellated solids.
+  // Each part is a closed surface of its own and parts may overlap (a handle's ends sunk into a
+  // wall), where the object's crossings together would be even: count per object and part.
   const Vec3 d = Vec3(0.0123, 0.0217, 1.0).normalized();
-  std::vector<int> crossings(placed_.size(), 0);
-  for (const auto& h : index_.allHits(p, d, 100.0))
-    ++crossings[static_cast<std::size_t>(triangle_object_[static_cast<std::size_t>(h.triangle)])];
-  for (std::size_t i = 0; i < placed_.size(); ++i)
-    if (placed_[i].closed && crossings[i] % 2 == 1) {
-      if (object_id) *object_id = static_cast<int>(i);
+  std::map<std::pair<int, int>, int> crossings;
+  for (const auto& h : index_.allHits(p, d, 100.0)) {
+    const auto t = static_cast<std::size_t>(h.triangle);
+    ++crossings[{triangle_object_[t], mesh_.owner(t).part}];
+  }
+  for (const auto& [object_part, n] : crossings)
+    if (placed_[static_cast<std::size_t>(object_part.first)].closed && n % 2 == 1) {
+      if (object_id) *object_id = object_part.first;
       return true;
     }
   return false;

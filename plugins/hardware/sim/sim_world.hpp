@@ -19,6 +19,12 @@ class SimWorld final : public GroundTruth {
     std::string name;
     Pose world_T_object = Pose::Identity();
     bool closed = false;
+    std::vector<Body> bodies{Body{}};  ///< As ObjectModel::bodies.
+  };
+  /// A ray's first surface and which body of its object that surface belongs to.
+  struct BodyHit {
+    RayHit ray;
+    int body = -1;  ///< Index into objects()[ray.object_id].bodies; -1 for the table or no hit.
   };
 
   SimWorld(const TableSpec& table, const std::vector<ObjectModel>& models,
@@ -28,6 +34,8 @@ class SimWorld final : public GroundTruth {
                                              const std::vector<TablePose>& poses);
 
   RayHit castRay(const Vec3& origin_m, const Vec3& direction, double max_range_m) const override;
+  /// castRay(), naming the body hit too.
+  BodyHit castRayToBody(const Vec3& origin_m, const Vec3& direction, double max_range_m) const;
   /// Samples rays on rings inside the cone (see docs/simulation.md) and also considers the
   /// closest surface point when it lies inside the cone; returns the nearest.
   RayHit nearestInCone(const Vec3& origin_m, const Vec3& direction, double half_angle_rad,
@@ -42,7 +50,8 @@ class SimWorld final : public GroundTruth {
   /// Every object surface crossing along the ray (the table excluded), nearest first.
   std::vector<RayHit> castRayThrough(const Vec3& origin_m, const Vec3& direction,
                                      double max_range_m) const;
-  /// True if `p` lies inside a closed object (ray parity); false for open meshes.
+  /// True if `p` lies inside a closed object (ray parity, counted per part, so that parts may
+  /// overlap); false for open meshes.
   bool insideObject(const Vec3& p, int* object_id = nullptr) const;
 
   const TableSpec& table() const { return table_; }

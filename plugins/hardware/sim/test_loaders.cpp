@@ -156,7 +156,8 @@ TEST(PolygonSoup, StlAndOffLoadAndTruncatedFilesFail) {
 }
 
 TEST(ShippedConfigs, ScenesLoadWithAHeadCameraLookingAtTheTable) {
-  for (const char* name : {"coffee_press", "juice_bottle", "box", "mug"}) {
+  for (const char* name :
+       {"coffee_press", "press_jug", "juice_bottle", "box", "mug"}) {
     SCOPED_TRACE(name);
     const Scene s = loadScene(sourceConfig(std::string("scenes/") + name + ".yaml"));
     ASSERT_EQ(s.objects.size(), 1u);
@@ -245,6 +246,217 @@ TEST(MalformedScenes, FailWithFileLineAndKey) {
   e = errorOf([&] { loadObjectModel(unknown_mat); });
   EXPECT_NE(e.find("unknown_mat.yaml:3:"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'glass'"), std::string::npos) << e;
+}
+
+TEST(ObjectBodies, PartsAndBandsNameTheirBodies) {
+  TempDir dir;
+  const std::string file = dir.write(
+      "pot.yaml",
+      "name: pot\nmaterials: {steel: {conductive: true}}\n"
+      "bodies:\n  lid: {detaches: true, when_lifted: lifts off}\n  knob: {detaches: true}\n"
+      "  label: {}\n"
+      "parts:\n"
+      "  - type: lathe\n    profile:\n"
+      "      - {z_m: 0.00, r_m: 0.05, material: steel}\n"
+      "      - {z_m: 0.10, r_m: 0.05, material: steel, body: lid}\n"
+      "      - {z_m: 0.11, r_m: 0.00}\n"
+      "  - {type: cylinder, radius_m: 0.01, height_m: 0.02, material: steel, body: knob,\n"
+      "     offset_m: [0, 0, 0.105]}\n"
+      "  - {type: box, size_m: [0.01, 0.01, 0.01], material: steel, body: label,\n"
+      "     offset_m: [0.05, 0, 0.05]}\n");
+  const ObjectModel m = loadObjectModel(file);
+  ASSERT_EQ(m.bodies.size(), 4u);
+  EXPECT_EQ(m.bodies[0].name, "pot");
+  EXPECT_FALSE(m.bodies[0].detaches);
+  EXPECT_EQ(m.bodies[1].when_lifted, "lifts off");
+  EXPECT_EQ(m.bodies[2].when_lifted, "comes away from the rest");  // the default phrase
+  EXPECT_FALSE(m.bodies[3].detaches);
+  // Side triangles below z 0.1 are the pot's, the cone above (and its apex) the lid's, the
+  // cylinder the knob's; each part is a part of its own.
+  std::array<int, 4> per_body{0, 0, 0, 0};
+  for (std::size_t t = 0; t < m.mesh.size(); ++t) {
+    const auto o = m.mesh.owner(t);
+    ++per_body[static_cast<std::size_t>(o.body)];
+    double z = 0;
+    for (int i : m.mesh.triangles[t]) z += m.mesh.vertices[static_cast<std::size_t>(i)].z() / 3;
+    const int expected = o.part == 0 ? (z < 0.1 ? 0 : 1) : o.part + 1;
+    EXPECT_EQ(o.body, expected) << "triangle " << t << " of part " << o.part << " at z " << z;
+  }
+  for (int n : per_body) EXPECT_GT(n, 0);
+  EXPECT_TRUE(m.closed);
+}
+
+TEST(ObjectBodies, BadBodiesFailWithFileAndLine) {
+  TempDir dir;
+  const std::string head = "name: jar\nmaterials: {glass: {transparent: true}}\n";
+  const std::string box = "  - {type: box, size_m: [0.1, 0.1, 0.1], material: glass}\n";
+  auto err = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir.write(name, text);
+    return errorOf([&] { loadObjectModel(path); });
+  };
+  std::string e = err("unknown.yaml", head + "bodies: {lid: {detaches: true}}\nparts:\n" + box +
+                                          "  - {type: box, size_m: [0.1, 0.1, 0.01], material: "
+                                          "glass, body: lidd}\n");
+  EXPECT_NE(e.find("unknown.yaml:6:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown body 'lidd'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'lid'"), std::string::npos) << e;
+  e = err("band.yaml", head +
+                           "parts:\n  - type: lathe\n    profile:\n"
+                           "      - {z_m: 0.0, r_m: 0.05, material: glass}\n"
+                           "      - {z_m: 0.1, r_m: 0.05, material: glass, body: cap}\n"
+                           "      - {z_m: 0.1, r_m: 0.0}\n");
+  EXPECT_NE(e.find("band.yaml:7:"), std::string::npos) << e;
+  EXPECT_NE(e.find("parts[0].profile[1].body"), std::string::npos) << e;
+  e = err("phrase.yaml", head + "bodies:\n  lid: {when_lifted: lifts off}\nparts:\n" + box);
+  EXPECT_NE(e.find("phrase.yaml:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("detaches: true"), std::string::npos) << e;
+  e = err("unused.yaml", head + "bodies:\n  lid: {detaches: true}\nparts:\n" + box);
+  EXPECT_NE(e.find("unused.yaml:4:"), std::string::npos) << e;
+  EXPECT_NE(e.find("no part or band belongs to this body"), std::string::npos) << e;
+  e = err("all_loose.yaml",
+          head +
+              "bodies: {lid: {detaches: true}}\nparts:\n"
+              "  - {type: box, size_m: [0.1, 0.1, 0.1], material: glass, body: lid}\n");
+  EXPECT_NE(e.find("all_loose.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("nothing would lift the object"), std::string::npos) << e;
+  e = err("own_name.yaml", head + "bodies: {jar: {}}\nparts:\n" + box);
+  EXPECT_NE(e.find("own_name.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("object's own name"), std::string::npos) << e;
+  e = err("key.yaml", head + "bodies: {lid: {detach: true}}\nparts:\n" + box);
+  EXPECT_NE(e.find("key.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'detaches'"), std::string::npos) << e;
+}
+
+TEST(LatheProfiles, AHollowProfileComesBackDownInsideAndStaysClosed) {
+  // A cup: outside up, over a 4 mm rim, inside down to a floor 6 mm up.
+  const std::vector<std::pair<double, double>> cup{
+      {0.0, 0.04}, {0.095, 0.04}, {0.095, 0.036}, {0.006, 0.036}, {0.006, 0.0}};
+  EXPECT_FALSE(checkLatheProfile(cup).has_value());
+  const TriMesh m = latheMesh(cup, {Material{"ceramic"}}, 32);
+  EXPECT_TRUE(m.closed());
+  // Every face winds outwards: the inside wall's normals point at the axis, the floor's up.
+  for (std::size_t t = 0; t < m.size(); ++t) {
+    const auto& tri = m.triangles[t];
+    const Vec3 a = m.vertices[static_cast<std::size_t>(tri[0])],
+               b = m.vertices[static_cast<std::size_t>(tri[1])],
+               c = m.vertices[static_cast<std::size_t>(tri[2])];
+    const Vec3 n = (b - a).cross(c - a), centre = (a + b + c) / 3.0;
+    const double r = centre.head<2>().norm();
+    if (centre.z() > 0.01 && centre.z() < 0.09 && r < 0.038) {
+      EXPECT_LT(n.head<2>().dot(centre.head<2>()), 0.0) << "inside wall, triangle " << t;
+    } else if (std::abs(centre.z() - 0.006) < 1e-9) {
+      EXPECT_GT(n.z(), 0.0) << "floor, triangle " << t;
+    } else if (std::abs(centre.z()) < 1e-9) {
+      EXPECT_LT(n.z(), 0.0) << "base, triangle " << t;
+    }
+  }
+  // Without the floor the inside would end in mid air: its cap (up, at 6 mm) closes it.
+  const std::vector<std::pair<double, double>> no_floor{
+      {0.0, 0.04}, {0.095, 0.04}, {0.095, 0.036}, {0.006, 0.036}};
+  EXPECT_FALSE(checkLatheProfile(no_floor).has_value());
+  EXPECT_TRUE(latheMesh(no_floor, {Material{"ceramic"}}, 32).closed());
+}
+
+TEST(LatheProfiles, ProfilesThatBoundNoSolidAreRefused) {
+  using P = std::vector<std::pair<double, double>>;
+  auto problem = [](const P& p) {
+    const auto q = checkLatheProfile(p);
+    return q ? q->what + " @" + std::to_string(q->point) : std::string("none");
+  };
+  // Listed top to bottom: the solid would lie outside it.
+  EXPECT_NE(problem({{0.1, 0.02}, {0.0, 0.02}}).find("clockwise"), std::string::npos);
+  EXPECT_NE(problem({{0.1, 0.02}, {0.0, 0.02}}).find("@1"), std::string::npos);
+  // The inside wall coming down outside the outside wall.
+  EXPECT_NE(
+      problem({{0.0, 0.04}, {0.1, 0.04}, {0.1, 0.05}, {0.05, 0.05}, {0.05, 0.0}}).find("crosses"),
+      std::string::npos);
+  // An inside that goes through the floor.
+  EXPECT_NE(problem({{0.0, 0.04}, {0.1, 0.04}, {0.1, 0.036}, {-0.01, 0.036}, {-0.01, 0.0}})
+                .find("crosses"),
+            std::string::npos);
+  // Back down the way it came up.
+  EXPECT_NE(problem({{0.0, 0.04}, {0.1, 0.04}, {0.05, 0.04}, {0.05, 0.0}}).find("doubles back"),
+            std::string::npos);
+  EXPECT_NE(problem({{0.0, 0.04}, {0.1, 0.04}, {0.1, 0.04}}).find("repeats"), std::string::npos);
+  EXPECT_NE(problem({{0.0, 0.0}, {0.1, 0.0}}).find("encloses nothing"), std::string::npos);
+  EXPECT_NE(problem({{0.0, 0.04}, {0.1, 0.04}, {0.1, 0.03}, {0.0, 0.03}}).find("height"),
+            std::string::npos);
+  // The shipped kinds stay fine: a cone to an apex, a bottle, a flat ring between bands.
+  EXPECT_EQ(problem({{0.0, 0.04}, {0.1, 0.0}}), "none");
+  EXPECT_EQ(problem({{0.0, 0.04}, {0.01, 0.04}, {0.01, 0.03}, {0.1, 0.03}, {0.1, 0.0}}), "none");
+  // In an object file the error names the point.
+  TempDir dir;
+  const std::string file = dir.write("bad_cup.yaml",
+                                     "materials: {m: {}}\nparts:\n  - type: lathe\n    profile:\n"
+                                     "      - {z_m: 0.0, r_m: 0.04, material: m}\n"
+                                     "      - {z_m: 0.1, r_m: 0.04, material: m}\n"
+                                     "      - {z_m: 0.1, r_m: 0.05, material: m}\n"
+                                     "      - {z_m: 0.05, r_m: 0.05, material: m}\n"
+                                     "      - {z_m: 0.05, r_m: 0.0}\n");
+  const std::string e = errorOf([&] { loadObjectModel(file); });
+  EXPECT_NE(e.find("bad_cup.yaml:8:"), std::string::npos) << e;
+  EXPECT_NE(e.find("parts[0].profile[3]"), std::string::npos) << e;
+  EXPECT_NE(e.find("crosses"), std::string::npos) << e;
+}
+
+TEST(TorusParts, AHandleIsAClosedBentTube) {
+  const TriMesh half = torusMesh(0.027, 0.005, M_PI, true, 24, 12, Material{"ceramic"});
+  EXPECT_TRUE(half.closed());
+  const Box b = half.bounds();
+  // Upright, symmetric about +x: its flat ends stand at x 0, it reaches out to 27 + 5 mm, and as
+  // far up and down; 5 mm either side in y.
+  EXPECT_NEAR(b.max_m.x(), 0.032, 1e-9);
+  EXPECT_NEAR(b.min_m.x(), 0.0, 1e-9);
+  EXPECT_NEAR(b.max_m.z(), 0.032, 1e-4);
+  EXPECT_NEAR(b.min_m.z(), -0.032, 1e-4);
+  EXPECT_NEAR(b.max_m.y(), 0.005, 1e-9);
+  // Every face winds outwards: the enclosed volume is positive and that of the tube (pi r^2 along
+  // the arc, less the tessellation's flats: 12 sides keep 95 %), and each face of the tube's side
+  // faces away from the arc (the end discs face along it).
+  auto volume = [](const TriMesh& m) {
+    double v = 0.0;
+    for (const auto& t : m.triangles)
+      v += m.vertices[static_cast<std::size_t>(t[0])].dot(
+               m.vertices[static_cast<std::size_t>(t[1])].cross(
+                   m.vertices[static_cast<std::size_t>(t[2])])) /
+           6.0;
+    return v;
+  };
+  const double tube = M_PI * 0.005 * 0.005 * 0.027 * M_PI;
+  EXPECT_GT(volume(half), 0.9 * tube);
+  EXPECT_LT(volume(half), tube);
+  for (std::size_t t = 0; t < half.size(); ++t) {
+    const auto& tri = half.triangles[t];
+    const Vec3 a = half.vertices[static_cast<std::size_t>(tri[0])],
+               p = half.vertices[static_cast<std::size_t>(tri[1])],
+               c = half.vertices[static_cast<std::size_t>(tri[2])];
+    const Vec3 centre = (a + p + c) / 3.0, n = (p - a).cross(c - a);
+    const Vec3 from_arc = centre - 0.027 * Vec3(centre.x(), 0.0, centre.z()).normalized();
+    if (from_arc.norm() < 0.004) continue;  // an end disc
+    EXPECT_GT(n.dot(from_arc), 0.0) << "triangle " << t;
+  }
+  const TriMesh ring = torusMesh(0.03, 0.01, 2 * M_PI, false, 24, 12, Material{"rubber"});
+  EXPECT_TRUE(ring.closed());
+  EXPECT_NEAR(ring.bounds().size().z(), 0.02, 1e-9);
+  const double donut = M_PI * 0.01 * 0.01 * 2 * M_PI * 0.03;
+  EXPECT_GT(volume(ring), 0.9 * donut);
+  EXPECT_LT(volume(ring), donut);
+  // A tube as thick as its arc is refused.
+  TempDir dir;
+  const std::string file =
+      dir.write("fat.yaml",
+                "materials: {m: {}}\nparts:\n"
+                "  - {type: torus, major_radius_m: 0.01, minor_radius_m: 0.01, material: m}\n");
+  std::string e = errorOf([&] { loadObjectModel(file); });
+  EXPECT_NE(e.find("fat.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("minor_radius_m"), std::string::npos) << e;
+  const std::string axis = dir.write(
+      "axis.yaml",
+      "materials: {m: {}}\nparts:\n"
+      "  - {type: torus, major_radius_m: 0.02, minor_radius_m: 0.01, axis: x, material: m}\n");
+  e = errorOf([&] { loadObjectModel(axis); });
+  EXPECT_NE(e.find("axis.yaml:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("yaw_rad"), std::string::npos) << e;
 }
 
 // ---------------------------------------------------------------- Sweet Home 3D meshes
