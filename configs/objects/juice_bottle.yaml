@@ -1,10 +1,13 @@
 # A partially transparent juice bottle (PET, about 0.5 l): an opaque paper label band and an
-# opaque cap; the bottom, the shoulders and the neck are clear.
+# opaque cap; the bottom, the shoulders and the neck are clear. The cap is screwed on: a grasp of
+# the cap lifts the bottle.
 name: juice_bottle
 materials:
   pet: {transparent: true, relative_permittivity: 3.0}
   label: {relative_permittivity: 2.5}
   cap: {relative_permittivity: 2.3}
+bodies:
+  cap: {detaches: false}    # screwed on
 parts:
   - type: lathe
     segments: 64
@@ -14,7 +17,7 @@ parts:
       - {z_m: 0.130, r_m: 0.034, material: pet}     # shoulders
       - {z_m: 0.150, r_m: 0.030, material: pet}
       - {z_m: 0.172, r_m: 0.014, material: pet}     # neck
-      - {z_m: 0.195, r_m: 0.014, material: cap}     # underside of the cap
-      - {z_m: 0.195, r_m: 0.016, material: cap}     # cap
-      - {z_m: 0.215, r_m: 0.016, material: cap}
+      - {z_m: 0.195, r_m: 0.014, material: cap, body: cap}   # underside of the cap
+      - {z_m: 0.195, r_m: 0.016, material: cap, body: cap}   # cap
+      - {z_m: 0.215, r_m: 0.016, material: cap, body: cap}
       - {z_m: 0.215, r_m: 0.000}

@@ -31,6 +31,9 @@ struct FingerContact {
   Vec3 point = Vec3::Zero();
   Vec3 normal = Vec3::Zero();
   int object = -1;
+  int body = -1;  ///< Of the contact point.
+  /// Every body of `object` the pad touches within the pad tolerance (what the pad would carry).
+  std::vector<int> pad_bodies;
 };
 
 FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Pose& world_T_tool,
@@ -55,6 +58,11 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
   const double reach = p.close_step_m + 2.0 * p.pad_tolerance_m + 1e-4;
   constexpr int kNx = 13, kNz = 7;
   double nearest = std::numeric_limits<double>::infinity(), nearest_pad = nearest;
+  struct PadHit {
+    double distance_m;
+    int object, body;
+  };
+  std::vector<PadHit> pad_hits;
   for (int i = 0; i < kNx; ++i)
     for (int k = 0; k < kNz; ++k) {
       const double x =
@@ -62,19 +70,28 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
       const double z = g.finger_height_m * ((k + 0.5) / kNz - 0.5);
       // Start a hair behind the face so that a surface touching the face is still found.
       const Vec3 origin = world_T_tool * Vec3(x, y_face, z) - 1e-4 * dir;
-      const RayHit h = world.castRay(origin, dir, reach);
+      const SimWorld::BodyHit bh = world.castRayToBody(origin, dir, reach);
+      const RayHit& h = bh.ray;
       if (!h.hit || h.object_id < 0) continue;
       nearest = std::min(nearest, h.distance_m);
       const bool on_pad = std::abs(x - g.pad_centre_x_m) <= 0.5 * g.pad_length_m &&
                           std::abs(z) <= 0.5 * g.pad_height_m;
-      if (on_pad && h.distance_m < nearest_pad) {
+      if (!on_pad) continue;
+      pad_hits.push_back({h.distance_m, h.object_id, bh.body});
+      if (h.distance_m < nearest_pad) {
         nearest_pad = h.distance_m;
         c.point = h.point_m;
         c.normal = h.normal;
         c.object = h.object_id;
+        c.body = bh.body;
       }
     }
   c.pad = std::isfinite(nearest_pad) && nearest_pad <= nearest + p.pad_tolerance_m;
+  // The pad carries what it touches by the same rule that puts it in contact at all.
+  for (const PadHit& h : pad_hits)
+    if (h.object == c.object && h.distance_m <= nearest + p.pad_tolerance_m &&
+        std::find(c.pad_bodies.begin(), c.pad_bodies.end(), h.body) == c.pad_bodies.end())
+      c.pad_bodies.push_back(h.body);
   return c;
 }
 
@@ -135,6 +152,7 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
     j.pad_contact[f] = c[f].touched && c[f].pad;
     j.contact_point_m[f] = c[f].point;
     j.contact_normal[f] = c[f].normal;
+    j.contact_body[f] = c[f].body;
     // A good contact's normal points back at its finger: +axis for the left, -axis for the right.
     const Vec3 facing = f == 0 ? closing_axis : Vec3(-closing_axis);
     j.normal_angle_rad[f] = std::acos(std::clamp(c[f].normal.dot(facing), -1.0, 1.0));
@@ -170,6 +188,36 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
   }
   if (j.final_opening_m < g.min_opening_m) {
     out.reason = "the object is thinner than the gripper's minimum opening";
+    return j;
+  }
+  // 6. What the grasp lifts: a pinch carries what its pads hold. A pad that touches only bodies
+  // which detach (a plunger that slides out of its lid) pulls them away and the object stays.
+  const std::vector<Body>& bodies = world.objects()[static_cast<std::size_t>(c[0].object)].bodies;
+  auto holdsTheObject = [&](const FingerContact& fc) {
+    for (const int b : fc.pad_bodies)
+      if (!bodies[static_cast<std::size_t>(b)].detaches) return true;
+    return false;
+  };
+  const bool holds[2] = {holdsTheObject(c[0]), holdsTheObject(c[1])};
+  if (!holds[0] || !holds[1]) {
+    std::vector<int> loose;
+    for (int f = 0; f < 2; ++f)
+      if (!holds[f])
+        for (const int b : c[f].pad_bodies)
+          if (std::find(loose.begin(), loose.end(), b) == loose.end()) loose.push_back(b);
+    std::string what;
+    for (std::size_t i = 0; i < loose.size(); ++i) {
+      const Body& b = bodies[static_cast<std::size_t>(loose[i])];
+      what += (i == 0                  ? ""
+               : i + 1 == loose.size() ? " and "
+                                       : ", ") +
+              std::string("the ") + b.name + (loose.size() == 1 ? ", which " : " (which ") +
+              b.when_lifted + " when lifted" + (loose.size() == 1 ? "" : ")");
+    }
+    const std::string who = holds[0] || holds[1]
+                                ? std::string("the ") + (holds[0] ? "right" : "left") + " pad"
+                                : std::string("the grasp");
+    out.reason = who + " holds only " + what;
     return j;
   }
   out.success = true;

@@ -25,6 +25,9 @@ namespace pretouch::sim {
 ///  5. Success needs both pads in contact, each contact normal within the friction cone
 ///     (half angle atan(mu)) of the closing axis (facing the finger), and the two contacts on
 ///     the same object.
+///  6. And it must lift the object: each pad must touch (by the rule of 4) a body of the object
+///     that does not detach. A pad on only a plunger, a loose lid or the like pulls that away
+///     and leaves the object on the table; the reason names the body and what it does.
 /// Limits: no dynamics, gravity, mass or lift (a stable pinch high on a tall object counts),
 /// single-point contacts with face normals of the tessellation, no pushing while closing, and
 /// the gripper sweep is sampled (a feature thinner than a step along the approach can be missed).
@@ -42,6 +45,8 @@ struct GraspJudgement {
   std::array<Vec3, 2> contact_point_m{Vec3::Zero(), Vec3::Zero()};
   std::array<Vec3, 2> contact_normal{Vec3::Zero(), Vec3::Zero()};  ///< Out of the object.
   std::array<double, 2> normal_angle_rad{0.0, 0.0};  ///< To the closing axis, per finger.
+  /// The body (SimWorld::Placed::bodies) of each finger's contact point; -1 without contact.
+  std::array<int, 2> contact_body{-1, -1};
   double final_opening_m = 0.0;
 };
 

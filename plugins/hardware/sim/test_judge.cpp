@@ -214,6 +214,106 @@ TEST(GraspJudge, SlopedSidesNeedEnoughFriction) {
   EXPECT_NEAR(j.normal_angle_rad[1], tilt, 1e-6);
 }
 
+namespace {
+
+SimWorld shippedWorld(const std::string& object, const TablePose& p = {0.7, 0.0, 0.0}) {
+  TableSpec t;
+  t.height_m = kTable;
+  return SimWorld(t, {loadObjectModel(sourceConfig("objects/" + object + ".yaml"))}, {p});
+}
+
+/// A side grasp along +x at height `z_object_m` (object frame) whose pads are centred on the
+/// object's axis, or as far in as the palm allows on a part of radius `radius_m`.
+GraspCandidate graspAtHeight(const TablePose& p, double z_object_m, double radius_m,
+                             double opening_m) {
+  const GripperModel g;
+  // Pad centre on the axis unless the palm would then reach into the part: stop 2 mm short.
+  const double depth = std::max(g.pad_centre_x_m, g.finger_start_x_m + radius_m + 0.002);
+  return sideGrasp(Vec3(p.x_m, p.y_m, kTable + z_object_m), opening_m, depth);
+}
+
+}  // namespace
+
+// The coffee press's plunger (rod and knob) slides through its lid: pinching the knob is a stable
+// grasp of the knob, and lifts only the plunger.
+TEST(GraspJudge, AGraspOfOnlyTheKnobFailsTheJugIsLifted) {
+  const TablePose pose{0.7, 0.0, 0.4};
+  const SimWorld w = shippedWorld("coffee_press", pose);
+  const auto& bodies = w.objects()[0].bodies;
+  ASSERT_EQ(bodies.size(), 2u);
+  EXPECT_EQ(bodies[0].name, "coffee_press");
+  EXPECT_FALSE(bodies[0].detaches);
+  EXPECT_EQ(bodies[1].name, "plunger");
+  EXPECT_TRUE(bodies[1].detaches);
+
+  // The knob: 24 mm across, from 235 to 250 mm up.
+  const GraspJudgement knob =
+      judgeGrasp(w, GripperModel{}, graspAtHeight(pose, 0.2425, 0.012, 0.05), GraspJudgeParams{});
+  EXPECT_FALSE(knob.outcome.success);
+  EXPECT_FALSE(knob.outcome.disturbed) << knob.outcome.reason;
+  EXPECT_EQ(knob.outcome.reason,
+            "the grasp holds only the plunger, which slides out of the lid when lifted");
+  // Every other check passed: both pads on the knob, within the friction cone.
+  EXPECT_TRUE(knob.pad_contact[0] && knob.pad_contact[1]);
+  EXPECT_EQ(knob.contact_body[0], 1);
+  EXPECT_EQ(knob.contact_body[1], 1);
+  EXPECT_NEAR(knob.final_opening_m, 0.024, 0.0015);  // each finger stops a close step in
+
+  // The glass jug of the same press, halfway up: lifts the press.
+  const GraspJudgement jug =
+      judgeGrasp(w, GripperModel{}, graspAtHeight(pose, 0.09, 0.038, 0.085), GraspJudgeParams{});
+  EXPECT_TRUE(jug.outcome.success) << jug.outcome.reason;
+  EXPECT_EQ(jug.contact_body[0], 0);
+  EXPECT_EQ(jug.contact_body[1], 0);
+  EXPECT_NEAR(jug.final_opening_m, 0.076, 0.0015);
+}
+
+TEST(GraspJudge, TheBottleCapIsScrewedOnAndLiftsTheBottle) {
+  const TablePose pose{0.7, 0.0, -1.1};
+  const SimWorld w = shippedWorld("juice_bottle", pose);
+  const auto& bodies = w.objects()[0].bodies;
+  ASSERT_EQ(bodies.size(), 2u);
+  EXPECT_EQ(bodies[1].name, "cap");
+  EXPECT_FALSE(bodies[1].detaches);
+  // The cap: 32 mm across, from 195 to 215 mm up.
+  const GraspJudgement cap =
+      judgeGrasp(w, GripperModel{}, graspAtHeight(pose, 0.205, 0.016, 0.05), GraspJudgeParams{});
+  EXPECT_TRUE(cap.outcome.success) << cap.outcome.reason;
+  EXPECT_EQ(cap.contact_body[0], 1);
+  EXPECT_NEAR(cap.final_opening_m, 0.032, 0.0015);
+}
+
+// One pad on a loose panel, the other on the crate it leans on: squeezing them lifts the panel
+// off the crate, not the crate. Moved clear of the panel, the same grasp lifts the crate.
+TEST(GraspJudge, APadOnOnlyALooseBodyFailsTheGrasp) {
+  TempDir dir;
+  const std::string file =
+      dir.write("crate.yaml",
+                "name: crate\nmaterials: {wood: {}}\n"
+                "bodies:\n  panel: {detaches: true, when_lifted: falls away from the crate}\n"
+                "parts:\n"
+                "  - {type: box, size_m: [0.06, 0.06, 0.10], material: wood}\n"
+                "  - {type: box, size_m: [0.04, 0.01, 0.07], material: wood, body: panel,\n"
+                "     offset_m: [0.0, 0.035, 0.0]}\n");
+  TableSpec t;
+  t.height_m = kTable;
+  const SimWorld w(t, {loadObjectModel(file)}, {{0.6, 0.0, 0.0}});
+  // At 40 mm up the left pad (+y) meets the panel, 10 mm proud of the crate's side.
+  GraspJudgement j = judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0, kTable + 0.04), 0.085),
+                                GraspJudgeParams{});
+  EXPECT_FALSE(j.outcome.success);
+  EXPECT_FALSE(j.outcome.disturbed) << j.outcome.reason;
+  EXPECT_EQ(j.outcome.reason,
+            "the left pad holds only the panel, which falls away from the crate when lifted");
+  EXPECT_EQ(j.contact_body[0], 1);
+  EXPECT_EQ(j.contact_body[1], 0);
+  // Above the panel (it is 70 mm tall) both pads hold the crate.
+  j = judgeGrasp(w, GripperModel{}, sideGrasp(Vec3(0.6, 0, kTable + 0.085), 0.085),
+                 GraspJudgeParams{});
+  EXPECT_TRUE(j.outcome.success) << j.outcome.reason;
+  EXPECT_NEAR(j.final_opening_m, 0.06, 0.0015);
+}
+
 TEST(SimProbe, RunningIntoTheObjectIsADisturbanceAndStopsThere) {
   TempDir dir;
   auto hw = hardware(boxScene(dir));
