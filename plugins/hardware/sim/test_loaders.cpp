@@ -157,7 +157,7 @@ TEST(PolygonSoup, StlAndOffLoadAndTruncatedFilesFail) {
 
 TEST(ShippedConfigs, ScenesLoadWithAHeadCameraLookingAtTheTable) {
   for (const char* name :
-       {"coffee_press", "press_jug", "juice_bottle", "box", "mug"}) {
+       {"coffee_press", "press_jug", "juice_bottle", "box", "mug", "clear_tumbler"}) {
     SCOPED_TRACE(name);
     const Scene s = loadScene(sourceConfig(std::string("scenes/") + name + ".yaml"));
     ASSERT_EQ(s.objects.size(), 1u);

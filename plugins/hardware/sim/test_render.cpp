@@ -99,9 +99,17 @@ Classified classify(const SimWorld& w, const DepthFrame& f) {
       p.through = p.first.hit && p.first.material.transparent;
       // Continue through every transparent crossing to what the glass hides.
       for (int k = 0; k < 16 && p.behind_glass.hit && p.behind_glass.material.transparent; ++k) {
-        const Vec3 from = p.behind_glass.point_m + 1e-6 * d;
+        const RayHit glass = p.behind_glass;
+        const Vec3 from = glass.point_m + 1e-6 * d;
         const double used = (from - o).norm();
         p.behind_glass = w.castRay(from, d, 10.0 - used);
+        // Glass standing on the table: its base lies in the table top, so the walk steps out of
+        // the base already below the top. What the base hides is the table there.
+        if (!p.behind_glass.hit && std::abs(glass.point_m.z() - w.table().height_m) < 1e-9) {
+          p.behind_glass = glass;
+          p.behind_glass.object_id = -1;
+          p.behind_glass.material = w.table().material;
+        }
       }
     }
   return c;
@@ -228,6 +236,62 @@ TEST(SceneRender, CoffeePressJugReturnsNothingAndShadowsTheTable) {
     EXPECT_GT(y_max - y_min, 0.05);
     EXPECT_GT(x_max - x_min, 0.05);
   }
+}
+
+// The clear tumbler through the default (noisy) kinect model: all glass, so nothing of it
+// returns but the odd specular glint, and the table behind it is in shadow, as wide as the
+// tumbler (70 mm) and stretched along the line of sight.
+TEST(SceneRender, ClearTumblerIsNotSeenOnlyItsShadow) {
+  for (std::uint64_t trial : {1u, 2u}) {
+    Rig rig(sourceConfig("scenes/clear_tumbler.yaml"), trial, true);
+    const DepthFrame f = rig.hw->captureDepth();
+    const Classified c = classify(rig.hw->world(), f);
+    const DepthFrame empty =
+        rig.depth.render(TableOnly(rig.hw->world().table()), f.world_T_camera, rig.depth.last_seed);
+    std::size_t glass = 0, returns = 0, shadow = 0, shadow_seen_without = 0, unresolved = 0;
+    double y_min = 1e9, y_max = -1e9, x_min = 1e9, x_max = -1e9;
+    for (std::size_t i = 0; i < c.pixels.size(); ++i) {
+      const PixelTruth& p = c.pixels[i];
+      if (!(p.first.hit && p.first.object_id == 0)) continue;
+      ASSERT_TRUE(p.through) << "pixel " << i << " sees an opaque part of the tumbler";
+      ++glass;
+      returns += returned(f, i);
+      // Behind the glass is the table (a few rays that graze the 2 mm rim may lose their way
+      // through the crossings).
+      if (!(p.behind_glass.hit && p.behind_glass.object_id == -1)) {
+        ++unresolved;
+        continue;
+      }
+      ++shadow;
+      shadow_seen_without += returned(empty, i);
+      const Vec3& q = p.behind_glass.point_m;
+      x_min = std::min(x_min, q.x()), x_max = std::max(x_max, q.x());
+      y_min = std::min(y_min, q.y()), y_max = std::max(y_max, q.y());
+    }
+    std::printf(
+        "trial %d: %zu tumbler pixels, %zu returned; %zu shadow pixels on the table (%zu "
+        "unresolved), %.0f x %.0f mm\n",
+        static_cast<int>(trial), glass, returns, shadow, unresolved, 1000 * (x_max - x_min),
+        1000 * (y_max - y_min));
+    ASSERT_GT(glass, 1500u) << "the tumbler is a good part of the view";
+    EXPECT_LT(unresolved, glass / 100);
+    EXPECT_LE(returns, glass / 10) << "at least 90 % of the glass returns nothing";
+    EXPECT_GE(shadow_seen_without, shadow * 9 / 10) << "the missing returns are its shadow";
+    EXPECT_GT(y_max - y_min, 0.06);
+    EXPECT_LT(y_max - y_min, 0.09);
+    EXPECT_GT(x_max - x_min, y_max - y_min);
+  }
+  // Without noise not one pixel of it returns.
+  Rig exact(sourceConfig("scenes/clear_tumbler.yaml"), 3, false);
+  const DepthFrame f = exact.hw->captureDepth();
+  const Classified c = classify(exact.hw->world(), f);
+  std::size_t glass = 0;
+  for (std::size_t i = 0; i < c.pixels.size(); ++i)
+    if (c.pixels[i].first.hit && c.pixels[i].first.object_id == 0) {
+      ++glass;
+      EXPECT_FALSE(returned(f, i)) << "pixel " << i;
+    }
+  EXPECT_GT(glass, 1500u);
 }
 
 // Opaque objects through the default kinect model: the object itself returns, and the only

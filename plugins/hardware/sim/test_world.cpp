@@ -153,6 +153,85 @@ TEST(GroundTruthQueries, DistanceConeAndBoxCollision) {
   EXPECT_TRUE(w.boxHitsTable(makePose(Vec3(0.40, 0.0, 0.75)), small));
 }
 
+// The shipped mug is a mug: hollow and open at the top, 4 mm walls on a flat floor, with a
+// handle on its +x side. Placed at (0.7, 0) without yaw, so the handle points along world +x.
+TEST(ShippedMug, IsHollowOpenAtTheTopAndHasAHandle) {
+  const ObjectModel mug = loadObjectModel(sourceConfig("objects/mug.yaml"));
+  EXPECT_TRUE(mug.closed) << "the wall and the handle are each closed: inside is defined";
+  const SimWorld w = worldWith(mug, {0.7, 0.0, 0.0});
+  const double top = kTable + 0.095, floor = kTable + 0.006;
+  // Straight down into the opening, 20 mm off the axis: the first surface is the inside floor,
+  // not a lid or the rim's top.
+  RayHit h = w.castRay(Vec3(0.7 - 0.02, 0.01, 1.3), -Vec3::UnitZ(), 2.0);
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.point_m.z(), floor, 1e-9);
+  EXPECT_EQ(h.object_id, 0);
+  EXPECT_GT(h.normal.z(), 0.99);
+  // Down onto the wall between 36 and 40 mm from the axis: the rim's top.
+  h = w.castRay(Vec3(0.7, -0.038, 1.3), -Vec3::UnitZ(), 2.0);
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.point_m.z(), top, 1e-9);
+  // Across the mug at half height, away from the handle (3 mm off the axis, clear of the
+  // tessellation's seams): in through the outside wall, out of the inside wall 4 mm in, across
+  // the hollow, through the far wall: 4 crossings.
+  const auto through = w.castRayThrough(Vec3(0.7 + 0.003, 0.3, kTable + 0.05), -Vec3::UnitY(), 1.0);
+  ASSERT_EQ(through.size(), 4u);
+  const double outer = std::sqrt(0.040 * 0.040 - 0.003 * 0.003),
+               inner = std::sqrt(0.036 * 0.036 - 0.003 * 0.003);
+  EXPECT_NEAR(through[0].point_m.y(), outer, 1e-4);
+  EXPECT_NEAR(through[1].point_m.y(), inner, 1e-4);
+  EXPECT_NEAR(through[2].point_m.y(), -inner, 1e-4);
+  EXPECT_NEAR(through[3].point_m.y(), -outer, 1e-4);
+  // Inside means inside the ceramic: the wall, the floor and the handle, not the hollow.
+  EXPECT_FALSE(w.insideObject(Vec3(0.7, 0.0, kTable + 0.05)));
+  EXPECT_FALSE(w.insideObject(Vec3(0.7, 0.0, kTable + 0.090)));
+  EXPECT_TRUE(w.insideObject(Vec3(0.7, -0.038, kTable + 0.05)));
+  EXPECT_TRUE(w.insideObject(Vec3(0.7 + 0.01, 0.0, kTable + 0.003)));
+  EXPECT_TRUE(w.insideObject(Vec3(0.7 + 0.067, 0.0, kTable + 0.05)));  // the handle's grip
+  // Where the handle's upper end sinks into the wall both surfaces enclose the point: inside by
+  // either part (their crossings added up would be even).
+  EXPECT_TRUE(w.insideObject(Vec3(0.7 + 0.0375, 0.0, kTable + 0.0765)));
+  // The handle: from +x at half height a ray meets its grip 72 mm from the axis; through the
+  // 22 mm hole between the grip and the wall, a ray along y passes.
+  h = w.castRay(Vec3(1.0, 0.0, kTable + 0.05), -Vec3::UnitX(), 1.0);
+  ASSERT_TRUE(h.hit);
+  EXPECT_NEAR(h.point_m.x(), 0.7 + 0.072, 2e-4);
+  EXPECT_FALSE(w.castRay(Vec3(0.7 + 0.052, 0.3, kTable + 0.05), -Vec3::UnitY(), 0.6).hit);
+  h = w.castRay(Vec3(0.7 + 0.052, 0.3, kTable + 0.078), -Vec3::UnitY(), 0.6);
+  ASSERT_TRUE(h.hit) << "above the hole, the handle's top arm";
+  EXPECT_EQ(h.object_id, 0);
+  const Box b = mug.mesh.bounds();
+  EXPECT_NEAR(b.max_m.x(), 0.072, 1e-6);
+  EXPECT_NEAR(b.min_m.x(), -0.040, 1e-6);
+  EXPECT_NEAR(b.max_m.z(), 0.095, 1e-9);
+  // A box in the hollow touches nothing; one astride the wall does.
+  const Box small{Vec3(-0.01, -0.01, -0.01), Vec3(0.01, 0.01, 0.01)};
+  EXPECT_FALSE(w.boxHitsObjects(makePose(Vec3(0.7, 0.0, kTable + 0.05)), small));
+  EXPECT_TRUE(w.boxHitsObjects(makePose(Vec3(0.7, 0.036, kTable + 0.05)), small));
+}
+
+TEST(ShippedTumbler, IsAllGlassOpenAtTheTopWithAThickBottom) {
+  const ObjectModel tumbler = loadObjectModel(sourceConfig("objects/clear_tumbler.yaml"));
+  EXPECT_TRUE(tumbler.closed);
+  for (const int id : tumbler.mesh.triangle_material)
+    ASSERT_TRUE(tumbler.mesh.materials[static_cast<std::size_t>(id)].transparent);
+  const Box b = tumbler.mesh.bounds();
+  EXPECT_NEAR(b.size().x(), 0.070, 0.001);
+  EXPECT_NEAR(b.size().z(), 0.095, 1e-9);
+  const SimWorld w = worldWith(tumbler, {0.7, 0.0, 0.0});
+  // Down through the opening: the floor, 12 mm up; through it, its underside on the table.
+  const auto down = w.castRayThrough(Vec3(0.71, 0.0, 1.3), -Vec3::UnitZ(), 2.0);
+  ASSERT_EQ(down.size(), 2u);
+  EXPECT_NEAR(down[0].point_m.z(), kTable + 0.012, 1e-9);
+  EXPECT_NEAR(down[1].point_m.z(), kTable, 1e-9);
+  // Across at half height: a wall about 2 mm thick.
+  const auto across = w.castRayThrough(Vec3(0.7 + 0.003, 0.3, kTable + 0.05), -Vec3::UnitY(), 1.0);
+  ASSERT_EQ(across.size(), 4u);
+  EXPECT_NEAR(across[0].point_m.y() - across[1].point_m.y(), 0.002, 3e-4);
+  EXPECT_FALSE(w.insideObject(Vec3(0.7, 0.0, kTable + 0.05)));
+  EXPECT_TRUE(w.insideObject(Vec3(0.7, 0.0, kTable + 0.006)));
+}
+
 TEST(GroundTruthQueries, OpenMeshesWork) {
   // A box without its top: not closed, so no inside; its walls still block rays and boxes.
   ObjectModel open = boxModel(Vec3(0.06, 0.06, 0.10));
