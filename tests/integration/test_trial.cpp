@@ -53,11 +53,14 @@ std::vector<ProbeRecord> probesRun(const TrialResult& r) {
   return out;
 }
 
-TEST(Trial, CoffeePressProbesThenGrasps) {
-  // Seed 6: the best grasp closes on the glass jug, whose right contact only the priors support.
+TEST(Trial, CoffeePressProbesTheGlassAndTheKnobGraspIsRefused) {
+  // Seed 6: the best grasp closes on the glass jug, whose right contact only the priors support,
+  // so the loop probes it. The grasp it then executes pinches the plunger's knob, which the
+  // judge refuses: lifted by its knob the plunger slides out of the lid.
   const TrialRun run = runScene("coffee_press.yaml", 6);
   const TrialResult& r = run.result;
-  EXPECT_EQ(r.outcome, TrialOutcome::grasped) << r.reason;
+  EXPECT_EQ(r.outcome, TrialOutcome::failed_grasp) << r.reason;
+  EXPECT_NE(r.reason.find("holds only the plunger"), std::string::npos) << r.reason;
   EXPECT_GE(r.probes, 1) << "the glass jug's contacts stand on guesses: the loop must probe";
   EXPECT_EQ(r.disturbances, 0);
   EXPECT_GT(r.cells_after_priors, r.cells_after_depth) << "the priors add hypothesised cells";
@@ -104,8 +107,9 @@ TEST(Trial, EveryTrialEndsInANamedOutcomeWithoutTouching) {
 }
 
 TEST(Trial, DeafSensorChangesNothingAndTheLoopPassesOver) {
-  // The trial of CoffeePressProbesThenGrasps with a sensor that never detects: its probe moves
-  // no cell, so the candidate it was to confirm stays weak and is never grasped.
+  // The trial of CoffeePressProbesTheGlassAndTheKnobGraspIsRefused with a sensor that never
+  // detects: its probe moves no cell, so the candidate it was to confirm stays weak and is never
+  // grasped.
   const TrialRun run =
       runScene("coffee_press.yaml", 6, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
   const TrialResult& r = run.result;
