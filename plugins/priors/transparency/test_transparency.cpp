@@ -11,9 +11,10 @@ using pretouch::plugins::TransparencyPrior;
 
 namespace {
 
-TransparencyPrior makePrior(const std::string& rule = "set") {
+TransparencyPrior makePrior(const std::string& rule = "set", double shadow_seed_p = 0.8) {
   ParamSet p = ParamSet::defaults(TransparencyPrior::schema());
   p.set("rule", rule);
+  p.set("shadow_seed_p", shadow_seed_p);
   return TransparencyPrior(p);
 }
 
@@ -27,10 +28,17 @@ struct Scan {
   OccupancyMap map;
 };
 
-Scan scanOf(bool transparent_body) {
+// A glass tumbler in a box: glass from the table up, nothing opaque about it.
+const Box kTumbler{Vec3(0.77, -0.035, 0.75), Vec3(0.84, 0.035, 0.845)};
+
+Scan scanOf(bool transparent_body, bool with_base = true) {
   test::SyntheticScene scene;
-  scene.add(kBase, false);
-  scene.add(kBody, transparent_body);
+  if (with_base) {
+    scene.add(kBase, false);
+    scene.add(kBody, transparent_body);
+  } else {
+    scene.add(kTumbler, transparent_body);
+  }
   Scan s;
   s.frame = test::renderFrame(scene, test::tabletopCamera(), test::kinectIntrinsics(320), 1.0, 11);
   test::referenceIntegrate(s.frame, test::tabletopWorkspace(), s.map);
@@ -144,4 +152,76 @@ TEST(TransparencyPrior, BadCloudsAreHandled) {
   s.frame.points_camera.pop_back();
   EXPECT_TRUE(prior.findShadows(s.frame, s.seg, 0.005).empty());
   EXPECT_EQ(map.knownCells(), 0u);
+}
+
+// All glass: the sensor sees nothing of it and no sensed cell stands in its shadow. The shadow
+// begins at its front face (the side towards the sensor); columns rise there and the rays into
+// the shadow meet them: the front of the glass, from the table up.
+TEST(TransparencyPrior, AnObjectSeenNotAtAllIsSeededFromItsShadow) {
+  Scan s = scanOf(true, false);
+  ASSERT_TRUE(s.seg.table_found);
+  const auto prior = makePrior();
+  const auto shadows = prior.findShadows(s.frame, s.seg, 0.005);
+  ASSERT_EQ(shadows.size(), 1u);
+  const auto base = prior.shadowBase(s.frame, s.seg, shadows[0], 0.005);
+  ASSERT_GE(base.size(), 10u) << "the front edge is 70 mm wide: about 14 grid points";
+  std::size_t at_front = 0;
+  for (const Vec3& b : base) {
+    EXPECT_NEAR(b.z(), 0.75, 0.01);
+    EXPECT_GE(b.x(), kTumbler.min_m.x() - 0.0051) << "not in front of the glass";
+    EXPECT_LE(std::abs(b.y()), kTumbler.max_m.y() + 0.0051);
+    at_front += b.x() <= kTumbler.min_m.x() + 0.0051 ? 1 : 0;
+  }
+  EXPECT_GT(static_cast<double>(at_front) / base.size(), 0.8) << "the base is the front edge";
+
+  const ProbabilisticCloud before = s.map.probabilisticCloud();
+  EXPECT_EQ(test::fractionAbove(s.map, test::cellCentresInside(kTumbler, 0.005)), 0.0);
+  const auto stats = prior.apply(s.frame, s.seg, s.map);
+  Box grown = kTumbler;
+  grown.min_m -= Vec3::Constant(0.0051), grown.max_m += Vec3::Constant(0.0051);
+  std::size_t added = 0, in_glass = 0;
+  double z_lo = 1e9, z_hi = -1e9, y_lo = 1e9, y_hi = -1e9;
+  // Up to where the columns' p decays to 0.5: 0.8 exp(-4 x) = 0.5 at x = 0.1175 m.
+  const double top = 0.75 + std::log(0.8 / 0.5) / 4.0 + 0.0026;
+  for (const auto& p : test::addedCells(s.map, before, s.map.probabilisticCloud())) {
+    ++added;
+    in_glass += grown.contains(p.position_m) ? 1 : 0;
+    EXPECT_LE(p.p, 0.8 + 1e-6);
+    // Over the glass's footprint, at its front, never below the table nor above the columns.
+    EXPECT_GE(p.position_m.x(), grown.min_m.x());
+    EXPECT_LE(p.position_m.x(), grown.max_m.x());
+    EXPECT_LE(std::abs(p.position_m.y()), grown.max_m.y());
+    EXPECT_GT(p.position_m.z(), 0.75);
+    EXPECT_LT(p.position_m.z(), top);
+    z_lo = std::min(z_lo, p.position_m.z()), z_hi = std::max(z_hi, p.position_m.z());
+    y_lo = std::min(y_lo, p.position_m.y()), y_hi = std::max(y_hi, p.position_m.y());
+  }
+  std::cout << stats.cells_written << " cells from " << base.size() << " base points, " << added
+            << " added above 0.5, z " << z_lo << " - " << z_hi << "\n";
+  EXPECT_GT(added, 100u);
+  // Mostly the glass itself (the rest: the columns above its 95 mm, which the shadow cannot tell
+  // apart from more glass); from the table up, across its width: something to grasp.
+  EXPECT_GT(static_cast<double>(in_glass) / added, 0.8) << "the hypothesis is the glass";
+  EXPECT_LT(z_lo, 0.75 + 0.01);
+  EXPECT_GT(z_hi, 0.75 + 0.08);
+  EXPECT_GT(y_hi - y_lo, 0.05);
+
+  // Off, the prior leaves it alone (the paper's behaviour).
+  Scan off = scanOf(true, false);
+  EXPECT_EQ(makePrior("set", 0.5).apply(off.frame, off.seg, off.map).cells_written, 0u);
+  // Opaque, it casts no shadow: nothing to seed.
+  Scan opaque = scanOf(false, false);
+  EXPECT_EQ(prior.apply(opaque.frame, opaque.seg, opaque.map).cells_written, 0u);
+}
+
+// Glass on an opaque base: the shadow's rays meet the base's columns, so the seed from the
+// shadow's edge plays no part and the result is the paper's.
+TEST(TransparencyPrior, AShadowWithASensedCellInItIsNotSeeded) {
+  Scan a = scanOf(true), b = scanOf(true);
+  const auto with_seed = makePrior("set", 0.8).apply(a.frame, a.seg, a.map);
+  const auto without = makePrior("set", 0.5).apply(b.frame, b.seg, b.map);
+  EXPECT_GT(without.cells_written, 30u);
+  EXPECT_EQ(with_seed.cells_written, without.cells_written);
+  EXPECT_EQ(with_seed.rays, without.rays);
+  EXPECT_DOUBLE_EQ(a.map.probabilisticCloud().mass(), b.map.probabilisticCloud().mass());
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -23,6 +24,9 @@ ParamSchema TransparencyPrior::schema() {
       intParam("min_shadow_cells", 20, 1, 1e7, "Shadow clusters with fewer grid points are noise"),
       intParam("shadow_link_cells", 2, 1, 20,
                "Shadow grid points this many cells apart belong to one cluster"),
+      realParam("shadow_seed_p", 0.8, "", 0.5, 1.0,
+                "p at the foot of the columns raised where a shadow no sensed cell explains "
+                "begins (an object seen not at all); 0.5: such shadows get nothing"),
       priors::ruleParam(),
   };
 }
@@ -33,6 +37,7 @@ TransparencyPrior::TransparencyPrior(const ParamSet& params)
       min_p_(params.real("min_p")),
       min_shadow_cells_(static_cast<int>(params.integer("min_shadow_cells"))),
       shadow_link_cells_(static_cast<int>(params.integer("shadow_link_cells"))),
+      shadow_seed_p_(params.real("shadow_seed_p")),
       rule_(priors::parseRule(params.string("rule"))) {}
 
 std::vector<std::vector<Vec3>> TransparencyPrior::findShadows(const DepthFrame& frame,
@@ -145,69 +150,35 @@ std::vector<std::vector<Vec3>> TransparencyPrior::findShadows(const DepthFrame& 
   return clusters;
 }
 
-PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegmentation& scene,
-                                    OccupancyMap& map) const {
-  PriorStats stats;
-  const Vec3 origin = frame.origin_world();
-  if (!origin.allFinite() || !scene.table_found || scene.object_pixels.empty()) return stats;
-  const auto tree_ptr = map.tree();
-  const octomap::OcTree& tree = *tree_ptr;
-  const double res = map.resolution();
+namespace {
 
-  // Sensed occupied cells of the objects.
-  std::unordered_map<CellKey, double, CellKey::KeyHash> occupied;
-  CellKeySet looked_up;     // a cell holds several pixels: search the tree once per cell
-  CellSearch search(tree);  // neighbouring pixels and a ray's cells share their descent
-  for (const auto& object : scene.object_pixels)
-    for (int i : object) {
-      Vec3 p;
-      CellKey key;
-      if (!priors::pixelWorld(frame, i, &p) || !map.keyOf(p, &key) || !looked_up.insert(key).second)
-        continue;
-      const priors::CellState s = priors::cellState(search, key);
-      if (s.sensed == Sensed::occupied) occupied.emplace(key, s.p);
-    }
-  if (occupied.empty()) return stats;
+using CellP = std::pair<CellKey, double>;
 
-  const auto shadows = findShadows(frame, scene, res);
-  if (shadows.empty()) return stats;
-
-  // Columns up and down the table normal; a cell reached from several keeps the largest p.
-  const Vec3 n = scene.table.normal.normalized();
-  std::unordered_map<CellKey, double, CellKey::KeyHash> column;
+/// Hypothesised cells with their p, and the box around them (grown by a cell), which the rays
+/// are clipped to.
+struct Columns {
+  std::unordered_map<CellKey, double, CellKey::KeyHash> p;
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  const int steps = static_cast<int>(std::floor(extent_m_ / res + 1e-9));
-  // The decay at each step, once instead of per cell (the same values).
-  std::vector<double> decay(steps + 1);
-  for (int s = 1; s <= steps; ++s) decay[s] = std::exp(-decay_per_m_ * (s * res));
-  for (const auto& [key, p0] : occupied) {
-    const Vec3 c0 = map.centreOf(key);
-    for (const double dir : {1.0, -1.0})
-      for (int s = 1; s <= steps; ++s) {
-        const double x = s * res;
-        const double p = p0 * decay[s];
-        if (p <= min_p_) break;
-        const Vec3 c = c0 + dir * x * n;
-        if (scene.table.height(c) < 0) break;
-        CellKey k;
-        if (!map.keyOf(c, &k)) break;
-        auto [it, inserted] = column.emplace(k, p);
-        if (!inserted) it->second = std::max(it->second, p);
-        lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
-      }
+  void add(const CellKey& k, const Vec3& c, double value) {
+    auto [it, inserted] = p.emplace(k, value);
+    if (!inserted) it->second = std::max(it->second, value);  // several columns: the largest p
+    lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
   }
-  if (column.empty()) return stats;
-  lo -= Vec3::Constant(res), hi += Vec3::Constant(res);
+};
 
-  // Rays from the sensor to the shadow points, clipped to the columns' box; each half of the
-  // points on its own thread, the cells in the order of the points.
-  std::vector<const Vec3*> targets;
-  for (const auto& cluster : shadows)
-    for (const Vec3& g : cluster) targets.push_back(&g);
-  std::vector<std::pair<CellKey, double>> found[2];
-  std::size_t rays[2] = {0, 0};
+/// The cells where rays from `origin` to `targets` cross `columns`, each with its column's p,
+/// in the order of the targets; never a cell the sensor saw free, nor one this frame saw
+/// occupied. Each half of the targets on its own thread. `rays` counts the rays cast.
+std::vector<CellP> crossColumns(const octomap::OcTree& tree, double res, const Vec3& origin,
+                                const std::vector<const Vec3*>& targets, const Columns& columns,
+                                const std::unordered_map<CellKey, double, CellKey::KeyHash>& seen,
+                                std::size_t& rays) {
+  std::vector<CellP> found[2];
+  std::size_t counted[2] = {0, 0};
+  if (columns.p.empty() || targets.empty()) return {};
+  const Vec3 lo = columns.lo - Vec3::Constant(res), hi = columns.hi + Vec3::Constant(res);
   priors::inTwoHalves([&](int hh) {
-    std::vector<std::pair<CellKey, double>>& cells = found[hh];
+    std::vector<CellP>& cells = found[hh];
     CellSearch ray_search(tree);  // a ray's cells share most of their descent from the root
     octomap::KeyRay ray;
     for (std::size_t j = targets.size() * hh / 2, j1 = targets.size() * (hh + 1) / 2; j < j1; ++j) {
@@ -226,23 +197,154 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
         if (ta > tb) std::swap(ta, tb);
         t0 = std::max(t0, ta), t1 = std::min(t1, tb);
       }
-      ++rays[hh];
+      ++counted[hh];
       if (t0 > t1) continue;
       if (!tree.computeRayKeys(priors::toOcto(origin + t0 * d), priors::toOcto(origin + t1 * d),
                                ray))
         continue;
       for (const auto& k : ray) {
-        const auto it = column.find(k);
-        if (it == column.end()) continue;
-        // Never over a free cell, nor over what this frame saw occupied.
-        if (occupied.count(k) || priors::cellState(ray_search, k).sensed == Sensed::free) continue;
+        const auto it = columns.p.find(k);
+        if (it == columns.p.end()) continue;
+        if (seen.count(k) || priors::cellState(ray_search, k).sensed == Sensed::free) continue;
         cells.emplace_back(k, it->second);
       }
     }
   });
-  stats.rays = rays[0] + rays[1];
-  std::vector<std::pair<CellKey, double>>& cells = found[0];
-  cells.insert(cells.end(), found[1].begin(), found[1].end());
+  rays += counted[0] + counted[1];
+  found[0].insert(found[0].end(), found[1].begin(), found[1].end());
+  return std::move(found[0]);
+}
+
+}  // namespace
+
+std::vector<Vec3> TransparencyPrior::shadowBase(const DepthFrame& frame,
+                                                const TabletopSegmentation& scene,
+                                                const std::vector<Vec3>& shadow,
+                                                double grid_m) const {
+  std::vector<Vec3> base;
+  const Vec3 origin = frame.origin_world();
+  if (!scene.table_found || !frame.organised() || !origin.allFinite() || !(grid_m > 0)) return base;
+  const CameraIntrinsics& k = frame.intrinsics;
+  const Vec3 n = scene.table.normal.normalized();
+  // Where the sensor stands over the table: the rays into the shadow fan out from above it, so
+  // the side of the shadow towards it is where they first reach the table past the object.
+  const Vec3 foot = origin - scene.table.height(origin) * n;
+  const Pose camera_T_world = frame.world_T_camera.inverse();
+  // The table's own returns lie within depth noise of its plane; anything higher is an object.
+  const double on_table_m = 2.0 * grid_m;
+  // The shadow's grid (findShadows() lays it out in this basis from the table's centre), to
+  // tell whether another of its points lies nearer the sensor on the same line.
+  const Eigen::Matrix3d basis = frameFromZ(n);
+  const Vec3 e1 = basis.col(0), e2 = basis.col(1), q0 = scene.table.centre_m;
+  auto cellOf = [&](const Vec3& p) {
+    return std::make_pair(std::lround((p - q0).dot(e1) / grid_m),
+                          std::lround((p - q0).dot(e2) / grid_m));
+  };
+  std::set<std::pair<long, long>> cells;
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& s : shadow) cells.insert(cellOf(s)), lo = lo.cwiseMin(s), hi = hi.cwiseMax(s);
+  const int across = static_cast<int>(std::ceil((hi - lo).norm() / grid_m));
+  for (const Vec3& s : shadow) {
+    Vec3 towards = foot - s;
+    towards -= towards.dot(n) * n;
+    if (towards.norm() < 1e-9) continue;  // right under the sensor: no side faces it
+    towards.normalize();
+    // The first shadow point on the line from the sensor's foot: the table just before it
+    // returned, and no point of the shadow lies nearer on that line (a point on a side of the
+    // shadow, where the line runs along its edge, would otherwise look like one).
+    const Vec3 q = s + grid_m * towards;
+    bool nearest = true;
+    for (int i = 1; i <= across && nearest; ++i)
+      nearest = !cells.count(cellOf(s + i * grid_m * towards));
+    if (!nearest) continue;
+    const Vec3 c = camera_T_world * q;
+    if (c.z() <= 1e-6) continue;
+    const long u = std::lround(k.fx_px * c.x() / c.z() + k.cx_px),
+               v = std::lround(k.fy_px * c.y() / c.z() + k.cy_px);
+    if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) continue;
+    Vec3 p;
+    if (!priors::pixelWorld(frame, v * static_cast<long>(k.width_px) + u, &p)) continue;
+    if (std::abs(scene.table.height(p)) <= on_table_m) base.push_back(s);
+  }
+  return base;
+}
+
+PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegmentation& scene,
+                                    OccupancyMap& map) const {
+  PriorStats stats;
+  const Vec3 origin = frame.origin_world();
+  if (!origin.allFinite() || !scene.table_found) return stats;
+  const auto tree_ptr = map.tree();
+  const octomap::OcTree& tree = *tree_ptr;
+  const double res = map.resolution();
+
+  // Sensed occupied cells of the objects.
+  std::unordered_map<CellKey, double, CellKey::KeyHash> occupied;
+  CellKeySet looked_up;     // a cell holds several pixels: search the tree once per cell
+  CellSearch search(tree);  // neighbouring pixels and a ray's cells share their descent
+  for (const auto& object : scene.object_pixels)
+    for (int i : object) {
+      Vec3 p;
+      CellKey key;
+      if (!priors::pixelWorld(frame, i, &p) || !map.keyOf(p, &key) || !looked_up.insert(key).second)
+        continue;
+      const priors::CellState s = priors::cellState(search, key);
+      if (s.sensed == Sensed::occupied) occupied.emplace(key, s.p);
+    }
+  const bool seed_unseen = shadow_seed_p_ > min_p_;
+  if (occupied.empty() && !seed_unseen) return stats;
+
+  const auto shadows = findShadows(frame, scene, res);
+  if (shadows.empty()) return stats;
+
+  // Columns up and down the table normal from the sensed cells.
+  const Vec3 n = scene.table.normal.normalized();
+  Columns sensed;
+  const int steps = static_cast<int>(std::floor(extent_m_ / res + 1e-9));
+  // The decay at each step, once instead of per cell (the same values).
+  std::vector<double> decay(steps + 1);
+  for (int s = 1; s <= steps; ++s) decay[s] = std::exp(-decay_per_m_ * (s * res));
+  for (const auto& [key, p0] : occupied) {
+    const Vec3 c0 = map.centreOf(key);
+    for (const double dir : {1.0, -1.0})
+      for (int s = 1; s <= steps; ++s) {
+        const double x = s * res;
+        const double p = p0 * decay[s];
+        if (p <= min_p_) break;
+        const Vec3 c = c0 + dir * x * n;
+        if (scene.table.height(c) < 0) break;
+        CellKey k;
+        if (!map.keyOf(c, &k)) break;
+        sensed.add(k, c, p);
+      }
+  }
+
+  // Rays from the sensor to each shadow's points, through the columns.
+  std::vector<CellP> cells;
+  for (const auto& shadow : shadows) {
+    std::vector<const Vec3*> targets;
+    for (const Vec3& g : shadow) targets.push_back(&g);
+    std::vector<CellP> crossed =
+        crossColumns(tree, res, origin, targets, sensed, occupied, stats.rays);
+    if (crossed.empty() && seed_unseen) {
+      // No sensed cell stands in this shadow: the object casting it was not seen at all (all
+      // glass). It stands on the table where the shadow begins, on the side towards the sensor;
+      // columns rise from there, and the rays into the shadow meet them above the table.
+      Columns unseen;
+      for (const Vec3& b : shadowBase(frame, scene, shadow, res))
+        for (int s = 0; s <= steps; ++s) {
+          const double x = (s + 0.5) * res;  // the cells from the table up
+          const double p = shadow_seed_p_ * std::exp(-decay_per_m_ * x);
+          if (p <= min_p_ || x > extent_m_) break;
+          const Vec3 c = b + x * n;
+          CellKey k;
+          if (!map.keyOf(c, &k)) break;
+          unseen.add(k, c, p);
+        }
+      crossed = crossColumns(tree, res, origin, targets, unseen, occupied, stats.rays);
+    }
+    cells.insert(cells.end(), crossed.begin(), crossed.end());
+  }
   stats.cells_written = cells.empty() ? 0 : map.applyPrior(cells, rule_);
   return stats;
 }

@@ -16,7 +16,12 @@ namespace pretouch::plugins {
 ///     from the occupied cell holds p0 exp(-decay_per_m x), p0 the occupied cell's occupancy.
 ///  3. Rays from the sensor to the shadow points: the cells where they cross a column are the
 ///     transparent surface, and take that column's p.
-/// A fully transparent object with no opaque part gives no column, so it gets nothing.
+///  4. A shadow none of whose rays meets a column was cast by an object the sensor saw nothing
+///     of (all glass). It stands on the table where the shadow begins on the side towards the
+///     sensor: the shadow points whose neighbour one grid step towards the sensor's foot on the
+///     table returned the table itself (shadowBase()). From there columns rise, p at height x
+///     being `shadow_seed_p` exp(-decay_per_m x), and step 3's rays meet them above the table:
+///     the object's near side as the shadow outlines it. `shadow_seed_p` 0.5 turns this off.
 ///
 /// How it combines with the sensor (`rule`):
 ///  - `set` (default, the paper): a cell takes p unless the sensor's value is further from 0.5.
@@ -38,6 +43,11 @@ class TransparencyPrior final : public ShapePrior {
   std::vector<std::vector<Vec3>> findShadows(const DepthFrame& frame,
                                              const TabletopSegmentation& scene,
                                              double grid_m) const;
+  /// The points of one shadow (as findShadows() gives it) where its object would stand: those
+  /// whose neighbour `grid_m` towards the sensor's foot on the table returned the table (not an
+  /// object in front, not another shadow). Exposed for tests.
+  std::vector<Vec3> shadowBase(const DepthFrame& frame, const TabletopSegmentation& scene,
+                               const std::vector<Vec3>& shadow, double grid_m) const;
 
  private:
   double decay_per_m_;
@@ -45,6 +55,7 @@ class TransparencyPrior final : public ShapePrior {
   double min_p_;
   int min_shadow_cells_;
   int shadow_link_cells_;
+  double shadow_seed_p_;
   PriorRule rule_;
 };
 
