@@ -155,8 +155,8 @@ TEST(TransparencyPrior, BadCloudsAreHandled) {
 }
 
 // All glass: the sensor sees nothing of it and no sensed cell stands in its shadow. The shadow
-// begins at its front face (the side towards the sensor); columns rise there and the rays into
-// the shadow meet them: the front of the glass, from the table up.
+// begins at its front face (the side towards the sensor), so something stands there; the glass
+// is somewhere on the rays into the shadow, on columns from the table: that is the hypothesis.
 TEST(TransparencyPrior, AnObjectSeenNotAtAllIsSeededFromItsShadow) {
   Scan s = scanOf(true, false);
   ASSERT_TRUE(s.seg.table_found);
@@ -174,37 +174,40 @@ TEST(TransparencyPrior, AnObjectSeenNotAtAllIsSeededFromItsShadow) {
   }
   EXPECT_GT(static_cast<double>(at_front) / base.size(), 0.8) << "the base is the front edge";
 
+  const auto glass = test::cellCentresInside(kTumbler, 0.005);
   const ProbabilisticCloud before = s.map.probabilisticCloud();
-  EXPECT_EQ(test::fractionAbove(s.map, test::cellCentresInside(kTumbler, 0.005)), 0.0);
+  EXPECT_EQ(test::fractionAbove(s.map, glass), 0.0);
   const auto stats = prior.apply(s.frame, s.seg, s.map);
+  const double held = test::fractionAbove(s.map, glass);
+  // Up to where the columns' p decays to 0.5: 0.8 exp(-4 x) = 0.5 at x = 0.1175 m, above the
+  // glass's 95 mm.
+  const double top = 0.75 + std::log(0.8 / 0.5) / 4.0 + 0.0026;
+  const Vec3 eye = s.frame.origin_world();
+  std::size_t added = 0, in_glass = 0, behind_shadow = 0;
   Box grown = kTumbler;
   grown.min_m -= Vec3::Constant(0.0051), grown.max_m += Vec3::Constant(0.0051);
-  std::size_t added = 0, in_glass = 0;
-  double z_lo = 1e9, z_hi = -1e9, y_lo = 1e9, y_hi = -1e9;
-  // Up to where the columns' p decays to 0.5: 0.8 exp(-4 x) = 0.5 at x = 0.1175 m.
-  const double top = 0.75 + std::log(0.8 / 0.5) / 4.0 + 0.0026;
   for (const auto& p : test::addedCells(s.map, before, s.map.probabilisticCloud())) {
     ++added;
     in_glass += grown.contains(p.position_m) ? 1 : 0;
     EXPECT_LE(p.p, 0.8 + 1e-6);
-    // Over the glass's footprint, at its front, never below the table nor above the columns.
-    EXPECT_GE(p.position_m.x(), grown.min_m.x());
-    EXPECT_LE(p.position_m.x(), grown.max_m.x());
-    EXPECT_LE(std::abs(p.position_m.y()), grown.max_m.y());
     EXPECT_GT(p.position_m.z(), 0.75);
     EXPECT_LT(p.position_m.z(), top);
-    z_lo = std::min(z_lo, p.position_m.z()), z_hi = std::max(z_hi, p.position_m.z());
-    y_lo = std::min(y_lo, p.position_m.y()), y_hi = std::max(y_hi, p.position_m.y());
+    EXPECT_GE(p.position_m.x(), grown.min_m.x()) << "nothing in front of the glass";
+    // On a ray into the shadow: where it meets the table, the sensor saw no table.
+    const Vec3 on_table =
+        eye + (p.position_m - eye) * ((eye.z() - 0.75) / (eye.z() - p.position_m.z()));
+    double nearest = 1e9;
+    for (const Vec3& g : shadows[0]) nearest = std::min(nearest, (g - on_table).norm());
+    behind_shadow += nearest < 0.0075 ? 1 : 0;
   }
-  std::cout << stats.cells_written << " cells from " << base.size() << " base points, " << added
-            << " added above 0.5, z " << z_lo << " - " << z_hi << "\n";
-  EXPECT_GT(added, 100u);
-  // Mostly the glass itself (the rest: the columns above its 95 mm, which the shadow cannot tell
-  // apart from more glass); from the table up, across its width: something to grasp.
-  EXPECT_GT(static_cast<double>(in_glass) / added, 0.8) << "the hypothesis is the glass";
-  EXPECT_LT(z_lo, 0.75 + 0.01);
-  EXPECT_GT(z_hi, 0.75 + 0.08);
-  EXPECT_GT(y_hi - y_lo, 0.05);
+  std::cout << stats.cells_written << " cells, " << added << " added above 0.5, holding " << held
+            << " of the glass; " << in_glass << " in it\n";
+  EXPECT_GT(held, 0.8) << "the glass is in the hypothesis";
+  EXPECT_GT(in_glass, 300u);
+  EXPECT_EQ(behind_shadow, added) << "every hypothesised cell is on a ray into the shadow";
+  // It is more than the glass (a single view cannot tell its back from its top), but not the
+  // whole table behind it: the shadow bounds it.
+  EXPECT_LT(added, 4 * in_glass);
 
   // Off, the prior leaves it alone (the paper's behaviour).
   Scan off = scanOf(true, false);

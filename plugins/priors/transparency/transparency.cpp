@@ -215,6 +215,27 @@ std::vector<CellP> crossColumns(const octomap::OcTree& tree, double res, const V
   return std::move(found[0]);
 }
 
+/// The grid points of one shadow, to ask whether a point of the table plane lies in it (laid out
+/// as findShadows() lays its grid: in this basis, from the table's centre).
+class ShadowCells {
+ public:
+  ShadowCells(const TabletopSegmentation& scene, const std::vector<Vec3>& shadow, double grid_m)
+      : q0_(scene.table.centre_m), g_(grid_m) {
+    const Eigen::Matrix3d basis = frameFromZ(scene.table.normal.normalized());
+    e1_ = basis.col(0), e2_ = basis.col(1);
+    for (const Vec3& s : shadow) cells_.insert(cellOf(s));
+  }
+  bool contains(const Vec3& p) const { return cells_.count(cellOf(p)) > 0; }
+
+ private:
+  std::pair<long, long> cellOf(const Vec3& p) const {
+    return {std::lround((p - q0_).dot(e1_) / g_), std::lround((p - q0_).dot(e2_) / g_)};
+  }
+  Vec3 q0_, e1_, e2_;
+  double g_;
+  std::set<std::pair<long, long>> cells_;
+};
+
 }  // namespace
 
 std::vector<Vec3> TransparencyPrior::shadowBase(const DepthFrame& frame,
@@ -232,17 +253,10 @@ std::vector<Vec3> TransparencyPrior::shadowBase(const DepthFrame& frame,
   const Pose camera_T_world = frame.world_T_camera.inverse();
   // The table's own returns lie within depth noise of its plane; anything higher is an object.
   const double on_table_m = 2.0 * grid_m;
-  // The shadow's grid (findShadows() lays it out in this basis from the table's centre), to
-  // tell whether another of its points lies nearer the sensor on the same line.
-  const Eigen::Matrix3d basis = frameFromZ(n);
-  const Vec3 e1 = basis.col(0), e2 = basis.col(1), q0 = scene.table.centre_m;
-  auto cellOf = [&](const Vec3& p) {
-    return std::make_pair(std::lround((p - q0).dot(e1) / grid_m),
-                          std::lround((p - q0).dot(e2) / grid_m));
-  };
-  std::set<std::pair<long, long>> cells;
+  // To tell whether another point of the shadow lies nearer the sensor on the same line.
+  const ShadowCells in_shadow(scene, shadow, grid_m);
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const Vec3& s : shadow) cells.insert(cellOf(s)), lo = lo.cwiseMin(s), hi = hi.cwiseMax(s);
+  for (const Vec3& s : shadow) lo = lo.cwiseMin(s), hi = hi.cwiseMax(s);
   const int across = static_cast<int>(std::ceil((hi - lo).norm() / grid_m));
   for (const Vec3& s : shadow) {
     Vec3 towards = foot - s;
@@ -255,7 +269,7 @@ std::vector<Vec3> TransparencyPrior::shadowBase(const DepthFrame& frame,
     const Vec3 q = s + grid_m * towards;
     bool nearest = true;
     for (int i = 1; i <= across && nearest; ++i)
-      nearest = !cells.count(cellOf(s + i * grid_m * towards));
+      nearest = !in_shadow.contains(s + i * grid_m * towards);
     if (!nearest) continue;
     const Vec3 c = camera_T_world * q;
     if (c.z() <= 1e-6) continue;
@@ -328,19 +342,29 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
         crossColumns(tree, res, origin, targets, sensed, occupied, stats.rays);
     if (crossed.empty() && seed_unseen) {
       // No sensed cell stands in this shadow: the object casting it was not seen at all (all
-      // glass). It stands on the table where the shadow begins, on the side towards the sensor;
-      // columns rise from there, and the rays into the shadow meet them above the table.
+      // glass). If the shadow begins where the table returned on the side towards the sensor,
+      // an object stands there. It is somewhere on the rays into the shadow and stands on the
+      // table: columns rise from the shadow's points for as long as the ray from the sensor
+      // through them still ends in the shadow (past that the table returned behind them, so
+      // nothing stands there), p decaying with the height as along the sensed columns. The rays
+      // into the shadow meet these columns above the table.
       Columns unseen;
-      for (const Vec3& b : shadowBase(frame, scene, shadow, res))
-        for (int s = 0; s <= steps; ++s) {
-          const double x = (s + 0.5) * res;  // the cells from the table up
-          const double p = shadow_seed_p_ * std::exp(-decay_per_m_ * x);
-          if (p <= min_p_ || x > extent_m_) break;
-          const Vec3 c = b + x * n;
-          CellKey k;
-          if (!map.keyOf(c, &k)) break;
-          unseen.add(k, c, p);
-        }
+      const double above = scene.table.height(origin);
+      if (!shadowBase(frame, scene, shadow, res).empty()) {
+        const ShadowCells in_shadow(scene, shadow, res);
+        for (const Vec3& b : shadow)
+          for (int s = 0; s <= steps; ++s) {
+            const double x = (s + 0.5) * res;  // the cells from the table up
+            if (x > extent_m_ || x >= above) break;
+            const double p = shadow_seed_p_ * std::exp(-decay_per_m_ * x);
+            if (p <= min_p_) break;
+            const Vec3 c = b + x * n;
+            if (!in_shadow.contains(origin + (c - origin) * (above / (above - x)))) break;
+            CellKey k;
+            if (!map.keyOf(c, &k)) break;
+            unseen.add(k, c, p);
+          }
+      }
       crossed = crossColumns(tree, res, origin, targets, unseen, occupied, stats.rays);
     }
     cells.insert(cells.end(), crossed.begin(), crossed.end());

@@ -17,11 +17,14 @@ namespace pretouch::plugins {
 ///  3. Rays from the sensor to the shadow points: the cells where they cross a column are the
 ///     transparent surface, and take that column's p.
 ///  4. A shadow none of whose rays meets a column was cast by an object the sensor saw nothing
-///     of (all glass). It stands on the table where the shadow begins on the side towards the
-///     sensor: the shadow points whose neighbour one grid step towards the sensor's foot on the
-///     table returned the table itself (shadowBase()). From there columns rise, p at height x
-///     being `shadow_seed_p` exp(-decay_per_m x), and step 3's rays meet them above the table:
-///     the object's near side as the shadow outlines it. `shadow_seed_p` 0.5 turns this off.
+///     of (all glass). If the shadow begins where the table returned, on the side towards the
+///     sensor (shadowBase()), an object stands there, somewhere on the rays into the shadow:
+///     columns rise from every shadow point for as long as the ray from the sensor through them
+///     still ends in the shadow (beyond, the table returned behind them: nothing is there), p at
+///     height x being `shadow_seed_p` exp(-decay_per_m x), and step 3's rays meet them above
+///     the table. This is every place the glass can be: the whole shadow at the table, tapering
+///     with height, more than the object (the shadow cannot tell its back from its top); the
+///     probes carve it. `shadow_seed_p` 0.5 turns this off.
 ///
 /// How it combines with the sensor (`rule`):
 ///  - `set` (default, the paper): a cell takes p unless the sensor's value is further from 0.5.
