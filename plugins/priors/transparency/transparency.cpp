@@ -25,8 +25,8 @@ ParamSchema TransparencyPrior::schema() {
       intParam("shadow_link_cells", 2, 1, 20,
                "Shadow grid points this many cells apart belong to one cluster"),
       realParam("shadow_seed_p", 0.8, "", 0.5, 1.0,
-                "p at the foot of the columns raised where a shadow no sensed cell explains "
-                "begins (an object seen not at all); 0.5: such shadows get nothing"),
+                "p at the table of the columns raised over a shadow no sensed cell explains "
+                "(an object seen not at all); 0.5: such shadows get nothing"),
       priors::ruleParam(),
   };
 }
