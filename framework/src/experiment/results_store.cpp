@@ -210,6 +210,44 @@ ResultsStore::ResultsStore(const std::string& path, bool create)
   v.bind(1, std::to_string(kSchemaVersion)).run();
 }
 
+ResultsStore::ResultsStore(const std::string& path, ReadOnly)
+    : path_(path), db_(std::make_unique<Db>()) {
+  db_->path = path;
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    throw Error(path + ": no such results file; `pretouch bench EXPERIMENT --out " + path +
+                "` writes one");
+  if (!fs::is_regular_file(path, ec))
+    throw Error(path + ": is not a file; name a results file that `pretouch bench --out` wrote");
+  if (sqlite3_open_v2(path.c_str(), &db_->db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
+    throw Error(path + ": cannot open (" + sqlite3_errmsg(db_->db) + ")");
+  sqlite3_busy_timeout(db_->db, 10000);
+  // SQLite reads the header lazily: the first query tells a database from any other file.
+  char* err = nullptr;
+  if (sqlite3_exec(db_->db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, &err) !=
+      SQLITE_OK) {
+    const std::string msg = err ? err : "unreadable";
+    sqlite3_free(err);
+    throw Error(path + ": not a pretouch results file (" + msg + ")");
+  }
+  Stmt has(db_->db,
+           "SELECT (SELECT count(*) FROM sqlite_master), (SELECT count(*) FROM sqlite_master "
+           "WHERE type='table' AND name IN ('meta', 'variant', 'scene', 'trial', 'run'))",
+           path);
+  has.step();
+  if (has.integer(0) == 0)
+    throw Error(path +
+                ": an empty file (or an empty SQLite database), not a pretouch results file");
+  if (has.integer(1) < 5)
+    throw Error(path +
+                ": an SQLite database, but not a pretouch results file (no meta, run, variant, "
+                "scene and trial tables)");
+  const std::string v = meta("schema_version");
+  if (v != std::to_string(kSchemaVersion))
+    throw Error(path + ": results schema version '" + v + "', this pretouch reads " +
+                std::to_string(kSchemaVersion));
+}
+
 ResultsStore::~ResultsStore() = default;
 
 std::string ResultsStore::meta(const std::string& key) const {
@@ -422,6 +460,113 @@ std::vector<SummaryRow> ResultsStore::summary(const Experiment* e) const {
         r.reference = e->scenes[i].reference;
   }
   return rows;
+}
+
+std::vector<StoredRun> ResultsStore::runs() const {
+  std::vector<StoredRun> out;
+  Stmt s(db_->db,
+         "SELECT id, started_at, command_line, git_describe, host, framework_version, shard, "
+         "jobs, wall_s, trials_run FROM run ORDER BY id",
+         path_);
+  while (s.step()) {
+    StoredRun r;
+    r.id = s.integer(0);
+    r.info.started_at = s.text(1);
+    r.info.command_line = s.text(2);
+    r.info.git_describe = s.text(3);
+    r.info.host = s.text(4);
+    r.info.framework_version = s.text(5);
+    r.info.shard = s.text(6);
+    r.info.jobs = static_cast<int>(s.integer(7));
+    r.wall_s = s.real(8);
+    r.trials_run = static_cast<int>(s.integer(9));
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<StoredVariant> ResultsStore::variants() const {
+  std::vector<StoredVariant> out;
+  Stmt s(db_->db,
+         "SELECT name, config_file, overrides, config_hash, plugins FROM variant "
+         "ORDER BY position, name",
+         path_);
+  while (s.step()) {
+    StoredVariant v;
+    v.name = s.text(0);
+    v.config_file = s.text(1);
+    // bindExperiment joins the overrides with newlines (a --set value is one line).
+    std::istringstream sets(s.text(2));
+    for (std::string line; std::getline(sets, line);)
+      if (!line.empty()) v.sets.push_back(line);
+    v.config_hash = s.text(3);
+    v.plugins = s.text(4);
+    out.push_back(std::move(v));
+  }
+  return out;
+}
+
+std::vector<StoredScene> ResultsStore::scenes() const {
+  std::vector<StoredScene> out;
+  Stmt s(db_->db,
+         "SELECT name, file, trials, reference_source, reference_trials, reference_successes, "
+         "reference_probes_per_grasp IS NULL, reference_probes_per_grasp FROM scene "
+         "ORDER BY position, name",
+         path_);
+  while (s.step()) {
+    StoredScene x;
+    x.name = s.text(0);
+    x.file = s.text(1);
+    x.trials = static_cast<int>(s.integer(2));
+    x.reference.source = s.text(3);
+    x.reference.trials = static_cast<int>(s.integer(4));
+    x.reference.successes = static_cast<int>(s.integer(5));
+    x.reference.probes_per_grasp = s.integer(6) ? -1.0 : s.real(7);
+    out.push_back(std::move(x));
+  }
+  return out;
+}
+
+std::vector<StoredTrial> ResultsStore::trials() const {
+  std::vector<StoredTrial> out;
+  Stmt s(db_->db,
+         "SELECT t.variant, t.scene, t.trial, t.seed, t.outcome, t.reason, t.probes, "
+         "t.iterations, t.disturbances, t.grasp_executed, t.judge_success, t.judge_disturbed, "
+         "t.judge_reason, t.frame_returns, t.cells_after_depth, t.cells_after_priors, t.run, "
+         "t.elapsed_s, t.wall_s, t.capture_s, t.integrate_s, t.segment_s, t.priors_s, t.plan_s, "
+         "t.stability_s, t.motion_s, t.probe_s, t.grasp_s FROM trial t "
+         "LEFT JOIN variant v ON v.name = t.variant LEFT JOIN scene sc ON sc.name = t.scene "
+         "ORDER BY coalesce(sc.position, 1e9), t.scene, coalesce(v.position, 1e9), t.variant, "
+         "t.trial",
+         path_);
+  while (s.step()) {
+    StoredTrial t;
+    t.variant = s.text(0);
+    t.scene = s.text(1);
+    t.index = static_cast<int>(s.integer(2));
+    t.seed = static_cast<std::uint64_t>(s.integer(3));
+    t.outcome = s.text(4);
+    t.reason = s.text(5);
+    t.probes = static_cast<int>(s.integer(6));
+    t.iterations = static_cast<int>(s.integer(7));
+    t.disturbances = static_cast<int>(s.integer(8));
+    t.grasp_executed = s.integer(9) != 0;
+    t.judge_success = s.integer(10) != 0;
+    t.judge_disturbed = s.integer(11) != 0;
+    t.judge_reason = s.text(12);
+    t.frame_returns = s.integer(13);
+    t.cells_after_depth = s.integer(14);
+    t.cells_after_priors = s.integer(15);
+    t.run = s.integer(16);
+    t.elapsed_s = s.real(17);
+    t.wall_s = s.real(18);
+    StageTimes& x = t.times;
+    double* stages[] = {&x.capture_s,   &x.integrate_s, &x.segment_s, &x.priors_s, &x.plan_s,
+                        &x.stability_s, &x.motion_s,    &x.probe_s,   &x.grasp_s};
+    for (int i = 0; i < 9; ++i) *stages[i] = s.real(19 + i);
+    out.push_back(std::move(t));
+  }
+  return out;
 }
 
 std::vector<std::string> ResultsStore::trialFingerprints() const {

@@ -40,6 +40,42 @@ struct SummaryRow {
   ReferenceRow reference;               ///< From the experiment file, if any.
 };
 
+/// A row of the `run` table: one invocation of `pretouch bench` (or one shard of it).
+struct StoredRun {
+  std::int64_t id = 0;
+  RunInfo info;
+  double wall_s = 0;   ///< 0 while the run had not finished (or was killed).
+  int trials_run = 0;  ///< Trials it stored.
+};
+
+/// A row of the `variant` table.
+struct StoredVariant {
+  std::string name, config_file, config_hash, plugins;
+  std::vector<std::string> sets;  ///< The overrides, "key.path=YAML", in the order applied.
+};
+
+/// A row of the `scene` table.
+struct StoredScene {
+  std::string name, file;
+  int trials = 0;  ///< Trials per variant the experiment asked for.
+  ReferenceRow reference;
+};
+
+/// A row of the `trial` table: how a trial ended and what it cost, without its iterations.
+struct StoredTrial {
+  std::string variant, scene;
+  int index = 0;
+  std::uint64_t seed = 0;
+  std::string outcome, reason;
+  int probes = 0, iterations = 0, disturbances = 0;
+  bool grasp_executed = false, judge_success = false, judge_disturbed = false;
+  std::string judge_reason;
+  std::int64_t frame_returns = 0, cells_after_depth = 0, cells_after_priors = 0;
+  std::int64_t run = 0;  ///< The `run` row that stored it.
+  double elapsed_s = 0, wall_s = 0;
+  StageTimes times;  ///< Seconds per stage, setup and every iteration summed.
+};
+
 /// The Wilson score interval of `successes` in `trials` at 95 % (z = 1.96); [0, 1] for none.
 PRETOUCH_API void wilsonInterval(int successes, int trials, double* low, double* high);
 
@@ -52,6 +88,13 @@ class PRETOUCH_API ResultsStore {
   /// Opens `path`; creates it when `create` and it does not exist. Throws Error when the file is
   /// not an SQLite database, is one of another program, or cannot be opened; never overwrites.
   ResultsStore(const std::string& path, bool create);
+  /// Tag of the read-only constructor.
+  struct ReadOnly {};
+  /// Opens an existing results file for reading only: nothing is ever written to it (not even
+  /// the schema, so a file of another kind stays as it is). Throws Error when the file is missing,
+  /// is not an SQLite database, is an SQLite database of another program, or has another schema
+  /// version.
+  ResultsStore(const std::string& path, ReadOnly);
   ~ResultsStore();
   ResultsStore(const ResultsStore&) = delete;
   ResultsStore& operator=(const ResultsStore&) = delete;
@@ -78,6 +121,15 @@ class PRETOUCH_API ResultsStore {
 
   /// One row per (variant, scene), in the experiment's order when it is given, else by name.
   std::vector<SummaryRow> summary(const Experiment* experiment = nullptr) const;
+
+  /// Every run, variant and scene stored, in the order they were recorded (variants and scenes in
+  /// the experiment's order).
+  std::vector<StoredRun> runs() const;
+  std::vector<StoredVariant> variants() const;
+  std::vector<StoredScene> scenes() const;
+  /// Every trial stored, ordered by scene, then variant (both in the experiment's order), then
+  /// trial index.
+  std::vector<StoredTrial> trials() const;
 
   /// Every trial row without its times, one line each, ordered: what two runs of the same
   /// experiment and seed must agree on.
