@@ -39,6 +39,7 @@ void addRunCommand(CLI::App& app, int& exit_code);
 void addPerceiveCommand(CLI::App& app, int& exit_code);
 void addPlotCommand(CLI::App& app, int& exit_code);
 void addBenchCommand(CLI::App& app, int& exit_code);
+void addReportCommand(CLI::App& app, int& exit_code);
 
 /// Draws the trial recorded in `dir` as `dir`/trial.svg. Throws Error on a bad record.
 void plotTrialDir(const std::string& dir);

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   addPerceiveCommand(app, exit_code);
   addPlotCommand(app, exit_code);
   addBenchCommand(app, exit_code);
+  addReportCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
