@@ -26,3 +26,11 @@ target_compile_definitions(test_bench PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOU
                                               PRETOUCH_CLI="$<TARGET_FILE:pretouch_cli>")
 add_dependencies(test_bench pretouch_test_plugins pretouch_cli)
 gtest_discover_tests(test_bench DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration")
+
+# `pretouch report` end to end: a small bench, the report, the page opened in headless Chromium
+# (DOM and screenshot checked by check_report.py). Skipped (77) where Chromium is not installed.
+add_test(NAME report.page_in_chromium
+  COMMAND ${CMAKE_COMMAND} -E env PRETOUCH=$<TARGET_FILE:pretouch_cli> SRC=${PROJECT_SOURCE_DIR}
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test_report.sh)
+set_tests_properties(report.page_in_chromium PROPERTIES LABELS "report;integration"
+                     SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -453,7 +453,8 @@ std::string successChart(const Data& d, std::size_t scene) {
     const std::string tip = d.variants[v].name + ": " + std::to_string(r->successes) + "/" +
                             std::to_string(r->trials) + " grasped, 95 % interval [" +
                             num(r->ci95_low, 3) + ", " + num(r->ci95_high, 3) + "]";
-    s.rect(x0, mid - 8, r->success_rate * plot_w, 16,
+    // At least a sliver, so a variant that never grasped still shows its colour at 0.
+    s.rect(x0, mid - 8, std::max(r->success_rate * plot_w, 3.0), 16,
            "class=\"bar\" data-variant=\"" + esc(d.variants[v].name) + "\" fill=\"" +
                variantColour(v) + "\"",
            tip);
@@ -605,7 +606,9 @@ h3 { font-size: 15px; margin: 20px 0 6px; }
 table { border-collapse: collapse; margin: 6px 0 10px; }
 th, td { border: 1px solid #d0d0d0; padding: 3px 8px; text-align: left; vertical-align: top; }
 th { background: #f2f2f2; font-weight: 600; }
-td.n { text-align: right; font-variant-numeric: tabular-nums; }
+td.n { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.v, th.v { white-space: nowrap; }
+table.outcomes, table.failed { font-size: 13px; }
 td.zero { color: #bbb; }
 tr.reference td { font-style: italic; background: #fafafa; }
 code { font-family: monospace; font-size: 13px; background: #f4f4f4; padding: 0 3px; }
@@ -660,7 +663,7 @@ void header(std::ostream& h, const Data& d) {
     std::string sets;
     for (const auto& s : x.sets)
       sets += (sets.empty() ? "" : "<br>") + ("<code>" + esc(s) + "</code>");
-    h << "<tr>" << td(swatch(variantColour(v)) + esc(x.name))
+    h << "<tr>" << td(swatch(variantColour(v)) + esc(x.name), "v")
       << td("<code>" + esc(x.config_file) + "</code>") << td(sets.empty() ? "none" : sets)
       << td(esc(x.plugins)) << td("<code>" + esc(x.config_hash) + "</code>") << "</tr>\n";
   }
@@ -687,7 +690,7 @@ void header(std::ostream& h, const Data& d) {
 void overview(std::ostream& h, const Data& d) {
   h << "<h3>Success rate at a glance</h3>\n<table class=\"overview\"><tr><th>scene</th>";
   for (std::size_t v = 0; v < d.variants.size(); ++v)
-    h << "<th>" << swatch(variantColour(v)) << esc(d.variants[v].name) << "</th>";
+    h << "<th class=\"v\">" << swatch(variantColour(v)) << esc(d.variants[v].name) << "</th>";
   h << "</tr>\n";
   for (std::size_t s = 0; s < d.scenes.size(); ++s) {
     h << "<tr>"
@@ -706,13 +709,19 @@ void overview(std::ostream& h, const Data& d) {
 
 void outcomeTable(std::ostream& h, const Data& d, std::size_t scene) {
   h << "<table class=\"outcomes\"><tr><th>variant</th><th>trials</th>";
-  for (const auto& o : d.outcomes) h << "<th>" << esc(o) << "</th>";
+  // Outcome names break after their underscores, so the table fits the page.
+  for (const auto& o : d.outcomes) {
+    std::string name = esc(o);
+    for (std::size_t i = name.find('_'); i != std::string::npos; i = name.find('_', i + 6))
+      name.replace(i, 1, "_<wbr>");
+    h << "<th>" << name << "</th>";
+  }
   h << "<th>success rate [95 % interval]</th><th>mean probes</th><th>probes per grasp</"
        "th><th>disturbed</th><th>mean iterations</th></tr>\n";
   for (std::size_t v = 0; v < d.variants.size(); ++v) {
     const SummaryRow* r = d.cells[scene][v].summary;
     h << "<tr data-variant=\"" << esc(d.variants[v].name) << "\">"
-      << td(swatch(variantColour(v)) + esc(d.variants[v].name));
+      << td(swatch(variantColour(v)) + esc(d.variants[v].name), "v");
     if (!r) {
       h << "<td colspan=\"" << d.outcomes.size() + 6 << "\">no trials stored</td></tr>\n";
       continue;
@@ -770,7 +779,7 @@ void failedTrials(std::ostream& h, const Data& d, std::size_t scene, bool have_r
       picture = "<a class=\"record\" href=\"" + href(r->second) + "/\">record</a> (no picture)";
     else if (!have_records)
       picture = "-";
-    h << "<tr>" << td(swatch(variantColour(v)) + esc(t->variant))
+    h << "<tr>" << td(swatch(variantColour(v)) + esc(t->variant), "v")
       << td(std::to_string(t->index), "n") << td(std::to_string(t->seed), "n")
       << td(esc(t->outcome)) << tdCount(t->probes) << td(esc(t->reason)) << td(picture)
       << "</tr>\n";
