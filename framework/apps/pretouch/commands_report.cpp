@@ -515,8 +515,11 @@ std::string histogram(const Data& d, std::size_t scene, const std::string& cls,
   drawLegend(s, x0, 4, plot_w, legend);
   const double step = niceStep(std::max(max_count, 1), 5);
   const double y_top = std::max(step, std::ceil(std::max(max_count, 1) / step) * step);
-  valueAxisY(s, x0, top, plot_w, plot_h, y_top, std::max(1.0, step), "trials");
   const double group_w = plot_w / bins;
+  // Every other group on a faint band, so that with many variants each bar's group is plain.
+  for (int b = 1; b < bins; b += 2)
+    s.rect(x0 + b * group_w, top, group_w, plot_h, "class=\"band\" fill=\"#f5f5f5\"");
+  valueAxisY(s, x0, top, plot_w, plot_h, y_top, std::max(1.0, step), "trials");
   const double bar_w = std::min(28.0, group_w * 0.84 / std::max<std::size_t>(1, cells.size()));
   const int label_every = static_cast<int>(std::ceil(32.0 / group_w));
   for (int b = 0; b < bins; ++b) {
@@ -608,6 +611,7 @@ th, td { border: 1px solid #d0d0d0; padding: 3px 8px; text-align: left; vertical
 th { background: #f2f2f2; font-weight: 600; }
 td.n { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 td.v, th.v { white-space: nowrap; }
+td.plugins { font-size: 12px; color: #444; }
 table.outcomes, table.failed { font-size: 13px; }
 td.zero { color: #bbb; }
 tr.reference td { font-style: italic; background: #fafafa; }
@@ -665,7 +669,8 @@ void header(std::ostream& h, const Data& d) {
       sets += (sets.empty() ? "" : "<br>") + ("<code>" + esc(s) + "</code>");
     h << "<tr>" << td(swatch(variantColour(v)) + esc(x.name), "v")
       << td("<code>" + esc(x.config_file) + "</code>") << td(sets.empty() ? "none" : sets)
-      << td(esc(x.plugins)) << td("<code>" + esc(x.config_hash) + "</code>") << "</tr>\n";
+      << td(esc(x.plugins), "plugins") << td("<code>" + esc(x.config_hash) + "</code>")
+      << "</tr>\n";
   }
   h << "</table>\n";
 
