@@ -521,17 +521,22 @@ std::string histogram(const Data& d, std::size_t scene, const std::string& cls,
     s.rect(x0 + b * group_w, top, group_w, plot_h, "class=\"band\" fill=\"#f5f5f5\"");
   valueAxisY(s, x0, top, plot_w, plot_h, y_top, std::max(1.0, step), "trials");
   const double bar_w = std::min(28.0, group_w * 0.84 / std::max<std::size_t>(1, cells.size()));
-  const int label_every = static_cast<int>(std::ceil(32.0 / group_w));
+  // Labels at least a gap apart: the widest label ("30-32" with wide bins) sets the spacing.
+  const std::string widest =
+      bin_w == 1 ? std::to_string(max_v)
+                 : std::to_string((bins - 1) * bin_w) + "-" + std::to_string(bins * bin_w - 1);
+  const int label_every =
+      std::max(1, static_cast<int>(std::ceil((textWidth(widest) + 10) / group_w)));
   for (int b = 0; b < bins; ++b) {
     const double gx = x0 + b * group_w;
     const double left = gx + (group_w - bar_w * cells.size()) / 2;
+    const std::string range =
+        bin_w == 1 ? std::to_string(b)
+                   : std::to_string(b * bin_w) + "-" + std::to_string((b + 1) * bin_w - 1);
     for (std::size_t v = 0; v < cells.size(); ++v) {
       const int n = count[v][b];
       if (n == 0) continue;
       const double h = n / y_top * plot_h;
-      const std::string range =
-          bin_w == 1 ? std::to_string(b)
-                     : std::to_string(b * bin_w) + "-" + std::to_string((b + 1) * bin_w - 1);
       s.rect(left + v * bar_w, top + plot_h - h, bar_w - 1, h,
              "class=\"bar\" data-variant=\"" + esc(d.variants[v].name) + "\" fill=\"" +
                  variantColour(v) + "\"",
@@ -539,11 +544,8 @@ std::string histogram(const Data& d, std::size_t scene, const std::string& cls,
                  " with " + range + " " + what);
     }
     if (b % label_every == 0) {
-      const std::string label =
-          bin_w == 1 ? std::to_string(b * bin_w)
-                     : std::to_string(b * bin_w) + "-" + std::to_string((b + 1) * bin_w - 1);
       s.line(gx + group_w / 2, top + plot_h, gx + group_w / 2, top + plot_h + 4, "stroke=\"#444\"");
-      s.text(gx + group_w / 2, top + plot_h + 17, label, "text-anchor=\"middle\"");
+      s.text(gx + group_w / 2, top + plot_h + 17, range, "text-anchor=\"middle\"");
     }
   }
   s.line(x0, top + plot_h, x0 + plot_w, top + plot_h, "stroke=\"#444\"");
