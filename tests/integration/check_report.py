@@ -190,6 +190,9 @@ def check_csv(report_dir, picture_links):
     pictures = sum(bool(t["picture"]) for t in trials)
     check(pictures == picture_links, f"{pictures} pictures in trials.csv, {picture_links} links")
     failed = sum(t["outcome"] != "grasped" for t in trials)
+    # The test's premise: some trials fail, so links to their pictures are there to check.
+    check(failed > 0 and pictures > 0, f"{failed} failed trials, {pictures} pictures: nothing "
+          "to link (the experiment's seeds no longer give failures; choose others)")
     return failed, pictures
 
 
