@@ -11,6 +11,7 @@ scenes:
   - ../scenes/juice_bottle.yaml
   - ../scenes/box.yaml
   - ../scenes/mug.yaml
+  - ../scenes/clear_tumbler.yaml
 variants:
   - name: default
     config: ../default.yaml
