@@ -126,5 +126,41 @@ plot_fails "a record without its cloud" "$tmp/nopcd" "iter_01_cloud.pcd: cannot 
 cp -r "$rec" "$tmp/cutpcd"; head -c 2000 "$rec/iter_01_cloud.pcd" >"$tmp/cutpcd/iter_01_cloud.pcd"
 plot_fails "a truncated cloud" "$tmp/cutpcd" "iter_01_cloud.pcd:"
 
+# Inputs that used to be accepted and meant nothing: each is refused with exit 2 and says why.
+refused() {  # refused <description> <expected message> <command arguments...>
+  local what=$1 expect=$2; shift 2
+  "$PRETOUCH" "$@" >"$tmp/refused.out" 2>&1
+  local rc=$?
+  check "$what exits 2 (got $rc)" test $rc -eq 2
+  check "$what says: $expect" grep -qF -- "$expect" "$tmp/refused.out"
+}
+refused "validate of a directory" "is a directory; name a YAML file in it" validate "$SRC/configs"
+printf 'include: %s\n' "$SRC/configs" >"$tmp/incdir.yaml"
+refused "include of a directory" "is a directory; name a YAML file in it" validate "$tmp/incdir.yaml"
+refused "a missing scene" "hardware.params.scene: no such file" \
+  validate "$SRC/configs/default.yaml" --set hardware.params.scene=nowhere.yaml
+refused "a scene that is a directory" "is a directory; name a file in it" \
+  run "$SRC/configs/default.yaml" --scene "$SRC/configs/scenes"
+refused "a negative seed" "--seed -1: expected a whole number" run "$SRC/configs/default.yaml" --seed -1
+refused "an overflowing seed" "expected a whole number" \
+  run "$SRC/configs/default.yaml" --seed 99999999999999999999
+refused "--set include" "include cannot be set" run "$SRC/configs/default.yaml" --set include=x.yaml
+refused "--record ''" "an empty path" run "$SRC/configs/default.yaml" --record ''
+touch "$tmp/afile"
+refused "--record into a file" "is a file; name a directory" run "$SRC/configs/default.yaml" --record "$tmp/afile"
+printf 'include: %s\nprior_rule: set\n' "$SRC/configs/default.yaml" >"$tmp/rule.yaml"
+refused "prior_rule at the top" "prior_rule: has no effect here" validate "$tmp/rule.yaml"
+printf 'include: %s\nworkspace: {min_m: [0.3, -0.4, 0.6], max_m: [0.3, 0.4, 1.1]}\n' \
+  "$SRC/configs/default.yaml" >"$tmp/flat.yaml"
+refused "a zero-volume workspace" "workspace: has no volume" validate "$tmp/flat.yaml"
+"$PRETOUCH" validate "$SRC/configs/default.yaml" --set planner=cgal_hull \
+  --set planner.params.max_candidates=5 >"$tmp/short.out" 2>&1
+check "a planner shorthand takes --set params (got $?)" grep -q "planner: cgal_hull" "$tmp/short.out"
+"$PRETOUCH" plugins --plugin-dir "$tmp/afile" >/dev/null 2>"$tmp/pdir.err"
+check "--plugin-dir FILE says it is a file" grep -q "is a file, not a plugin directory" "$tmp/pdir.err"
+"$PRETOUCH" plugins --plugin-dir "$PLUGINS" >/dev/null 2>"$tmp/notelf.err"
+check "a file that is not a library: the loader's reason, no stray errno" \
+  bash -c "grep -q 'not_elf.so: cannot load as a shared library (file too short)' '$tmp/notelf.err' && ! grep -q 'Bad file descriptor' '$tmp/notelf.err'"
+
 cat "$tmp/err.txt"
 exit $fail

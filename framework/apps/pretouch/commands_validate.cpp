@@ -10,11 +10,13 @@ void addValidateCommand(CLI::App& app, int& exit_code) {
                                  "Check a config against the plugins' schemas; exit 2 on errors");
   auto opts = std::make_shared<PluginOptions>();
   auto path = std::make_shared<std::string>();
+  auto over = std::make_shared<TrialOverrides>();
   opts->add(*cmd);
+  over->add(*cmd);  // the same overrides as `run`, so what runs is what was checked
   cmd->add_option("config", *path, "Config file (YAML)")->required();
-  cmd->callback([opts, path, &exit_code] {
+  cmd->callback([opts, path, over, &exit_code] {
     try {
-      LoadedConfig loaded = loadConfigWithPlugins(*path, opts->policy());
+      LoadedConfig loaded = over->load(*path, opts->policy());
       const Config& c = loaded.config;
       std::cout << *path << ": ok";
       auto show = [](const char* what, const PluginConfig& p) {
