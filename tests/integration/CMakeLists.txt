@@ -34,3 +34,20 @@ add_test(NAME report.page_in_chromium
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_report.sh)
 set_tests_properties(report.page_in_chromium PROPERTIES LABELS "report;integration"
                      SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# Sweeps on Slurm (scripts/slurm-bench). compare_results: two results databases agree row by row,
+# times aside.
+add_executable(compare_results compare_results.cpp)
+target_link_libraries(compare_results PRIVATE pretouch::framework)
+# The script's command line and the jobs it writes, with stand-ins for sbatch: no cluster needed.
+add_test(NAME slurm.bench_script
+  COMMAND ${CMAKE_COMMAND} -E env SRC=${PROJECT_SOURCE_DIR}
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm_bench_script.sh)
+set_tests_properties(slurm.bench_script PROPERTIES LABELS "integration;slurm" TIMEOUT 60)
+# A real one-node cluster on localhost runs an experiment in 2 shards; exit 77 (skip) when Slurm,
+# munge or root are missing, with the reason.
+add_test(NAME slurm.cluster_sweep
+  COMMAND ${CMAKE_COMMAND} -E env PRETOUCH=$<TARGET_FILE:pretouch_cli>
+          COMPARE=$<TARGET_FILE:compare_results> SRC=${PROJECT_SOURCE_DIR}
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh)
+set_tests_properties(slurm.cluster_sweep PROPERTIES LABELS "slurm" SKIP_RETURN_CODE 77 TIMEOUT 300)
