@@ -50,4 +50,4 @@ add_test(NAME slurm.cluster_sweep
   COMMAND ${CMAKE_COMMAND} -E env PRETOUCH=$<TARGET_FILE:pretouch_cli>
           COMPARE=$<TARGET_FILE:compare_results> SRC=${PROJECT_SOURCE_DIR}
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_slurm.sh)
-set_tests_properties(slurm.cluster_sweep PROPERTIES LABELS "slurm" SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(slurm.cluster_sweep PROPERTIES LABELS "slurm" SKIP_RETURN_CODE 77 TIMEOUT 360)

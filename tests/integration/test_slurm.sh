@@ -14,11 +14,16 @@ set -euo pipefail
 : "${COMPARE:?set COMPARE to the compare_results helper}"
 : "${SRC:?set SRC to the source tree}"
 SRC=$(cd "$SRC" && pwd)
+# The test runs commands from other directories.
+PRETOUCH=$(realpath "$PRETOUCH") COMPARE=$(realpath "$COMPARE")
 
 skip() { echo "SKIP: $*"; exit 77; }
 fail() { echo "FAIL: $*"; exit 1; }
 step() { echo "-- $* ($((SECONDS - t0)) s)"; }
 t0=$SECONDS
+# Every wait below ends by this deadline, well inside CTest's TIMEOUT (360 s), so the clean-up
+# always runs: a test killed by CTest would leave the daemons it started behind.
+deadline=$((t0 + 250))
 
 # slurmd starts each job as the user who submitted it, which needs root; CI runs tests as root.
 [[ $(id -u) -eq 0 ]] || skip "needs root (slurmd runs jobs as their user; SlurmUser=root here)"
@@ -40,7 +45,8 @@ ours() {  # pids of the live processes started by this test
   local p
   for p in /proc/[0-9]*; do
     [[ ${p#/proc/} == "$$" || ${p#/proc/} == "$BASHPID" ]] && continue
-    tr '\0' '\n' <"$p/environ" 2>/dev/null | grep -qxF "PRETOUCH_SLURM_TEST_DIR=$tmp" &&
+    # (A process may end while it is read; others' environments may not be readable.)
+    { tr '\0' '\n' <"$p/environ"; } 2>/dev/null | grep -qxF "PRETOUCH_SLURM_TEST_DIR=$tmp" &&
       echo "${p#/proc/}"
   done
   return 0
@@ -125,7 +131,7 @@ EOF
 expected_trials=8
 
 step "one-process reference run"
-timeout 120 "$PRETOUCH" bench "$exp" --trials 2 --jobs 2 --out "$tmp/work/reference.db" \
+timeout 90 "$PRETOUCH" bench "$exp" --trials 2 --jobs 2 --out "$tmp/work/reference.db" \
   >"$tmp/log/reference.log" 2>&1 || { cat "$tmp/log/reference.log"; fail "the reference run failed"; }
 [[ $("$COMPARE" --trials "$tmp/work/reference.db") -eq $expected_trials ]] ||
   fail "the reference run holds $("$COMPARE" --trials "$tmp/work/reference.db") trials, not $expected_trials"
@@ -149,7 +155,11 @@ for _ in $(seq 1 50); do
   if port_free "$p" && port_free $((p + 1)); then port=$p; break; fi
 done
 [[ -n "$port" ]] || fail "no two free TCP ports on localhost"
-cpus=$(nproc)
+# The node as slurmd sees this machine (CPUs, sockets, cores, threads), under the name localhost;
+# memory left out, since it varies a little from one start to the next.
+hw=$(timeout 20 slurmd -C 2>/dev/null | sed -n -E '1s/^NodeName=[^ ]+ //p' |
+  sed -E 's/ ?RealMemory=[0-9]+//')
+[[ "$hw" == CPUs=* ]] || hw="CPUs=$(nproc)"
 cat >"$SLURM_CONF" <<EOF
 ClusterName=pretouchtest
 SlurmctldHost=localhost
@@ -180,13 +190,13 @@ MpiDefault=none
 SwitchType=switch/none
 ReturnToService=2
 MailProg=/bin/true
-# The CPUs this machine has, whatever their layout of sockets and cores.
+# A node whose layout differs from what slurmd detects is not drained (the fallback above).
 SlurmdParameters=config_overrides
-NodeName=localhost NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
+NodeName=localhost NodeAddr=127.0.0.1 $hw State=UNKNOWN
 PartitionName=pretouch Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 EOF
 
-step "slurmctld and slurmd (ports $port, $((port + 1)); $cpus CPUs)"
+step "slurmctld and slurmd (ports $port, $((port + 1)); $hw)"
 timeout 30 slurmctld -f "$SLURM_CONF" || fail "slurmctld did not start"
 timeout 30 slurmd -f "$SLURM_CONF" -N localhost || fail "slurmd did not start"
 state=""
@@ -209,7 +219,7 @@ grep -qF "$out/all.db" <<<"$submitted" || fail "slurm-bench does not say where t
 
 step "waiting for the merge job $merge"
 job_state=""
-for _ in $(seq 1 900); do  # up to 180 s
+while [[ $SECONDS -lt $deadline ]]; do
   job_state=$(timeout 10 scontrol show job "$merge" 2>/dev/null |
     sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' || true)
   case "$job_state" in
@@ -217,7 +227,8 @@ for _ in $(seq 1 900); do  # up to 180 s
   esac
   sleep 0.2
 done
-[[ "$job_state" == COMPLETED ]] || fail "the merge job ended '${job_state:-unknown}', not COMPLETED"
+[[ "$job_state" == COMPLETED ]] ||
+  fail "the merge job is '${job_state:-unknown}', not COMPLETED, $((SECONDS - t0)) s into the test"
 
 step "checking the results"
 # The merge must have started only after every shard ended (afterok on the whole array).
@@ -240,7 +251,8 @@ done
 [[ ! -e "$out/all.db.partial" ]] || fail "the merge left its temporary file"
 "$COMPARE" "$out/all.db" "$tmp/work/reference.db" ||
   fail "the merged database differs from the one-process run"
-if help=$("$PRETOUCH" report --help 2>&1) && grep -q report <<<"$help"; then
+# As the merge job decides: a build with `pretouch report` prints that command's usage line.
+if help=$("$PRETOUCH" report --help 2>&1) && grep -qE '^Usage: [^ ]+ report( |$)' <<<"$help"; then
   [[ -f "$out/report/index.html" ]] || fail "'pretouch report' exists, but no $out/report/index.html"
 else
   grep -q "report: skipped" "$out/logs/merge.log" || fail "the merge log does not say the report was skipped"

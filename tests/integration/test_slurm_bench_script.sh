@@ -28,12 +28,20 @@ cat >"$tmp/bin/scancel" <<'EOF'
 #!/usr/bin/env bash
 echo "$*" >>"$FAKE/scancel.log"
 EOF
-# pretouch: records its arguments; `bench merge ... -o FILE` writes FILE; no report command.
+# pretouch: records its arguments; `bench merge ... -o FILE` writes FILE. Without
+# FAKE_REPORT=1 it has no report command and, like the real one then, answers `report --help`
+# with its general help and exit 0; with it, `report DB -o DIR` writes DIR/index.html.
 cat >"$tmp/bin/pretouch" <<'EOF'
 #!/usr/bin/env bash
 printf '%s\n' "$@" >>"$FAKE/pretouch.log"; echo >>"$FAKE/pretouch.log"
 if [[ "$1 $2" == "bench merge" ]]; then for a; do [[ $prev == -o ]] && : >"$a"; prev=$a; done; fi
-[[ "$1" == report ]] && { echo "pretouch: The following argument was not expected: report" >&2; exit 2; }
+if [[ "$1" == report && "${FAKE_REPORT:-}" != 1 ]]; then
+  printf 'pretouch: grasp\nUsage: %s [OPTIONS] SUBCOMMAND\n\nSubcommands:\n  bench  Run\n' "$0"
+elif [[ "$1 $2" == "report --help" ]]; then
+  printf 'Write a report\nUsage: %s report [OPTIONS] results\n' "$0"
+elif [[ "$1" == report ]]; then
+  mkdir -p "$4" && echo "<html>" >"$4/index.html"
+fi
 exit 0
 EOF
 chmod +x "$tmp"/bin/*
@@ -104,9 +112,17 @@ expected=(bench "$exp" --jobs 2 --trials 4 --set loop.max_probes=0 --shard 2/3
 log=$(cd "$tmp" && bash "$outdir/merge.sbatch")
 [[ -f "$outdir/all.db" && ! -e "$outdir/all.db.partial" ]] || fail "merge: no all.db: $log"
 grep -q "report: skipped" <<<"$log" || fail "merge without a report command: $log"
+[[ ! -e "$outdir/report" ]] || fail "a report without a report command"
 mapfile -t args < <(awk 'BEGIN {RS=""} /^bench\nmerge/ {last = $0} END {print last}' "$tmp/pretouch.log")
 expected=(bench merge "$outdir/shard_1.db" "$outdir/shard_2.db" "$outdir/shard_3.db" -o all.db.partial)
 [[ "${args[*]}" == "${expected[*]}" ]] || fail "merge ran: ${args[*]}"
+
+# With a report command, the merge job writes the report of all.db into OUTDIR/report/.
+rm -f "$outdir/all.db"
+log=$(cd "$tmp" && FAKE_REPORT=1 bash "$outdir/merge.sbatch")
+[[ -f "$outdir/report/index.html" ]] || fail "merge with a report command wrote no report: $log"
+mapfile -t args < <(awk 'BEGIN {RS=""} {last = $0} END {print last}' "$tmp/pretouch.log")
+[[ "${args[*]}" == "report all.db -o report" ]] || fail "the report ran as: ${args[*]}"
 
 # Results there already: refused, untouched, unless --resume (shards go on) or --force.
 echo keep >"$outdir/all.db"
