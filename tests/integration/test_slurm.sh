@@ -257,4 +257,23 @@ if help=$("$PRETOUCH" report --help 2>&1) && grep -qE '^Usage: [^ ]+ report( |$)
 else
   grep -q "report: skipped" "$out/logs/merge.log" || fail "the merge log does not say the report was skipped"
 fi
+
+# A shard that fails (here: a misspelt --set, exit 2 before any trial) must cancel the merge
+# rather than leave it pending forever, and no all.db may appear.
+step "a failing shard cancels the merge"
+bad=$tmp/work/bad
+submitted=$(cd "$tmp/work" && timeout 60 "$SRC/scripts/slurm-bench" --outdir "$bad" \
+  --pretouch "$PRETOUCH" "$exp" 2 --trials 2 --set loop.max_probs=1) ||
+  { echo "$submitted"; fail "slurm-bench failed"; }
+merge=$(sed -n 's/^merge: *job \([0-9]*\),.*/\1/p' <<<"$submitted")
+job_state=""
+while [[ $SECONDS -lt $deadline ]]; do
+  job_state=$(timeout 10 scontrol show job "$merge" 2>/dev/null |
+    sed -n 's/.*JobState=\([A-Z_]*\).*/\1/p' || true)
+  [[ "$job_state" == PENDING || "$job_state" == RUNNING || -z "$job_state" ]] || break
+  sleep 0.2
+done
+[[ "$job_state" == CANCELLED ]] || fail "after a failed shard the merge job is '${job_state:-unknown}', not CANCELLED"
+grep -q "max_probs" "$bad/logs/shard_1.log" || fail "the shard's log does not show why it failed"
+[[ ! -e "$bad/all.db" ]] || fail "an all.db appeared although a shard failed"
 step "passed"

@@ -79,7 +79,7 @@ expect_error "--outdir needs a value" "$exp" 2 --outdir
 # A submission: the default OUTDIR is out/slurm/<the experiment's name:>, under the current
 # directory; extra arguments go to every shard.
 rm -f "$tmp/calls"
-run --cpus-per-task 2 "$exp" 3 --trials 4 --set 'loop.max_probes=0'
+run --cpus-per-task 2 "$exp" 3 --trials 4 --set 'loop.max_probes=0' --record-failures "fails dir"
 [[ $rc -eq 0 ]] || fail "submission exited $rc: $out"
 outdir="$tmp/work dir/out/slurm/tiny"
 grep -q "^shards: job array 101 (tasks 1-3)" <<<"$out" || fail "no array job id: $out"
@@ -102,7 +102,8 @@ has afterok:101 "${second[@]}" && has --kill-on-invalid-dep=yes "${second[@]}" &
 # the extra arguments, every path with its space intact.
 (cd "$tmp" && SLURM_ARRAY_TASK_ID=2 SLURM_JOB_ID=103 bash "$outdir/shard.sbatch" >/dev/null)
 mapfile -t args < <(awk 'BEGIN {RS=""} {last = $0} END {print last}' "$tmp/pretouch.log")
-expected=(bench "$exp" --jobs 2 --trials 4 --set loop.max_probes=0 --shard 2/3
+expected=(bench "$exp" --jobs 2 --trials 4 --set loop.max_probes=0 --record-failures "fails dir"
+  --shard 2/3
   --out "$outdir/shard_2.db")
 [[ "${args[*]}" == "${expected[*]}" && ${#args[@]} -eq ${#expected[@]} ]] ||
   fail "task 2 ran: ${args[*]} (expected ${expected[*]})"
@@ -115,14 +116,18 @@ grep -q "report: skipped" <<<"$log" || fail "merge without a report command: $lo
 [[ ! -e "$outdir/report" ]] || fail "a report without a report command"
 mapfile -t args < <(awk 'BEGIN {RS=""} /^bench\nmerge/ {last = $0} END {print last}' "$tmp/pretouch.log")
 expected=(bench merge "$outdir/shard_1.db" "$outdir/shard_2.db" "$outdir/shard_3.db" -o all.db.partial)
-[[ "${args[*]}" == "${expected[*]}" ]] || fail "merge ran: ${args[*]}"
+[[ "${args[*]}" == "${expected[*]}" && ${#args[@]} -eq ${#expected[@]} ]] ||
+  fail "merge ran: ${args[*]}"
 
-# With a report command, the merge job writes the report of all.db into OUTDIR/report/.
+# With a report command, the merge job writes the report of all.db into OUTDIR/report/, linking
+# the failed trials the shards recorded (--record-failures, made absolute).
 rm -f "$outdir/all.db"
 log=$(cd "$tmp" && FAKE_REPORT=1 bash "$outdir/merge.sbatch")
 [[ -f "$outdir/report/index.html" ]] || fail "merge with a report command wrote no report: $log"
 mapfile -t args < <(awk 'BEGIN {RS=""} {last = $0} END {print last}' "$tmp/pretouch.log")
-[[ "${args[*]}" == "report all.db -o report" ]] || fail "the report ran as: ${args[*]}"
+expected=(report all.db -o report --records "$tmp/work dir/fails dir")
+[[ "${args[*]}" == "${expected[*]}" && ${#args[@]} -eq ${#expected[@]} ]] ||
+  fail "the report ran as: ${args[*]}"
 
 # Results there already: refused, untouched, unless --resume (shards go on) or --force.
 echo keep >"$outdir/all.db"
