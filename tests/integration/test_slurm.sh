@@ -17,6 +17,8 @@ SRC=$(cd "$SRC" && pwd)
 # The test runs commands from other directories.
 PRETOUCH=$(realpath "$PRETOUCH") COMPARE=$(realpath "$COMPARE")
 
+# The daemons live in sbin, which a login shell's PATH may lack.
+PATH=$PATH:/usr/sbin:/sbin
 skip() { echo "SKIP: $*"; exit 77; }
 fail() { echo "FAIL: $*"; exit 1; }
 step() { echo "-- $* ($((SECONDS - t0)) s)"; }
