@@ -70,7 +70,7 @@ pidof_file() { [[ -s "$1" ]] && cat "$1" || true; }
 
 show_logs() {
   local f
-  for f in "$tmp"/log/*.log "$tmp"/munge/munged.log "$tmp"/work/out/logs/*.log; do
+  for f in "$tmp"/log/*.log "$tmp"/munge/munged.log "$tmp"/work/{out,bad}/logs/*.log; do
     [[ -f "$f" ]] || continue
     echo "==== ${f#"$tmp"/} (last 30 lines)"
     tail -n 30 "$f"
@@ -82,16 +82,15 @@ cleanup() {
   set +e
   trap - EXIT
   [[ $rc -ne 0 && $rc -ne 77 ]] && show_logs
-  if [[ -S "$tmp/munge/munge.socket" && -f "$SLURM_CONF" ]]; then
-    # Jobs first (so no slurmstepd outlives slurmd), then both Slurm daemons.
+  pids=$(pidof_file "$tmp/slurmctld.pid") p=$(pidof_file "$tmp/slurmd.pid")
+  # Only a live controller is asked (a client waits long for one that is not there): jobs first,
+  # so no job step outlives slurmd, then both Slurm daemons.
+  if [[ -n "$pids" ]] && kill -0 "$pids" 2>/dev/null; then
     timeout 10 scancel --full --quiet --user root >/dev/null 2>&1
-    for _ in $(seq 1 50); do
-      [[ -z $(timeout 5 squeue -h -o %i 2>/dev/null) ]] && break
-      sleep 0.2
-    done
+    local until=$((SECONDS + 15))
+    while [[ $SECONDS -lt $until && -n $(timeout 5 squeue -h -o %i 2>/dev/null) ]]; do sleep 0.2; done
     timeout 10 scontrol shutdown >/dev/null 2>&1
   fi
-  pids=$(pidof_file "$tmp/slurmctld.pid") p=$(pidof_file "$tmp/slurmd.pid")
   wait_gone 15 $pids $p || kill -TERM $pids $p 2>/dev/null
   wait_gone 5 $pids $p || kill -KILL $pids $p 2>/dev/null
   p=$(pidof_file "$tmp/munge/munged.pid")
@@ -111,7 +110,7 @@ cleanup() {
   exit "$rc"
 }
 trap cleanup EXIT
-trap 'exit 1' INT TERM  # CTest's timeout sends a signal: still clean up
+trap 'exit 1' INT TERM  # interrupted or killed politely: still clean up
 
 # --- the experiment: 2 scenes x 2 variants; the file says 3 trials, the command line 2, so the
 # count of rows also shows that extra arguments reach every shard.
