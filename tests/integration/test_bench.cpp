@@ -179,6 +179,48 @@ TEST(Bench, KilledThenResumedEqualsAnUninterruptedRun) {
   EXPECT_EQ(fingerprints(db), fingerprints(t.path("whole.db")));
 }
 
+// SIGTERM is how Slurm stops a job (scancel, a time limit) and Ctrl-C sends SIGINT: either must
+// end the run soon, with the trials that finished kept, even while trials are still queued.
+TEST(Bench, TerminatedWithTrialsLeftEndsSoonAndResumes) {
+  TempDir t;
+  const std::string exp = smallExperiment(t, 3);
+  const std::string db = t.path("term.db");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = open("/dev/null", 0);
+    dup2(null, 1), dup2(null, 2);
+    execl(kPretouch.c_str(), kPretouch.c_str(), "bench", exp.c_str(), "--jobs", "1", "--out",
+          db.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::size_t seen = 0;
+  for (int i = 0; i < 600 && seen < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    try {
+      if (fs::exists(db)) seen = ResultsStore(db, false).finishedTrials().size();
+    } catch (const Error&) {  // not created yet
+    }
+  }
+  ASSERT_GE(seen, 2u) << "no trial finished within 30 s";
+  kill(pid, SIGTERM);
+  int status = 0;
+  bool ended = false;
+  for (int i = 0; i < 200 && !ended; ++i) {  // 10 s: one trial's time at most, not the rest's
+    ended = waitpid(pid, &status, WNOHANG) == pid;
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (!ended) kill(pid, SIGKILL), waitpid(pid, &status, 0);
+  ASSERT_TRUE(ended) << "bench went on running after SIGTERM";
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const std::size_t kept = ResultsStore(db, false).finishedTrials().size();
+  EXPECT_GE(kept, 2u);
+  EXPECT_LT(kept, 12u) << "the run finished before it was stopped; nothing was tested";
+  const Result resumed = sh("bench " + exp + " --jobs 2 --resume --out " + db);
+  ASSERT_EQ(resumed.code, 0) << resumed.out;
+  EXPECT_EQ(ResultsStore(db, false).finishedTrials().size(), 12u);
+}
+
 TEST(Bench, ShardsMergeIntoTheOneProcessRun) {
   TempDir t;
   const std::string exp = smallExperiment(t, 2);

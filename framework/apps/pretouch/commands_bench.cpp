@@ -360,7 +360,9 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
   std::map<pid_t, Worker> running;
   std::size_t next = 0;
   int stored = 0, faults = 0;
-  while ((next < todo.size() || !running.empty())) {
+  // Interrupted (Ctrl-C, or SIGTERM as Slurm sends on scancel and at a time limit): no new
+  // trials; the loop ends once the running ones are killed and reaped.
+  while ((!g_interrupted && next < todo.size()) || !running.empty()) {
     while (!g_interrupted && next < todo.size() && static_cast<int>(running.size()) < jobs) {
       const TrialKey k = todo[next++];
       const Config& cfg = setups[k.variant].per_scene[k.scene];
