@@ -39,19 +39,27 @@ tmp=$(mktemp -d /tmp/pretouch_slurm.XXXXXX)
 chmod 755 "$tmp"
 mkdir -p "$tmp"/{munge,state,spool,log,work}
 # Every process started below (daemons, jobs and what they start) carries this in its
-# environment, so the clean-up can find exactly those and nothing else.
+# environment or, like slurmstepd (which clears its environment), runs in this directory: the
+# clean-up finds exactly those and nothing else.
 export PRETOUCH_SLURM_TEST_DIR=$tmp
 export SLURM_CONF=$tmp/slurm.conf
 
 ours() {  # pids of the live processes started by this test
-  local p
-  for p in /proc/[0-9]*; do
-    [[ ${p#/proc/} == "$$" || ${p#/proc/} == "$BASHPID" ]] && continue
-    # (A process may end while it is read; others' environments may not be readable.)
-    { tr '\0' '\n' <"$p/environ"; } 2>/dev/null | grep -qxF "PRETOUCH_SLURM_TEST_DIR=$tmp" &&
-      echo "${p#/proc/}"
-  done
-  return 0
+  local f p stat rest found=() self=$BASHPID
+  # One grep and one find over /proc (a loop of commands per process takes many seconds).
+  mapfile -t found < <(
+    grep -lxzsF "PRETOUCH_SLURM_TEST_DIR=$tmp" /proc/[0-9]*/environ
+    find /proc/[0-9]*/cwd -maxdepth 0 \( -lname "$tmp" -o -lname "$tmp/*" -o -lname "$tmp *" \) \
+      2>/dev/null)
+  for f in "${found[@]}"; do
+    p=${f#/proc/} p=${p%%/*}
+    read -r stat 2>/dev/null <"/proc/$p/stat" || continue
+    rest=${stat##*) }  # the fields after the command's name, which may hold spaces
+    set -- $rest       # $1 state, $2 parent
+    # Not this shell, nor the helpers of this function, nor a process ended but not yet reaped.
+    [[ $p == "$$" || $p == "$self" || $2 == "$self" || $1 == Z ]] && continue
+    echo "$p"
+  done | sort -u
 }
 
 wait_gone() {  # wait_gone SECONDS PID...: whether every PID ended in time
@@ -87,7 +95,7 @@ cleanup() {
   # so no job step outlives slurmd, then both Slurm daemons.
   if [[ -n "$pids" ]] && kill -0 "$pids" 2>/dev/null; then
     timeout 10 scancel --full --quiet --user root >/dev/null 2>&1
-    local until=$((SECONDS + 15))
+    local until=$((SECONDS + 20))  # KillWait (5 s) and then some
     while [[ $SECONDS -lt $until && -n $(timeout 5 squeue -h -o %i 2>/dev/null) ]]; do sleep 0.2; done
     timeout 10 scontrol shutdown >/dev/null 2>&1
   fi
@@ -191,6 +199,8 @@ MpiDefault=none
 SwitchType=switch/none
 ReturnToService=2
 MailProg=/bin/true
+# A cancelled job's processes get SIGKILL 5 s after SIGTERM (not 30): the clean-up waits for that.
+KillWait=5
 # A node whose layout differs from what slurmd detects is not drained (the fallback above).
 SlurmdParameters=config_overrides
 NodeName=localhost NodeAddr=127.0.0.1 $hw State=UNKNOWN
