@@ -259,7 +259,11 @@ for i in 1 2; do
   [[ $n -gt 0 && $n -lt $expected_trials ]] || fail "shard $i holds $n of $expected_trials trials"
 done
 [[ -f "$out/all.db" ]] || fail "the merge job completed without $out/all.db"
-[[ ! -e "$out/all.db.partial" ]] || fail "the merge left its temporary file"
+leftover=("$out"/all.db.partial* "$out"/all.db-wal)
+for f in "${leftover[@]}"; do
+  # A write-ahead log left beside a renamed database would belong to the wrong file.
+  [[ ! -e "$f" ]] || fail "the merge left $f behind"
+done
 "$COMPARE" "$out/all.db" "$tmp/work/reference.db" ||
   fail "the merged database differs from the one-process run"
 # As the merge job decides: a build with `pretouch report` prints that command's usage line.
