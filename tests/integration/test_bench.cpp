@@ -180,13 +180,16 @@ TEST(Bench, KilledThenResumedEqualsAnUninterruptedRun) {
 }
 
 // SIGTERM is how Slurm stops a job (scancel, a time limit) and Ctrl-C sends SIGINT: either must
-// end the run soon, with the trials that finished kept, even while trials are still queued.
+// end the run soon, with the trials that finished kept, even while trials are still queued. Both
+// reach every process of the job, the trials' workers too: a trial stopped that way is not a
+// result (no fault row), and --resume runs it again.
 TEST(Bench, TerminatedWithTrialsLeftEndsSoonAndResumes) {
   TempDir t;
   const std::string exp = smallExperiment(t, 3);
   const std::string db = t.path("term.db");
   const pid_t pid = fork();
   if (pid == 0) {
+    setpgid(0, 0);  // a process group of its own, signalled whole as Slurm does
     const int null = open("/dev/null", 0);
     dup2(null, 1), dup2(null, 2);
     execl(kPretouch.c_str(), kPretouch.c_str(), "bench", exp.c_str(), "--jobs", "1", "--out",
@@ -202,7 +205,7 @@ TEST(Bench, TerminatedWithTrialsLeftEndsSoonAndResumes) {
     }
   }
   ASSERT_GE(seen, 2u) << "no trial finished within 30 s";
-  kill(pid, SIGTERM);
+  kill(-pid, SIGTERM);
   int status = 0;
   bool ended = false;
   for (int i = 0; i < 200 && !ended; ++i) {  // 10 s: one trial's time at most, not the rest's
@@ -219,6 +222,8 @@ TEST(Bench, TerminatedWithTrialsLeftEndsSoonAndResumes) {
   const Result resumed = sh("bench " + exp + " --jobs 2 --resume --out " + db);
   ASSERT_EQ(resumed.code, 0) << resumed.out;
   EXPECT_EQ(ResultsStore(db, false).finishedTrials().size(), 12u);
+  for (const auto& f : ResultsStore(db, false).trialFingerprints())
+    EXPECT_EQ(f.find("killed by signal"), std::string::npos) << f;
 }
 
 TEST(Bench, ShardsMergeIntoTheOneProcessRun) {

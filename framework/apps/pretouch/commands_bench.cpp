@@ -431,8 +431,12 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
                                  "timed out: the trial ran past loop.time_budget_s + " +
                                      std::to_string(static_cast<int>(o.timeout_margin_s)) + " s");
       } else if (WIFSIGNALED(status)) {
-        // Killed by our own Ctrl-C handling: not a result, --resume runs it again.
-        keep = !(g_interrupted && (WTERMSIG(status) == SIGKILL || WTERMSIG(status) == SIGINT));
+        // Interrupted, not crashed: not a result, --resume runs it again. SIGKILL is ours once
+        // interrupted; SIGINT and SIGTERM come from outside to the whole process group (Ctrl-C,
+        // Slurm's scancel or time limit), and may reach the worker before this process has seen
+        // its own.
+        const int sig = WTERMSIG(status);
+        keep = !(sig == SIGINT || sig == SIGTERM || (g_interrupted && sig == SIGKILL));
         row.result = faultResult(w.key.seed, signalText(WTERMSIG(status)));
       } else {
         try {
