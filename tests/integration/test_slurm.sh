@@ -259,9 +259,10 @@ for i in 1 2; do
   [[ $n -gt 0 && $n -lt $expected_trials ]] || fail "shard $i holds $n of $expected_trials trials"
 done
 [[ -f "$out/all.db" ]] || fail "the merge job completed without $out/all.db"
-leftover=("$out"/all.db.partial* "$out"/all.db-wal)
-for f in "${leftover[@]}"; do
-  # A write-ahead log left beside a renamed database would belong to the wrong file.
+# The merge writes all.db.partial and renames it: nothing of it (its write-ahead log above all,
+# which would then lie beside no database) may be left. (all.db's own -wal and -shm may be there:
+# the report's reader makes them.)
+for f in "$out"/all.db.partial*; do
   [[ ! -e "$f" ]] || fail "the merge left $f behind"
 done
 "$COMPARE" "$out/all.db" "$tmp/work/reference.db" ||
