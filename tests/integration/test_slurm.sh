@@ -5,7 +5,7 @@
 # merges them, and the merged database must equal a one-process `pretouch bench` of the same
 # experiment (trial, iteration and probe rows without times). Every daemon started here is
 # stopped on exit, whatever happened.
-#   PRETOUCH=build/bin/pretouch COMPARE=build/tests/integration/compare_results SRC=. \
+#   PRETOUCH=build/bin/pretouch COMPARE=build/bin/compare_results SRC=. \
 #     bash tests/integration/test_slurm.sh
 # Exit 0 pass, 1 fail, 77 skip (CTest's SKIP_RETURN_CODE; the reason is printed).
 set -euo pipefail
