@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
+#include <map>
+
+#include <octomap/OcTree.h>
 
 #include "pretouch/core/error.hpp"
 #include "pretouch/map/occupancy_map.hpp"
@@ -113,4 +117,47 @@ TEST(OccupancyMap, NonFiniteCoordinatesHaveNoKey) {
   CellKey k;
   EXPECT_FALSE(m.keyOf(Vec3(NAN, 0, 0), &k));
   EXPECT_FALSE(m.keyOf(Vec3(1e6, 0, 0), &k));
+}
+
+TEST(OccupancyMap, ProbabilitiesWriteTheSameTreeAsOctomapsUpdateNode) {
+  // A map with scanned and pruned regions, then probe-like writes (hit 0.95, miss 0.48) in and
+  // around it: every leaf and every inner node must equal octomap's updateNode per cell followed
+  // by its whole-tree refresh.
+  OccupancyMap m;
+  CellKeySet free, occupied;
+  const CellKey c0 = keyAt(m, Vec3(0.6, 0.0, 0.8));
+  for (int dx = -12; dx < 12; ++dx)
+    for (int dy = -12; dy < 12; ++dy)
+      for (int dz = 0; dz < 8; ++dz) {
+        CellKey k = c0;
+        k[0] += dx, k[1] += dy, k[2] += dz;
+        (dz == 4 && std::abs(dx) < 6 ? occupied : free).insert(k);
+      }
+  m.applyScan(free, occupied);
+  octomap::OcTree reference(*m.tree());
+  std::vector<std::pair<CellKey, double>> cells;
+  for (int i = 0; i < 300; ++i) {
+    CellKey k = c0;
+    k[0] += (i * 7) % 31 - 15, k[1] += (i * 13) % 29 - 14, k[2] += (i * 5) % 11;
+    cells.push_back({k, i % 3 ? 0.48 : 0.95});
+  }
+  m.applyProbabilities(cells);
+  // octomap's way, with the same rule for a key given twice (the most informative wins).
+  std::map<std::array<unsigned, 3>, double> best;
+  for (const auto& [k, p] : cells) {
+    auto& b = best.try_emplace({k[0], k[1], k[2]}, p).first->second;
+    if (std::abs(p - 0.5) > std::abs(b - 0.5)) b = p;
+  }
+  for (const auto& [k, p] : best)
+    reference.updateNode(octomap::OcTreeKey(k[0], k[1], k[2]), static_cast<float>(logit(p)), true);
+  reference.updateInnerOccupancy();
+  const octomap::OcTree& ours = *m.tree();
+  ASSERT_EQ(ours.size(), reference.size());
+  auto a = ours.begin_tree(), b = reference.begin_tree();
+  for (; a != ours.end_tree() && b != reference.end_tree(); ++a, ++b) {
+    ASSERT_EQ(a.getKey(), b.getKey());
+    ASSERT_EQ(a.getDepth(), b.getDepth());
+    ASSERT_FLOAT_EQ(a->getLogOdds(), b->getLogOdds()) << "depth " << a.getDepth();
+  }
+  EXPECT_TRUE(a == ours.end_tree() && b == reference.end_tree());
 }

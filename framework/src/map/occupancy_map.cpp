@@ -395,35 +395,33 @@ std::unordered_map<CellKey, double, CellKey::KeyHash> collapse(
 }
 }  // namespace
 
-std::size_t OccupancyMap::applyProbabilities(const std::vector<std::pair<CellKey, double>>& cells) {
-  const auto unique =
-      collapse(cells, [](double a, double b) { return std::abs(a - 0.5) > std::abs(b - 0.5); });
-  for (const auto& [k, p] : unique) tree_->updateNode(k, static_cast<float>(logit(p)), true);
-  tree_->updateInnerOccupancy();
-  return unique.size();
-}
+namespace {
 
-std::size_t OccupancyMap::applyPrior(const std::vector<std::pair<CellKey, double>>& cells,
-                                     PriorRule rule) {
-  const auto unique = collapse(cells, [](double a, double b) { return a > b; });
-  const float lmin = static_cast<float>(logit(params_.clamp_min));
-  const float lmax = static_cast<float>(logit(params_.clamp_max));
-  // In Morton order, so that the lookups and the writes share their descent with the previous
-  // cell and only the touched inner nodes are refreshed (equal to octomap's
-  // updateInnerOccupancy over the whole tree, whose other inner nodes are already up to date).
+enum class WriteMode {
+  keep_stronger,  ///< Set the cell's log-odds unless it already holds stronger evidence.
+  add,            ///< Add to the cell's log-odds, as octomap's updateNode.
+};
+
+/// Writes log-odds to cells in Morton order, so that the lookups and the writes share their
+/// descent with the previous cell and only the touched inner nodes are refreshed: the same tree as
+/// octomap's updateNode for each cell followed by updateInnerOccupancy over the whole tree (whose
+/// other inner nodes are already up to date), at a cost that grows with the cells written, not
+/// with the map. Returns the cells changed.
+std::size_t writeInMortonOrder(octomap::OcTree& t,
+                               const std::vector<std::pair<CellKey, float>>& cells,
+                               WriteMode mode) {
   std::vector<std::pair<std::uint64_t, std::pair<CellKey, float>>> order;
-  order.reserve(unique.size());
-  for (const auto& [k, p] : unique) {
+  order.reserve(cells.size());
+  for (const auto& [k, l] : cells) {
     std::uint64_t m = 0;
     for (unsigned bit = 0; bit < 16; ++bit)
       m |= (std::uint64_t((k[0] >> bit) & 1u) << (3 * bit)) |
            (std::uint64_t((k[1] >> bit) & 1u) << (3 * bit + 1)) |
            (std::uint64_t((k[2] >> bit) & 1u) << (3 * bit + 2));
-    order.push_back({m, {k, std::clamp(static_cast<float>(logit(p)), lmin, lmax)}});
+    order.push_back({m, {k, l}});
   }
   std::sort(order.begin(), order.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
-  octomap::OcTree& t = *tree_;
   CellSearch search(t);
   PathWriter w(t);
   bool rooted = false;  // the writer holds the root (made if the tree is empty)
@@ -431,7 +429,7 @@ std::size_t OccupancyMap::applyPrior(const std::vector<std::pair<CellKey, double
   for (const auto& [m, cell] : order) {
     const auto& [k, l] = cell;
     const octomap::OcTreeNode* node = search.find(k);
-    if (rule == PriorRule::set) {
+    if (mode == WriteMode::keep_stronger) {
       // Keep evidence that is stronger than the inference, in either direction.
       if (node && std::abs(node->getLogOdds()) >= std::abs(l)) continue;
       if (!rooted) w.ensureRoot(k), rooted = true;
@@ -446,6 +444,33 @@ std::size_t OccupancyMap::applyPrior(const std::vector<std::pair<CellKey, double
   }
   w.finish();
   return changed;
+}
+
+}  // namespace
+
+std::size_t OccupancyMap::applyProbabilities(const std::vector<std::pair<CellKey, double>>& cells) {
+  const auto unique =
+      collapse(cells, [](double a, double b) { return std::abs(a - 0.5) > std::abs(b - 0.5); });
+  std::vector<std::pair<CellKey, float>> logodds;
+  logodds.reserve(unique.size());
+  for (const auto& [k, p] : unique) logodds.push_back({k, static_cast<float>(logit(p))});
+  // A probe integrates a few cells at each of hundreds of readings: a whole-tree refresh each
+  // time was most of a probe's cost.
+  writeInMortonOrder(*tree_, logodds, WriteMode::add);
+  return unique.size();
+}
+
+std::size_t OccupancyMap::applyPrior(const std::vector<std::pair<CellKey, double>>& cells,
+                                     PriorRule rule) {
+  const auto unique = collapse(cells, [](double a, double b) { return a > b; });
+  const float lmin = static_cast<float>(logit(params_.clamp_min));
+  const float lmax = static_cast<float>(logit(params_.clamp_max));
+  std::vector<std::pair<CellKey, float>> logodds;
+  logodds.reserve(unique.size());
+  for (const auto& [k, p] : unique)
+    logodds.push_back({k, std::clamp(static_cast<float>(logit(p)), lmin, lmax)});
+  return writeInMortonOrder(*tree_, logodds,
+                            rule == PriorRule::set ? WriteMode::keep_stronger : WriteMode::add);
 }
 
 double OccupancyMap::probability(const Vec3& x) const {
