@@ -1,0 +1,27 @@
+#pragma once
+
+// Surface normals of a cloud of cells, behind a plain interface so that PCL stays in one
+// translation unit (surface_normals_pcl.cpp).
+
+#include <vector>
+
+#include "pretouch/core/pose.hpp"
+
+namespace pretouch::planning {
+
+/// The local plane around one point: the unit normal (unoriented: the sign is arbitrary, a
+/// finger meets the surface from whichever side it comes) and the centroid of the neighbours the
+/// plane was fitted to. `valid` is false when too few neighbours were found to fit a plane.
+struct LocalPlane {
+  Vec3 normal = Vec3::UnitZ();
+  Vec3 centroid = Vec3::Zero();
+  double curvature = 0.0;  ///< PCL's surface variation: smallest eigenvalue / sum (0 flat).
+  bool valid = false;
+};
+
+/// PCL's normal estimation (k-d tree radius search, covariance of the neighbours, smallest
+/// eigenvector) for each point, with the neighbours' centroid. Needs at least 3 neighbours
+/// within `radius_m` (the point itself included).
+std::vector<LocalPlane> estimateLocalPlanes(const std::vector<Vec3>& points, double radius_m);
+
+}  // namespace pretouch::planning

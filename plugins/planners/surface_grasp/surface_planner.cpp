@@ -1,0 +1,554 @@
+#include "surface_planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "cluster_box.hpp"
+#include "planner_geometry.hpp"
+#include "surface_normals.hpp"
+
+namespace pretouch::planning {
+namespace {
+
+constexpr const char* kWho = "surface_grasp planner";
+constexpr double kInf = std::numeric_limits<double>::infinity();
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The cloud seen from one gripper orientation. Coordinates (u, v, w): u along the approach, v
+// along the closing axis (left finger on +v), w = u x v; in the box frame, R's columns are those
+// axes. The points are binned over (v, w) so that a gripper box's footprint (every gripper box is
+// axis-aligned in this frame) is a handful of bins.
+class OrientedCloud {
+ public:
+  OrientedCloud(const Eigen::Matrix3d& box_R, const Eigen::Matrix3d& world_R_box,
+                const std::vector<Vec3>& coords, const std::vector<char>& blocking, double res)
+      : R_(box_R), blocking_(blocking), bin_(res) {
+    // The map's cells are cubes aligned with the world axes: their half extent along each of
+    // this frame's axes (exact for the projection onto that axis).
+    const Eigen::Matrix3d world_R = world_R_box * box_R;
+    for (int k = 0; k < 3; ++k) half_[k] = 0.5 * res * world_R.col(k).cwiseAbs().sum();
+    q_.resize(coords.size());
+    double v_lo = kInf, v_hi = -kInf, w_lo = kInf, w_hi = -kInf;
+    for (std::size_t i = 0; i < coords.size(); ++i) {
+      q_[i] = R_.transpose() * coords[i];
+      v_lo = std::min(v_lo, q_[i].y()), v_hi = std::max(v_hi, q_[i].y());
+      w_lo = std::min(w_lo, q_[i].z()), w_hi = std::max(w_hi, q_[i].z());
+    }
+    v0_ = v_lo - bin_, w0_ = w_lo - bin_;
+    nv_ = static_cast<int>(std::ceil((v_hi - v0_) / bin_)) + 2;
+    nw_ = static_cast<int>(std::ceil((w_hi - w0_) / bin_)) + 2;
+    const std::size_t bins = static_cast<std::size_t>(nv_) * nw_;
+    start_.assign(bins + 1, 0);
+    min_u_.assign(bins, kInf);
+    std::vector<int> of(q_.size());
+    for (std::size_t i = 0; i < q_.size(); ++i) {
+      of[i] = binOf(q_[i].y(), q_[i].z());
+      ++start_[static_cast<std::size_t>(of[i]) + 1];
+      if (blocking_[i])
+        min_u_[static_cast<std::size_t>(of[i])] =
+            std::min(min_u_[static_cast<std::size_t>(of[i])], q_[i].x() - half_.x());
+    }
+    for (std::size_t b = 0; b < bins; ++b) start_[b + 1] += start_[b];
+    items_.resize(q_.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < q_.size(); ++i)
+      items_[static_cast<std::size_t>(fill[static_cast<std::size_t>(of[i])]++)] =
+          static_cast<int>(i);
+  }
+
+  const Eigen::Matrix3d& R() const { return R_; }
+  const Vec3& half() const { return half_; }
+  const Vec3& q(int i) const { return q_[static_cast<std::size_t>(i)]; }
+  std::size_t size() const { return q_.size(); }
+
+  /// Calls f(i) for every point whose centre lies in [va, vb] x [wa, wb].
+  template <class F>
+  void forEach(double va, double vb, double wa, double wb, F&& f) const {
+    int i0, i1, j0, j1;
+    if (!range(va, vb, wa, wb, &i0, &i1, &j0, &j1)) return;
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j) {
+        const std::size_t b = static_cast<std::size_t>(i) * nw_ + j;
+        for (int k = start_[b]; k < start_[b + 1]; ++k) {
+          const int p = items_[static_cast<std::size_t>(k)];
+          const Vec3& x = q_[static_cast<std::size_t>(p)];
+          if (x.y() >= va && x.y() <= vb && x.z() >= wa && x.z() <= wb) f(p);
+        }
+      }
+  }
+
+  /// The least u at which a blocking cell's cube begins, over the cells whose cube overlaps the
+  /// footprint [va, vb] x [wa, wb] (infinity when none).
+  double firstBlockingU(double va0, double vb0, double wa0, double wb0) const {
+    const double va = va0 - half_.y(), vb = vb0 + half_.y(), wa = wa0 - half_.z(),
+                 wb = wb0 + half_.z();
+    int i0, i1, j0, j1;
+    if (!range(va, vb, wa, wb, &i0, &i1, &j0, &j1)) return kInf;
+    double m = kInf;
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j) {
+        const std::size_t b = static_cast<std::size_t>(i) * nw_ + j;
+        if (!(min_u_[b] < m)) continue;
+        const bool inside = v0_ + i * bin_ >= va && v0_ + (i + 1) * bin_ <= vb &&
+                            w0_ + j * bin_ >= wa && w0_ + (j + 1) * bin_ <= wb;
+        if (inside) {
+          m = min_u_[b];
+          continue;
+        }
+        for (int k = start_[b]; k < start_[b + 1]; ++k) {
+          const int p = items_[static_cast<std::size_t>(k)];
+          if (!blocking_[static_cast<std::size_t>(p)]) continue;
+          const Vec3& x = q_[static_cast<std::size_t>(p)];
+          if (x.y() >= va && x.y() <= vb && x.z() >= wa && x.z() <= wb)
+            m = std::min(m, x.x() - half_.x());
+        }
+      }
+    return m;
+  }
+
+ private:
+  int binOf(double v, double w) const {
+    const int i = std::clamp(static_cast<int>(std::floor((v - v0_) / bin_)), 0, nv_ - 1);
+    const int j = std::clamp(static_cast<int>(std::floor((w - w0_) / bin_)), 0, nw_ - 1);
+    return i * nw_ + j;
+  }
+  bool range(double va, double vb, double wa, double wb, int* i0, int* i1, int* j0, int* j1) const {
+    // Clamped in floating point first: an unbounded range must not overflow the cast.
+    auto index = [&](double x, double x0, int n) {
+      return static_cast<int>(
+          std::clamp(std::floor((x - x0) / bin_), -1.0, static_cast<double>(n)));
+    };
+    *i0 = std::max(0, index(va, v0_, nv_));
+    *i1 = std::min(nv_ - 1, index(vb, v0_, nv_));
+    *j0 = std::max(0, index(wa, w0_, nw_));
+    *j1 = std::min(nw_ - 1, index(wb, w0_, nw_));
+    return *i0 <= *i1 && *j0 <= *j1;
+  }
+
+  Eigen::Matrix3d R_;
+  const std::vector<char>& blocking_;
+  double bin_;
+  Vec3 half_;
+  std::vector<Vec3> q_;
+  double v0_ = 0, w0_ = 0;
+  int nv_ = 1, nw_ = 1;
+  std::vector<int> start_, items_;
+  std::vector<double> min_u_;
+};
+
+// One finger's contact as the judge would find it, from the cells.
+struct FingerTouch {
+  bool touched = false, pad = false;
+  double first = -kInf, first_pad = -kInf;  // nearness to the finger (larger: met earlier)
+  double angle_rad = 0.0;                   // contact normal to the closing axis
+  double coverage = 0.0;                    // fraction of the pad's area on the surface
+  int contact = -1;                         // the point the pad meets
+};
+
+struct Pose3 {
+  double u, v, w, opening;
+};
+
+}  // namespace
+
+ParamSchema SurfacePlannerOptions::schema() {
+  const SurfacePlannerOptions d;
+  return {
+      realParam("collision_min_p", d.collision_min_p, "", 0.0, 1.0,
+                "Cells with occupancy p at or above this block the gripper (0.5: every cell of "
+                "the cloud, like the motion checker)"),
+      realParam("mu", d.mu, "", 0.01, 5.0,
+                "Pad friction coefficient; contacts need their normal within atan(mu) of the "
+                "closing axis"),
+      realParam("friction_margin_deg", d.friction_margin_deg, "deg", 0.0, 45.0,
+                "Contacts must lie this far inside the friction cone (normals from cells are "
+                "estimates)"),
+      realParam("pad_tolerance_m", d.pad_tolerance_m, "m", 0.0, 0.02,
+                "A finger's first touch may be at most this much nearer than its pad's"),
+      realParam("finger_clearance_m", d.finger_clearance_m, "m", 0.0, 0.05,
+                "Each finger opens this far beyond the segment it holds, within the gripper's "
+                "range"),
+      realParam("yaw_step_deg", d.yaw_step_deg, "deg", 1.0, 90.0,
+                "Spacing of the approach yaws of side grasps and the closing yaws of top grasps "
+                "(world-aligned, plus the outline's axes)"),
+      realParam("side_height_step_m", d.side_height_step_m, "m", 0.002, 0.2,
+                "Spacing of the heights of side grasps"),
+      realParam("top_lateral_step_m", d.top_lateral_step_m, "m", 0.002, 0.2,
+                "Spacing of top grasps across the closing axis"),
+      realParam("depth_step_m", d.depth_step_m, "m", 0.001, 0.05,
+                "Spacing of the depths tried behind the deepest free one"),
+      intParam("depth_steps", d.depth_steps, 0, 20,
+               "Depths tried behind the deepest free one along each approach"),
+      realParam("table_clearance_m", d.table_clearance_m, "m", -0.1, 0.5,
+                "Least height above the table of every corner of the palm and fingers"),
+      realParam("normal_radius_m", d.normal_radius_m, "m", 0.003, 0.1,
+                "Neighbourhood radius of the normal estimation (PCL)"),
+      realParam("weight_friction", d.weight_friction, "", 0.0, 100.0,
+                "Weight of the friction term (1 - worst normal angle / usable cone)"),
+      realParam("weight_coverage", d.weight_coverage, "", 0.0, 100.0,
+                "Weight of the pad coverage (fraction of the weaker pad's area on the surface)"),
+      realParam("weight_pad_margin", d.weight_pad_margin, "", 0.0, 100.0,
+                "Weight of the pad margin (1 - how much nearer than the pad the first touch "
+                "is / pad_tolerance_m)"),
+      realParam("weight_clearance", d.weight_clearance, "", 0.0, 100.0,
+                "Weight of the room each finger has beside the held segment"),
+      realParam("weight_height", d.weight_height, "", 0.0, 100.0,
+                "Weight of holding the object near its middle height"),
+      realParam("outline_min_p", d.outline_min_p, "", 0.0, 1.0,
+                "Cells with p at least this give the outline's axes (two Kinect hits: 0.845)"),
+      realParam("min_thickness_m", d.min_thickness_m, "m", 0.0, 0.1,
+                "Clouds thinner than this (standard deviation; flat or linear) give no "
+                "candidate"),
+      intParam("min_cluster_points", static_cast<std::int64_t>(d.min_cluster_points), 4, 1e9,
+               "Clouds with fewer points give no candidate"),
+      intParam("max_candidates", static_cast<std::int64_t>(d.max_candidates), 1, 10000,
+               "Candidates returned, best first"),
+  };
+}
+
+SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
+  SurfacePlannerOptions o;
+  o.collision_min_p = p.real("collision_min_p");
+  o.mu = p.real("mu");
+  o.friction_margin_deg = p.real("friction_margin_deg");
+  o.pad_tolerance_m = p.real("pad_tolerance_m");
+  o.finger_clearance_m = p.real("finger_clearance_m");
+  o.yaw_step_deg = p.real("yaw_step_deg");
+  o.side_height_step_m = p.real("side_height_step_m");
+  o.top_lateral_step_m = p.real("top_lateral_step_m");
+  o.depth_step_m = p.real("depth_step_m");
+  o.depth_steps = static_cast<int>(p.integer("depth_steps"));
+  o.table_clearance_m = p.real("table_clearance_m");
+  o.normal_radius_m = p.real("normal_radius_m");
+  o.weight_friction = p.real("weight_friction");
+  o.weight_coverage = p.real("weight_coverage");
+  o.weight_pad_margin = p.real("weight_pad_margin");
+  o.weight_clearance = p.real("weight_clearance");
+  o.weight_height = p.real("weight_height");
+  o.outline_min_p = p.real("outline_min_p");
+  o.min_thickness_m = p.real("min_thickness_m");
+  o.min_cluster_points = static_cast<std::size_t>(p.integer("min_cluster_points"));
+  o.max_candidates = static_cast<std::size_t>(p.integer("max_candidates"));
+  return o;
+}
+
+SurfaceGraspPlanner::SurfaceGraspPlanner(const ParamSet& params)
+    : options_(SurfacePlannerOptions::fromParams(params)) {}
+SurfaceGraspPlanner::~SurfaceGraspPlanner() = default;
+
+GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const GripperModel& g,
+                                          const TablePlane& table) const {
+  return plan(cloud, g, table, nullptr);
+}
+
+GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const GripperModel& g,
+                                          const TablePlane& table, SurfacePlanStats* stats) const {
+  const SurfacePlannerOptions& o = options_;
+  checkCloud(cloud, kWho);
+  checkGripper(g, kWho);
+  tableNormal(table, kWho);
+  SurfacePlanStats local;
+  SurfacePlanStats& st = stats ? *stats : local;
+  st = SurfacePlanStats{};
+  GraspCandidates out;
+  if (cloud.size() < std::max<std::size_t>(o.min_cluster_points, 4)) return out;
+
+  // The box frame: z up from the table (z = 0 on it), x along the outline's major axis.
+  ClusterBoxOptions bo;
+  bo.axes = ClusterBoxOptions::Axes::outline;
+  bo.outline_min_p = o.outline_min_p;
+  bo.min_thickness_m = o.min_thickness_m;
+  bo.min_points = o.min_cluster_points;
+  bo.trim_fraction = 0.0;
+  std::vector<Vec3> coords;
+  const ClusterBox box = computeClusterBox(cloud, table, bo, &coords);
+  if (!box.valid) return out;
+  const double res = cloud.resolution_m;
+  const std::size_t n = coords.size();
+  std::vector<char> blocking(n);
+  double z_top = -kInf;
+  for (std::size_t i = 0; i < n; ++i) {
+    blocking[i] = cloud.points[i].p >= o.collision_min_p;
+    z_top = std::max(z_top, coords[i].z());
+  }
+  z_top += 0.5 * res;
+
+  auto t0 = Clock::now();
+  const std::vector<LocalPlane> planes = estimateLocalPlanes(coords, o.normal_radius_m);
+  st.normals_s = since(t0);
+  t0 = Clock::now();
+
+  const Eigen::Matrix3d world_R_box = box.world_T_box.linear();
+  const double box_yaw = std::atan2(world_R_box(1, 0), world_R_box(0, 0));
+  // Yaws in the box frame: world-aligned steps (the cells' cubes are world-aligned, so these
+  // see the thinnest cell walls) and the outline's own axes (flat faces of boxes).
+  // Top grasps closing along c and along -c are the same grasp with the fingers swapped, so
+  // their yaws span half a turn.
+  std::vector<double> side_yaws, top_yaws;
+  const double step = o.yaw_step_deg * M_PI / 180.0;
+  for (double a = 0.0; a < 2.0 * M_PI - 1e-9; a += step) {
+    side_yaws.push_back(a - box_yaw);
+    if (a < M_PI - 1e-9) top_yaws.push_back(a - box_yaw);
+  }
+  for (int k = 0; k < 4; ++k) side_yaws.push_back(0.5 * M_PI * k);
+  for (int k = 0; k < 2; ++k) top_yaws.push_back(0.5 * M_PI * k);
+
+  const double tp = g.tool_point_x_m, fs = g.finger_start_x_m, fe = g.finger_end_x_m;
+  const double fh = g.finger_height_m, ft = g.finger_thickness_m;
+  const double cone = std::atan(o.mu) - o.friction_margin_deg * M_PI / 180.0;
+  if (cone <= 0.0) return out;
+  std::vector<GraspCandidate> found;
+
+  auto orientation = [&](const Vec3& a, const Vec3& c, bool top) {
+    Eigen::Matrix3d R;
+    R.col(0) = a, R.col(1) = c, R.col(2) = a.cross(c);
+    const OrientedCloud oc(R, world_R_box, coords, blocking, res);
+    ++st.orientations;
+    const Vec3 h = oc.half();
+
+    // Lowest gripper corner above the table, as a + b * u of the grasp point's u (box frame z
+    // is the height above the table).
+    auto lowest = [&](const Pose3& p, double* slope) {
+      double m = kInf;
+      for (const Box& b0 : gripperBoxes(g, p.opening))
+        for (int k = 0; k < 8; ++k) {
+          const Vec3 corner((k & 1) ? b0.max_m.x() : b0.min_m.x(),
+                            (k & 2) ? b0.max_m.y() : b0.min_m.y(),
+                            (k & 4) ? b0.max_m.z() : b0.min_m.z());
+          const Vec3 local(corner.x() - tp, p.v + corner.y(), p.w + corner.z());
+          m = std::min(m, (R * local).z());
+        }
+      *slope = a.z();
+      return m;
+    };
+
+    // The deepest u of the grasp point at which the palm and both fingers, swept in from far
+    // back along the approach, are still clear of every blocking cell and of the table.
+    auto deepestFree = [&](const Pose3& p) {
+      double best = kInf;
+      const std::array<Box, 3> boxes = gripperBoxes(g, p.opening);
+      for (const Box& b0 : boxes) {
+        const double first = oc.firstBlockingU(p.v + b0.min_m.y(), p.v + b0.max_m.y(),
+                                               p.w + b0.min_m.z(), p.w + b0.max_m.z());
+        best = std::min(best, first - (b0.max_m.x() - tp) - 1e-4);
+      }
+      double slope = 0.0;
+      const double m = lowest(p, &slope);
+      if (slope < -1e-9)
+        best = std::min(best, (m - o.table_clearance_m) / -slope);
+      else if (m < o.table_clearance_m)
+        return -kInf;
+      return best;
+    };
+
+    // The judge's contact model on the cells: each finger closes until its box meets the first
+    // cell; the pad must meet the surface within the tolerance of that first touch.
+    auto touch = [&](const Pose3& p, Finger f) {
+      FingerTouch t;
+      const double sign = f == Finger::left ? 1.0 : -1.0;
+      const double u_root = p.u - tp;
+      struct Lead {
+        int i;
+        double lead;
+        bool pad;
+      };
+      std::vector<Lead> leads;
+      oc.forEach(p.v - 0.5 * p.opening, p.v + 0.5 * p.opening, p.w - 0.5 * fh - h.z(),
+                 p.w + 0.5 * fh + h.z(), [&](int i) {
+                   const Vec3& x = oc.q(i);
+                   const double ur = x.x() - u_root;
+                   if (ur < fs - h.x() || ur > fe + h.x()) return;
+                   // Where the surface is along v at this cell: its local plane, kept within
+                   // the cell (a solid cloud's neighbourhood centroid lies inside the object).
+                   double vs = x.y() + sign * h.y();
+                   const LocalPlane& lp = planes[static_cast<std::size_t>(i)];
+                   if (lp.valid) {
+                     const Vec3 nq = R.transpose() * lp.normal, cq = R.transpose() * lp.centroid;
+                     if (std::abs(nq.y()) > 0.35) {
+                       const double on_plane =
+                           cq.y() -
+                           (nq.x() * (x.x() - cq.x()) + nq.z() * (x.z() - cq.z())) / nq.y();
+                       vs = std::clamp(on_plane, x.y() - h.y(), x.y() + h.y());
+                     }
+                   }
+                   const bool pad = std::abs(ur - g.pad_centre_x_m) <= 0.5 * g.pad_length_m &&
+                                    std::abs(x.z() - p.w) <= 0.5 * g.pad_height_m;
+                   leads.push_back({i, sign * vs, pad});
+                 });
+      if (leads.empty()) return t;
+      t.touched = true;
+      for (const Lead& l : leads) {
+        t.first = std::max(t.first, l.lead);
+        if (l.pad) t.first_pad = std::max(t.first_pad, l.lead);
+      }
+      if (!std::isfinite(t.first_pad)) return t;
+      t.pad = t.first - t.first_pad <= o.pad_tolerance_m;
+      // The contact: the leading pad cells (a flat face ties many); their mean normal, and the
+      // one nearest the pad centre as the point.
+      Vec3 nsum = Vec3::Zero();
+      double best_d = kInf;
+      const int cu = std::max(1, static_cast<int>(std::round(g.pad_length_m / res)));
+      const int cw = std::max(1, static_cast<int>(std::round(g.pad_height_m / res)));
+      std::vector<char> covered(static_cast<std::size_t>(cu * cw), 0);
+      for (const Lead& l : leads) {
+        if (!l.pad) continue;
+        const Vec3& x = oc.q(l.i);
+        const double ur = x.x() - u_root - g.pad_centre_x_m, wr = x.z() - p.w;
+        if (l.lead >= t.first_pad - 0.5 * res) {
+          const LocalPlane& lp = planes[static_cast<std::size_t>(l.i)];
+          if (lp.valid) {
+            Vec3 nq = R.transpose() * lp.normal;
+            if (nq.y() < 0) nq = -nq;
+            nsum += nq;
+          }
+          const double d = std::hypot(ur, wr);
+          if (d < best_d) best_d = d, t.contact = l.i;
+        }
+        if (l.lead >= t.first_pad - o.pad_tolerance_m - 0.5 * res) {
+          const int iu = std::clamp(
+              static_cast<int>(std::floor((ur + 0.5 * g.pad_length_m) / g.pad_length_m * cu)), 0,
+              cu - 1);
+          const int iw = std::clamp(
+              static_cast<int>(std::floor((wr + 0.5 * g.pad_height_m) / g.pad_height_m * cw)), 0,
+              cw - 1);
+          covered[static_cast<std::size_t>(iu * cw + iw)] = 1;
+        }
+      }
+      t.angle_rad =
+          nsum.norm() > 1e-9 ? std::acos(std::clamp(nsum.normalized().y(), -1.0, 1.0)) : 0.5 * M_PI;
+      t.coverage = static_cast<double>(std::count(covered.begin(), covered.end(), 1)) /
+                   static_cast<double>(covered.size());
+      return t;
+    };
+
+    // Lateral positions (w): heights for side grasps, offsets across the closing axis for top
+    // grasps.
+    std::vector<double> ws;
+    if (!top) {
+      double slope = 0.0;
+      const double low = lowest(Pose3{0, 0, 0, g.max_opening_m}, &slope);
+      const double w_min = o.table_clearance_m - low + 1e-4;
+      for (double w = w_min; w <= z_top - 0.25 * fh; w += o.side_height_step_m) ws.push_back(w);
+    } else {
+      double lo = kInf, hi = -kInf;
+      for (std::size_t i = 0; i < oc.size(); ++i)
+        lo = std::min(lo, oc.q(static_cast<int>(i)).z()),
+        hi = std::max(hi, oc.q(static_cast<int>(i)).z());
+      for (double w = lo; w <= hi + 1e-9; w += o.top_lateral_step_m) ws.push_back(w);
+    }
+
+    for (const double w : ws) {
+      // The cells the fingers would pass along: the band of the finger's height, from the first
+      // cell along the approach to a finger's length beyond it.
+      double u_first = kInf;
+      std::vector<int> band;
+      oc.forEach(-kInf, kInf, w - 0.5 * fh - h.z(), w + 0.5 * fh + h.z(), [&](int i) {
+        band.push_back(i);
+        u_first = std::min(u_first, oc.q(i).x());
+      });
+      if (band.empty()) continue;
+      std::vector<std::pair<double, double>> iv;
+      double u_lo = kInf, u_hi = -kInf;
+      for (int i : band) {
+        const Vec3& x = oc.q(i);
+        if (x.x() > u_first + (fe - fs) + res) continue;
+        iv.push_back({x.y() - h.y(), x.y() + h.y()});
+        u_lo = std::min(u_lo, x.x()), u_hi = std::max(u_hi, x.x());
+      }
+      std::sort(iv.begin(), iv.end());
+      // Runs of cells along v; a gap a finger cannot enter belongs to the run around it.
+      std::vector<std::pair<double, double>> runs;
+      for (const auto& r : iv)
+        if (!runs.empty() && r.first < runs.back().second + ft + o.finger_clearance_m)
+          runs.back().second = std::max(runs.back().second, r.second);
+        else
+          runs.push_back(r);
+      for (std::size_t i = 0; i < runs.size(); ++i)
+        for (std::size_t j = i; j < runs.size(); ++j) {
+          const double a0 = runs[i].first, b0 = runs[j].second, width = b0 - a0;
+          if (width > g.max_opening_m - 0.002) break;
+          const double opening =
+              std::clamp(width + 2.0 * o.finger_clearance_m, g.min_opening_m, g.max_opening_m);
+          ++st.segments;
+          const bool whole = i == 0 && j + 1 == runs.size();
+          const char* family = !top ? "side" : (whole ? "top" : "rim");
+          Pose3 p{0.0, 0.5 * (a0 + b0), w, opening};
+          const double deepest = deepestFree(p);
+          if (!std::isfinite(deepest)) continue;
+          // Depths: the deepest free one and a few behind it, and the one that centres the pads
+          // on the band's cells along the approach (the widest point of a round object).
+          std::vector<double> us;
+          for (int k = 0; k <= o.depth_steps; ++k) us.push_back(deepest - k * o.depth_step_m);
+          const double centred = 0.5 * (u_lo + u_hi) + tp - g.pad_centre_x_m;
+          if (centred < deepest) us.push_back(centred);
+          double best_score = -kInf;
+          GraspCandidate best;
+          for (const double u : us) {
+            p.u = u;
+            ++st.poses;
+            const FingerTouch L = touch(p, Finger::left), Rt = touch(p, Finger::right);
+            if (!L.touched || !Rt.touched) {
+              ++st.rejected_touch;
+              continue;
+            }
+            if (!L.pad || !Rt.pad || L.contact < 0 || Rt.contact < 0) {
+              ++st.rejected_pad;
+              continue;
+            }
+            const double worst = std::max(L.angle_rad, Rt.angle_rad);
+            if (worst > cone) {
+              ++st.rejected_friction;
+              continue;
+            }
+            const double margin = std::max(L.first - L.first_pad, Rt.first - Rt.first_pad);
+            const double q_fric = 1.0 - worst / cone;
+            const double q_cov = std::min(L.coverage, Rt.coverage);
+            const double q_margin = o.pad_tolerance_m > 0
+                                        ? 1.0 - std::clamp(margin / o.pad_tolerance_m, 0.0, 1.0)
+                                        : 1.0;
+            const double slack = 0.5 * (opening - width);
+            const double q_clear =
+                o.finger_clearance_m > 0 ? std::clamp(slack / o.finger_clearance_m, 0.0, 1.0) : 1.0;
+            const Vec3 cl = R * oc.q(L.contact), cr = R * oc.q(Rt.contact);
+            const double mid = 0.5 * z_top, hc = 0.5 * (cl.z() + cr.z());
+            const double q_height = 1.0 - std::clamp(std::abs(hc - mid) / mid, 0.0, 1.0);
+            const double wsum = o.weight_friction + o.weight_coverage + o.weight_pad_margin +
+                                o.weight_clearance + o.weight_height;
+            const double score = wsum > 0
+                                     ? (o.weight_friction * q_fric + o.weight_coverage * q_cov +
+                                        o.weight_pad_margin * q_margin +
+                                        o.weight_clearance * q_clear + o.weight_height * q_height) /
+                                           wsum
+                                     : 0.0;
+            ++st.valid;
+            if (score <= best_score) continue;
+            best_score = score;
+            Pose box_T_tool = Pose::Identity();
+            box_T_tool.linear() = R;
+            box_T_tool.translation() = R * Vec3(u - tp, p.v, p.w);
+            const Pose world_T_tool = box.world_T_box * box_T_tool;
+            best = makeCandidate(world_T_tool, g, opening, score, family,
+                                 {box.world_T_box * cl, box.world_T_box * cr});
+          }
+          if (std::isfinite(best_score)) found.push_back(best);
+        }
+    }
+  };
+
+  for (const double y : side_yaws) {
+    const Vec3 a(std::cos(y), std::sin(y), 0.0);
+    orientation(a, Vec3::UnitZ().cross(a), false);
+  }
+  for (const double y : top_yaws)
+    orientation(-Vec3::UnitZ(), Vec3(std::cos(y), std::sin(y), 0.0), true);
+  rankCandidates(found, o.max_candidates);
+  st.search_s = since(t0);
+  return found;
+}
+
+}  // namespace pretouch::planning

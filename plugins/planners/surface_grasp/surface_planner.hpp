@@ -1,0 +1,80 @@
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "pretouch/plugin/grasp_planner.hpp"
+
+namespace pretouch::planning {
+
+/// Configuration of the surface grasp planner. Copyable value.
+struct SurfacePlannerOptions {
+  /// Cells with p >= this block the gripper (0.5: every cell of the cloud, as the motion
+  /// checker's default obstacle threshold has it, so that no candidate is planned through a cell
+  /// the approach check then refuses).
+  double collision_min_p = 0.5;
+  double mu = 0.5;                   ///< Pad friction coefficient; cone half angle atan(mu).
+  double friction_margin_deg = 5.0;  ///< Contacts must lie this far inside the cone.
+  /// A finger's first touch may be at most this much nearer than its pad's (the judge's rule).
+  double pad_tolerance_m = 0.0015;
+  double finger_clearance_m = 0.008;  ///< Each finger opens this far beyond the held segment.
+  double yaw_step_deg = 15.0;         ///< Spacing of approach (side) and closing (top) yaws.
+  double side_height_step_m = 0.012;  ///< Spacing of side grasp heights.
+  double top_lateral_step_m = 0.008;  ///< Spacing of top grasps across the closing axis.
+  double depth_step_m = 0.005;        ///< Spacing of the depths tried behind the deepest free one.
+  int depth_steps = 3;                ///< Depths tried behind the deepest free one.
+  double table_clearance_m = 0.005;   ///< Least height of any gripper corner above the table.
+  double normal_radius_m = 0.0125;    ///< Neighbourhood of the normal estimation.
+  /// Weights of the geometric quality terms: friction (antipodal within the cone), pad coverage,
+  /// pad margin (first touch on the pad), clearance (room beside the fingers), height (contacts
+  /// near the object's middle height rather than its top or bottom).
+  double weight_friction = 1.0, weight_coverage = 1.0, weight_pad_margin = 1.0,
+         weight_clearance = 0.5, weight_height = 0.5;
+  double outline_min_p = 0.8;  ///< Cells with p >= this give the outline's axes.
+  double min_thickness_m = 0.003;
+  std::size_t min_cluster_points = 10;
+  std::size_t max_candidates = 20;
+
+  static ParamSchema schema();
+  static SurfacePlannerOptions fromParams(const ParamSet& params);
+};
+
+/// What one plan() call looked at and where it spent its time (seconds).
+struct SurfacePlanStats {
+  double normals_s = 0, search_s = 0;
+  std::size_t orientations = 0, segments = 0, poses = 0, rejected_pad = 0, rejected_friction = 0,
+              rejected_touch = 0, valid = 0;
+};
+
+/// Grasps planned on the cloud's surface with the simulator judge's contact model. Candidates:
+/// side grasps (horizontal approach) at several heights and yaws, top grasps (from above) at
+/// several yaws and positions across the cloud's outline, and rim grasps: wherever the cells
+/// under a finger's path leave a gap a finger fits into (the inside of a container), the
+/// segments between gaps are held on their own, so one finger goes inside the wall. For each
+/// pose the gripper is swept in along its approach (palm and fingers clear of every blocking
+/// cell all the way from the pregrasp), each finger closes until its box meets the first cell,
+/// the pad must meet the surface within `pad_tolerance_m` of that first touch (the surface from
+/// the local planes of PCL's normal estimation, not the cells' staircase), and each contact's
+/// normal must lie within the friction cone. What passes is ranked by geometric quality
+/// (friction, pad coverage, pad margin, clearance, height); whether a contact stands on sensed
+/// cells is left to the stability metric. Immutable after construction; plan() is const and
+/// reentrant.
+class SurfaceGraspPlanner final : public GraspPlanner {
+ public:
+  explicit SurfaceGraspPlanner(const ParamSet& params);
+  explicit SurfaceGraspPlanner(SurfacePlannerOptions options) : options_(options) {}
+  ~SurfaceGraspPlanner() override;
+  static ParamSchema schema() { return SurfacePlannerOptions::schema(); }
+
+  GraspCandidates plan(const ProbabilisticCloud& cloud, const GripperModel& gripper,
+                       const TablePlane& table) const override;
+  GraspCandidates plan(const ProbabilisticCloud& cloud, const GripperModel& gripper,
+                       const TablePlane& table, SurfacePlanStats* stats) const;
+
+  const SurfacePlannerOptions& options() const { return options_; }
+
+ private:
+  SurfacePlannerOptions options_;
+};
+
+}  // namespace pretouch::planning

@@ -1,0 +1,133 @@
+// The surface grasp planner on clouds of cells made by hand: a box, a bowl too wide for the hand
+// and a flat plate, and PCL's local planes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "planner_geometry.hpp"
+#include "surface_normals.hpp"
+#include "surface_planner.hpp"
+
+using namespace pretouch;
+using namespace pretouch::planning;
+
+namespace {
+
+constexpr double kRes = 0.005, kTable = 0.75;
+
+// Cells (5 mm lattice, world-aligned, centres at odd multiples of 2.5 mm) whose cube the
+// predicate's surface passes through, sampled finely.
+template <class F>
+ProbabilisticCloud cellsWhere(F&& on_surface, const Vec3& lo, const Vec3& hi) {
+  std::set<std::array<long, 3>> keys;
+  const double s = 0.001;
+  for (double x = lo.x(); x <= hi.x(); x += s)
+    for (double y = lo.y(); y <= hi.y(); y += s)
+      for (double z = lo.z(); z <= hi.z(); z += s)
+        if (on_surface(Vec3(x, y, z)))
+          keys.insert({static_cast<long>(std::floor(x / kRes)),
+                       static_cast<long>(std::floor(y / kRes)),
+                       static_cast<long>(std::floor(z / kRes))});
+  ProbabilisticCloud c;
+  c.resolution_m = kRes;
+  for (const auto& k : keys) {
+    const Vec3 p((k[0] + 0.5) * kRes, (k[1] + 0.5) * kRes, (k[2] + 0.5) * kRes);
+    if (p.z() - kTable >= 1.5 * kRes) c.points.push_back({p, 0.971});
+  }
+  return c;
+}
+
+// A box 60 x 80 x 120 mm turned by `yaw` about z, standing on the table at (0.7, 0).
+ProbabilisticCloud boxShell(double yaw) {
+  const Vec3 c(0.7, 0.0, kTable);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  const Vec3 half(0.03, 0.04, 0.06);
+  return cellsWhere(
+      [&](const Vec3& x) {
+        const Vec3 q = r.transpose() * (x - c - Vec3(0, 0, 0.06));
+        const Vec3 d = q.cwiseAbs() - half;
+        return d.maxCoeff() <= 0.0 && d.maxCoeff() > -0.001;
+      },
+      c + Vec3(-0.06, -0.06, 0.0), c + Vec3(0.06, 0.06, 0.125));
+}
+
+// An open round container, `radius` outside, walls and bottom 4 mm, `height` tall.
+ProbabilisticCloud openContainer(double radius, double height) {
+  const Vec3 c(0.7, 0.0, kTable);
+  return cellsWhere(
+      [&](const Vec3& x) {
+        const double r = std::hypot(x.x() - c.x(), x.y() - c.y()), z = x.z() - kTable;
+        if (z < 0 || z > height || r > radius) return false;
+        return r >= radius - 0.004 || z <= 0.004;
+      },
+      c + Vec3(-radius - 0.002, -radius - 0.002, 0.0),
+      c + Vec3(radius + 0.002, radius + 0.002, height));
+}
+
+SurfaceGraspPlanner planner() {
+  return SurfaceGraspPlanner(SurfacePlannerOptions{});
+}
+
+}  // namespace
+
+TEST(LocalPlanes, FitTheFaceOfAPlateOfCells) {
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) pts.emplace_back(0.005 * i, 0.005 * j, 0.3);
+  const auto planes = estimateLocalPlanes(pts, 0.0125);
+  ASSERT_EQ(planes.size(), pts.size());
+  for (const auto& p : planes) {
+    ASSERT_TRUE(p.valid);
+    EXPECT_NEAR(std::abs(p.normal.z()), 1.0, 1e-6);
+    EXPECT_NEAR(p.centroid.z(), 0.3, 1e-6);
+  }
+  // An isolated point has no plane.
+  EXPECT_FALSE(estimateLocalPlanes({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)}, 0.01)[0].valid);
+}
+
+TEST(SurfaceGrasp, BoxIsHeldAcrossTwoOppositeFacesAtAnyYaw) {
+  const GripperModel g;
+  for (const double yaw : {0.0, 0.35, 0.8, 1.2}) {
+    SCOPED_TRACE("yaw " + std::to_string(yaw));
+    const auto cloud = boxShell(yaw);
+    SurfacePlanStats st;
+    const auto cands = planner().plan(cloud, g, TablePlane::horizontal(kTable), &st);
+    ASSERT_FALSE(cands.empty());
+    const GraspCandidate& best = cands.front();
+    // Closing across a face: the axis along one of the box's horizontal axes, within the cone.
+    const Vec3 ax(std::cos(yaw), std::sin(yaw), 0.0), ay(-std::sin(yaw), std::cos(yaw), 0.0);
+    const double along =
+        std::max(std::abs(best.closing_axis.dot(ax)), std::abs(best.closing_axis.dot(ay)));
+    EXPECT_GT(along, std::cos(10.0 * M_PI / 180.0)) << best.family;
+    EXPECT_FALSE(gripperHitsCloud(g, best.opening_m, best.world_T_tool, cloud, 0.5));
+    // The two contacts lie on opposite faces (the 60 mm or the 80 mm width apart).
+    const double width =
+        std::abs((best.contacts_world[0] - best.contacts_world[1]).dot(best.closing_axis));
+    EXPECT_TRUE(std::abs(width - 0.06) < 0.008 || std::abs(width - 0.08) < 0.008) << width;
+  }
+}
+
+TEST(SurfaceGrasp, AContainerTooWideForTheHandIsHeldByItsWall) {
+  const GripperModel g;
+  const auto cloud = openContainer(0.06, 0.08);  // 120 mm across: wider than the 90 mm opening
+  SurfacePlanStats st;
+  const auto cands = planner().plan(cloud, g, TablePlane::horizontal(kTable), &st);
+  ASSERT_FALSE(cands.empty()) << "segments " << st.segments << " poses " << st.poses;
+  const GraspCandidate& best = cands.front();
+  EXPECT_EQ(best.family, "rim");
+  EXPECT_LT(best.opening_m, 0.05);
+  // One contact inside the wall, one outside.
+  const Vec3 axis(0.7, 0.0, 0.0);
+  auto r = [&](const Vec3& p) { return std::hypot(p.x() - axis.x(), p.y() - axis.y()); };
+  const double r0 = r(best.contacts_world[0]), r1 = r(best.contacts_world[1]);
+  EXPECT_GT(std::max(r0, r1), 0.056);
+  EXPECT_LT(std::min(r0, r1), 0.058);
+  EXPECT_FALSE(gripperHitsCloud(g, best.opening_m, best.world_T_tool, cloud, 0.5));
+}
+
+TEST(SurfaceGrasp, AFlatPlateOnTheTableGivesNoCandidate) {
+  const auto cloud = cellsWhere([](const Vec3& x) { return x.z() < kTable + 0.0105; },
+                                Vec3(0.65, -0.05, kTable), Vec3(0.75, 0.05, kTable + 0.0105));
+  EXPECT_TRUE(planner().plan(cloud, GripperModel{}, TablePlane::horizontal(kTable)).empty());
+}
