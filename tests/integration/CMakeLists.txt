@@ -17,3 +17,17 @@ add_test(NAME docs.config_reference_is_current
   COMMAND ${CMAKE_COMMAND} -E env PRETOUCH=$<TARGET_FILE:pretouch_cli> REF=${PROJECT_SOURCE_DIR}/docs/config-reference.md
           bash -c "\"$PRETOUCH\" plugins --markdown 2>/dev/null | diff -u \"$REF\" - && echo 'config reference is current'")
 set_tests_properties(docs.config_reference_is_current PROPERTIES LABELS "integration")
+
+# The oracle-map test: the planner on each object's true surface, judged by the simulator's judge
+# (it links the sim's world and judge, and loads the planners from the build's plugin directory).
+if(TARGET pretouch_sim_core)
+  add_executable(test_oracle_grasp test_oracle_grasp.cpp)
+  target_link_libraries(test_oracle_grasp PRIVATE pretouch_sim_core pretouch::framework GTest::gtest_main)
+  target_compile_definitions(test_oracle_grasp PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  get_property(oracle_plugins GLOBAL PROPERTY PRETOUCH_PLUGINS)
+  list(FILTER oracle_plugins EXCLUDE REGEX "^pretouch_test_")
+  if(oracle_plugins)
+    add_dependencies(test_oracle_grasp ${oracle_plugins})
+  endif()
+  gtest_discover_tests(test_oracle_grasp DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "integration")
+endif()
