@@ -16,6 +16,10 @@ struct LocalPlane {
   Vec3 normal = Vec3::UnitZ();
   Vec3 centroid = Vec3::Zero();
   double curvature = 0.0;  ///< PCL's surface variation: smallest eigenvalue / sum (0 flat).
+  /// (l1 - l0) / l2 of the neighbours' covariance eigenvalues l0 <= l1 <= l2: near 1 for a sheet
+  /// of cells (a face, a wall, the boundary of a solid), near 0 along a line of cells (a rod one
+  /// or two cells thick), whose "normal" is any direction across the rod.
+  double planarity = 0.0;
   bool valid = false;
 };
 

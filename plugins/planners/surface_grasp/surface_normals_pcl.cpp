@@ -1,4 +1,5 @@
 #include <pcl/common/centroid.h>
+#include <pcl/common/eigen.h>
 #include <pcl/features/feature.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
@@ -36,6 +37,9 @@ std::vector<LocalPlane> estimateLocalPlanes(const std::vector<Vec3>& points, dou
     out[i].normal = n.normalized();
     out[i].centroid = centroid.head<3>().cast<double>();
     out[i].curvature = curvature;
+    Eigen::Vector3f eig;
+    pcl::eigen33(cov, eig);  // ascending
+    out[i].planarity = eig(2) > 0.0f ? static_cast<double>((eig(1) - eig(0)) / eig(2)) : 0.0;
     out[i].valid = true;
   }
   return out;

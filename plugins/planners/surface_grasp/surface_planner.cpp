@@ -188,6 +188,9 @@ ParamSchema SurfacePlannerOptions::schema() {
                 "Least height above the table of every corner of the palm and fingers"),
       realParam("normal_radius_m", d.normal_radius_m, "m", 0.003, 0.1,
                 "Neighbourhood radius of the normal estimation (PCL)"),
+      realParam("min_planarity", d.min_planarity, "", 0.0, 1.0,
+                "Contact normals only from cells whose neighbourhood is a sheet ((l1 - l0) / l2 "
+                "of its covariance at least this; a rod a cell thick is a line)"),
       realParam("weight_friction", d.weight_friction, "", 0.0, 100.0,
                 "Weight of the friction term (1 - worst normal angle / usable cone)"),
       realParam("weight_coverage", d.weight_coverage, "", 0.0, 100.0,
@@ -225,6 +228,7 @@ SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
   o.depth_steps = static_cast<int>(p.integer("depth_steps"));
   o.table_clearance_m = p.real("table_clearance_m");
   o.normal_radius_m = p.real("normal_radius_m");
+  o.min_planarity = p.real("min_planarity");
   o.weight_friction = p.real("weight_friction");
   o.weight_coverage = p.real("weight_coverage");
   o.weight_pad_margin = p.real("weight_pad_margin");
@@ -388,9 +392,9 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       }
       if (!std::isfinite(t.first_pad)) return t;
       t.pad = t.first - t.first_pad <= o.pad_tolerance_m;
-      // The contact: the leading pad cells (a flat face ties many); their mean normal, and the
-      // one nearest the pad centre as the point.
-      Vec3 nsum = Vec3::Zero();
+      // The contact: the leading pad cells (a flat face ties many). The pad may meet any of them
+      // first, so the worst of their normals counts; the one nearest the pad centre is the point.
+      double worst = -1.0;
       double best_d = kInf;
       const int cu = std::max(1, static_cast<int>(std::round(g.pad_length_m / res)));
       const int cw = std::max(1, static_cast<int>(std::round(g.pad_height_m / res)));
@@ -401,10 +405,9 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
         const double ur = x.x() - u_root - g.pad_centre_x_m, wr = x.z() - p.w;
         if (l.lead >= t.first_pad - 0.5 * res) {
           const LocalPlane& lp = planes[static_cast<std::size_t>(l.i)];
-          if (lp.valid) {
-            Vec3 nq = R.transpose() * lp.normal;
-            if (nq.y() < 0) nq = -nq;
-            nsum += nq;
+          if (lp.valid && lp.planarity >= o.min_planarity) {
+            const Vec3 nq = R.transpose() * lp.normal;
+            worst = std::max(worst, std::acos(std::clamp(std::abs(nq.y()), 0.0, 1.0)));
           }
           const double d = std::hypot(ur, wr);
           if (d < best_d) best_d = d, t.contact = l.i;
@@ -419,8 +422,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
           covered[static_cast<std::size_t>(iu * cw + iw)] = 1;
         }
       }
-      t.angle_rad =
-          nsum.norm() > 1e-9 ? std::acos(std::clamp(nsum.normalized().y(), -1.0, 1.0)) : 0.5 * M_PI;
+      t.angle_rad = worst >= 0.0 ? worst : 0.5 * M_PI;
       t.coverage = static_cast<double>(std::count(covered.begin(), covered.end(), 1)) /
                    static_cast<double>(covered.size());
       return t;
@@ -452,91 +454,107 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
         u_first = std::min(u_first, oc.q(i).x());
       });
       if (band.empty()) continue;
-      std::vector<std::pair<double, double>> iv;
-      double u_lo = kInf, u_hi = -kInf;
-      for (int i : band) {
-        const Vec3& x = oc.q(i);
-        if (x.x() > u_first + (fe - fs) + res) continue;
-        iv.push_back({x.y() - h.y(), x.y() + h.y()});
-        u_lo = std::min(u_lo, x.x()), u_hi = std::max(u_hi, x.x());
-      }
-      std::sort(iv.begin(), iv.end());
-      // Runs of cells along v; a gap a finger cannot enter belongs to the run around it.
-      std::vector<std::pair<double, double>> runs;
-      for (const auto& r : iv)
-        if (!runs.empty() && r.first < runs.back().second + ft + o.finger_clearance_m)
-          runs.back().second = std::max(runs.back().second, r.second);
-        else
-          runs.push_back(r);
-      for (std::size_t i = 0; i < runs.size(); ++i)
-        for (std::size_t j = i; j < runs.size(); ++j) {
-          const double a0 = runs[i].first, b0 = runs[j].second, width = b0 - a0;
-          if (width > g.max_opening_m - 0.002) break;
-          const double opening =
-              std::clamp(width + 2.0 * o.finger_clearance_m, g.min_opening_m, g.max_opening_m);
-          ++st.segments;
-          const bool whole = i == 0 && j + 1 == runs.size();
-          const char* family = !top ? "side" : (whole ? "top" : "rim");
-          Pose3 p{0.0, 0.5 * (a0 + b0), w, opening};
-          const double deepest = deepestFree(p);
-          if (!std::isfinite(deepest)) continue;
-          // Depths: the deepest free one and a few behind it, and the one that centres the pads
-          // on the band's cells along the approach (the widest point of a round object).
-          std::vector<double> us;
-          for (int k = 0; k <= o.depth_steps; ++k) us.push_back(deepest - k * o.depth_step_m);
-          const double centred = 0.5 * (u_lo + u_hi) + tp - g.pad_centre_x_m;
-          if (centred < deepest) us.push_back(centred);
-          double best_score = -kInf;
-          GraspCandidate best;
-          for (const double u : us) {
-            p.u = u;
-            ++st.poses;
-            const FingerTouch L = touch(p, Finger::left), Rt = touch(p, Finger::right);
-            if (!L.touched || !Rt.touched) {
-              ++st.rejected_touch;
-              continue;
-            }
-            if (!L.pad || !Rt.pad || L.contact < 0 || Rt.contact < 0) {
-              ++st.rejected_pad;
-              continue;
-            }
-            const double worst = std::max(L.angle_rad, Rt.angle_rad);
-            if (worst > cone) {
-              ++st.rejected_friction;
-              continue;
-            }
-            const double margin = std::max(L.first - L.first_pad, Rt.first - Rt.first_pad);
-            const double q_fric = 1.0 - worst / cone;
-            const double q_cov = std::min(L.coverage, Rt.coverage);
-            const double q_margin = o.pad_tolerance_m > 0
-                                        ? 1.0 - std::clamp(margin / o.pad_tolerance_m, 0.0, 1.0)
-                                        : 1.0;
-            const double slack = 0.5 * (opening - width);
-            const double q_clear =
-                o.finger_clearance_m > 0 ? std::clamp(slack / o.finger_clearance_m, 0.0, 1.0) : 1.0;
-            const Vec3 cl = R * oc.q(L.contact), cr = R * oc.q(Rt.contact);
-            const double mid = 0.5 * z_top, hc = 0.5 * (cl.z() + cr.z());
-            const double q_height = 1.0 - std::clamp(std::abs(hc - mid) / mid, 0.0, 1.0);
-            const double wsum = o.weight_friction + o.weight_coverage + o.weight_pad_margin +
-                                o.weight_clearance + o.weight_height;
-            const double score = wsum > 0
-                                     ? (o.weight_friction * q_fric + o.weight_coverage * q_cov +
-                                        o.weight_pad_margin * q_margin +
-                                        o.weight_clearance * q_clear + o.weight_height * q_height) /
-                                           wsum
-                                     : 0.0;
-            ++st.valid;
-            if (score <= best_score) continue;
-            best_score = score;
-            Pose box_T_tool = Pose::Identity();
-            box_T_tool.linear() = R;
-            box_T_tool.translation() = R * Vec3(u - tp, p.v, p.w);
-            const Pose world_T_tool = box.world_T_box * box_T_tool;
-            best = makeCandidate(world_T_tool, g, opening, score, family,
-                                 {box.world_T_box * cl, box.world_T_box * cr});
-          }
-          if (std::isfinite(best_score)) found.push_back(best);
+      // Two reaches: a finger's length (what the fingers pass along when the palm stops at the
+      // first cell) and half of it, so that a part standing out in front (a handle) is not merged
+      // with what lies behind it, out of the fingers' reach once the palm meets the part.
+      struct Span {
+        double a, b, u;
+      };
+      std::vector<std::pair<double, double>> tried;
+      for (const double reach : {fe - fs + res, 0.5 * (fe - fs)}) {
+        std::vector<Span> iv;
+        for (int i : band) {
+          const Vec3& x = oc.q(i);
+          if (x.x() <= u_first + reach) iv.push_back({x.y() - h.y(), x.y() + h.y(), x.x()});
         }
+        std::sort(iv.begin(), iv.end(), [](const Span& l, const Span& r) { return l.a < r.a; });
+        // Runs of cells along v; a gap a finger cannot enter belongs to the run around it.
+        std::vector<std::pair<double, double>> runs;
+        for (const Span& r : iv)
+          if (!runs.empty() && r.a < runs.back().second + ft + o.finger_clearance_m)
+            runs.back().second = std::max(runs.back().second, r.b);
+          else
+            runs.push_back({r.a, r.b});
+        for (std::size_t i = 0; i < runs.size(); ++i)
+          for (std::size_t j = i; j < runs.size(); ++j) {
+            const double a0 = runs[i].first, b0 = runs[j].second, width = b0 - a0;
+            if (width > g.max_opening_m - 0.002) break;
+            bool seen = false;
+            for (const auto& t : tried)
+              seen = seen || (std::abs(t.first - a0) < 1e-3 && std::abs(t.second - b0) < 1e-3);
+            if (seen) continue;
+            tried.push_back({a0, b0});
+            double u_lo = kInf, u_hi = -kInf;
+            for (const Span& r : iv)
+              if (r.a >= a0 - 1e-9 && r.b <= b0 + 1e-9)
+                u_lo = std::min(u_lo, r.u), u_hi = std::max(u_hi, r.u);
+            const double opening =
+                std::clamp(width + 2.0 * o.finger_clearance_m, g.min_opening_m, g.max_opening_m);
+            ++st.segments;
+            const bool whole = i == 0 && j + 1 == runs.size();
+            const char* family = !top ? "side" : (whole ? "top" : "rim");
+            Pose3 p{0.0, 0.5 * (a0 + b0), w, opening};
+            const double deepest = deepestFree(p);
+            if (!std::isfinite(deepest)) continue;
+            // Depths: the deepest free one and a few behind it, and the one that centres the pads
+            // on the band's cells along the approach (the widest point of a round object).
+            std::vector<double> us;
+            for (int k = 0; k <= o.depth_steps; ++k) us.push_back(deepest - k * o.depth_step_m);
+            const double centred = 0.5 * (u_lo + u_hi) + tp - g.pad_centre_x_m;
+            if (centred < deepest) us.push_back(centred);
+            double best_score = -kInf;
+            GraspCandidate best;
+            for (const double u : us) {
+              p.u = u;
+              ++st.poses;
+              const FingerTouch L = touch(p, Finger::left), Rt = touch(p, Finger::right);
+              if (!L.touched || !Rt.touched) {
+                ++st.rejected_touch;
+                continue;
+              }
+              if (!L.pad || !Rt.pad || L.contact < 0 || Rt.contact < 0) {
+                ++st.rejected_pad;
+                continue;
+              }
+              const double worst = std::max(L.angle_rad, Rt.angle_rad);
+              if (worst > cone) {
+                ++st.rejected_friction;
+                continue;
+              }
+              const double margin = std::max(L.first - L.first_pad, Rt.first - Rt.first_pad);
+              const double q_fric = 1.0 - worst / cone;
+              const double q_cov = std::min(L.coverage, Rt.coverage);
+              const double q_margin = o.pad_tolerance_m > 0
+                                          ? 1.0 - std::clamp(margin / o.pad_tolerance_m, 0.0, 1.0)
+                                          : 1.0;
+              const double slack = 0.5 * (opening - width);
+              const double q_clear = o.finger_clearance_m > 0
+                                         ? std::clamp(slack / o.finger_clearance_m, 0.0, 1.0)
+                                         : 1.0;
+              const Vec3 cl = R * oc.q(L.contact), cr = R * oc.q(Rt.contact);
+              const double mid = 0.5 * z_top, hc = 0.5 * (cl.z() + cr.z());
+              const double q_height = 1.0 - std::clamp(std::abs(hc - mid) / mid, 0.0, 1.0);
+              const double wsum = o.weight_friction + o.weight_coverage + o.weight_pad_margin +
+                                  o.weight_clearance + o.weight_height;
+              const double score =
+                  wsum > 0 ? (o.weight_friction * q_fric + o.weight_coverage * q_cov +
+                              o.weight_pad_margin * q_margin + o.weight_clearance * q_clear +
+                              o.weight_height * q_height) /
+                                 wsum
+                           : 0.0;
+              ++st.valid;
+              if (score <= best_score) continue;
+              best_score = score;
+              Pose box_T_tool = Pose::Identity();
+              box_T_tool.linear() = R;
+              box_T_tool.translation() = R * Vec3(u - tp, p.v, p.w);
+              const Pose world_T_tool = box.world_T_box * box_T_tool;
+              best = makeCandidate(world_T_tool, g, opening, score, family,
+                                   {box.world_T_box * cl, box.world_T_box * cr});
+            }
+            if (std::isfinite(best_score)) found.push_back(best);
+          }
+      }
     }
   };
 

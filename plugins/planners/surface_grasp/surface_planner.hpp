@@ -25,6 +25,9 @@ struct SurfacePlannerOptions {
   int depth_steps = 3;                ///< Depths tried behind the deepest free one.
   double table_clearance_m = 0.005;   ///< Least height of any gripper corner above the table.
   double normal_radius_m = 0.0125;    ///< Neighbourhood of the normal estimation.
+  /// Contact normals only from cells whose neighbourhood is a sheet (see LocalPlane::planarity):
+  /// across a rod a cell or two thick the cells say nothing about the normal the pad meets.
+  double min_planarity = 0.2;
   /// Weights of the geometric quality terms: friction (antipodal within the cone), pad coverage,
   /// pad margin (first touch on the pad), clearance (room beside the fingers), height (contacts
   /// near the object's middle height rather than its top or bottom).

@@ -81,7 +81,13 @@ TEST(LocalPlanes, FitTheFaceOfAPlateOfCells) {
     ASSERT_TRUE(p.valid);
     EXPECT_NEAR(std::abs(p.normal.z()), 1.0, 1e-6);
     EXPECT_NEAR(p.centroid.z(), 0.3, 1e-6);
+    EXPECT_GT(p.planarity, 0.2);
   }
+  // Along a rod of cells the normal is any direction across it: planarity says so.
+  std::vector<Vec3> rod;
+  for (int i = 0; i < 20; ++i) rod.emplace_back(0.0, 0.0, 0.005 * i);
+  const auto along = estimateLocalPlanes(rod, 0.0125);
+  for (const auto& p : along) EXPECT_LT(p.planarity, 0.05);
   // An isolated point has no plane.
   EXPECT_FALSE(estimateLocalPlanes({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)}, 0.01)[0].valid);
 }
@@ -93,7 +99,8 @@ TEST(SurfaceGrasp, BoxIsHeldAcrossTwoOppositeFacesAtAnyYaw) {
     const auto cloud = boxShell(yaw);
     SurfacePlanStats st;
     const auto cands = planner().plan(cloud, g, TablePlane::horizontal(kTable), &st);
-    ASSERT_FALSE(cands.empty());
+    ASSERT_FALSE(cands.empty()) << "poses " << st.poses << " touch " << st.rejected_touch << " pad "
+                                << st.rejected_pad << " friction " << st.rejected_friction;
     const GraspCandidate& best = cands.front();
     // Closing across a face: the axis along one of the box's horizontal axes, within the cone.
     const Vec3 ax(std::cos(yaw), std::sin(yaw), 0.0), ay(-std::sin(yaw), std::cos(yaw), 0.0);
@@ -113,7 +120,8 @@ TEST(SurfaceGrasp, AContainerTooWideForTheHandIsHeldByItsWall) {
   const auto cloud = openContainer(0.06, 0.08);  // 120 mm across: wider than the 90 mm opening
   SurfacePlanStats st;
   const auto cands = planner().plan(cloud, g, TablePlane::horizontal(kTable), &st);
-  ASSERT_FALSE(cands.empty()) << "segments " << st.segments << " poses " << st.poses;
+  ASSERT_FALSE(cands.empty()) << "poses " << st.poses << " touch " << st.rejected_touch << " pad "
+                              << st.rejected_pad << " friction " << st.rejected_friction;
   const GraspCandidate& best = cands.front();
   EXPECT_EQ(best.family, "rim");
   EXPECT_LT(best.opening_m, 0.05);
