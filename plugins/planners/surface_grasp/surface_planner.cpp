@@ -147,6 +147,7 @@ struct FingerTouch {
   double first = -kInf, first_pad = -kInf;  // nearness to the finger (larger: met earlier)
   double angle_rad = 0.0;                   // contact normal to the closing axis
   double coverage = 0.0;                    // fraction of the pad's area on the surface
+  bool hypothesised = false;                // only hypothesised cells under the finger
   int contact = -1;                         // the point the pad meets
 };
 
@@ -162,6 +163,9 @@ ParamSchema SurfacePlannerOptions::schema() {
       realParam("collision_min_p", d.collision_min_p, "", 0.0, 1.0,
                 "Cells with occupancy p at or above this block the gripper (0.5: every cell of "
                 "the cloud, like the motion checker)"),
+      realParam("sensed_min_p", d.sensed_min_p, "", 0.5, 1.0,
+                "Cells with p at least this are sensed: the pad rule and the friction cone are "
+                "checked on them; a finger meeting only hypothesised cells is left to the probes"),
       realParam("mu", d.mu, "", 0.01, 5.0,
                 "Pad friction coefficient; contacts need their normal within atan(mu) of the "
                 "closing axis"),
@@ -217,6 +221,7 @@ ParamSchema SurfacePlannerOptions::schema() {
 SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
   SurfacePlannerOptions o;
   o.collision_min_p = p.real("collision_min_p");
+  o.sensed_min_p = p.real("sensed_min_p");
   o.mu = p.real("mu");
   o.friction_margin_deg = p.real("friction_margin_deg");
   o.pad_tolerance_m = p.real("pad_tolerance_m");
@@ -359,7 +364,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       struct Lead {
         int i;
         double lead;
-        bool pad;
+        bool pad, sensed;
       };
       std::vector<Lead> leads;
       oc.forEach(p.v - 0.5 * p.opening, p.v + 0.5 * p.opening, p.w - 0.5 * fh - h.z(),
@@ -382,16 +387,24 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
                    }
                    const bool pad = std::abs(ur - g.pad_centre_x_m) <= 0.5 * g.pad_length_m &&
                                     std::abs(x.z() - p.w) <= 0.5 * g.pad_height_m;
-                   leads.push_back({i, sign * vs, pad});
+                   leads.push_back({i, sign * vs, pad,
+                                    cloud.points[static_cast<std::size_t>(i)].p >= o.sensed_min_p});
                  });
       if (leads.empty()) return t;
       t.touched = true;
+      // Where the finger meets sensed cells, they are the evidence: a hypothesis (the occlusion
+      // prior's smear behind a face) says where something may be, not its shape. A finger that
+      // meets only hypothesised cells has a contact the loop must probe; its shape is unknown.
+      t.hypothesised =
+          std::none_of(leads.begin(), leads.end(), [](const Lead& l) { return l.sensed; });
+      auto evidence = [&](const Lead& l) { return t.hypothesised || l.sensed; };
       for (const Lead& l : leads) {
+        if (!evidence(l)) continue;
         t.first = std::max(t.first, l.lead);
         if (l.pad) t.first_pad = std::max(t.first_pad, l.lead);
       }
       if (!std::isfinite(t.first_pad)) return t;
-      t.pad = t.first - t.first_pad <= o.pad_tolerance_m;
+      t.pad = t.hypothesised || t.first - t.first_pad <= o.pad_tolerance_m;
       // The contact: the leading pad cells (a flat face ties many). The pad may meet any of them
       // first, so the worst of their normals counts; the one nearest the pad centre is the point.
       double worst = -1.0;
@@ -400,7 +413,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       const int cw = std::max(1, static_cast<int>(std::round(g.pad_height_m / res)));
       std::vector<char> covered(static_cast<std::size_t>(cu * cw), 0);
       for (const Lead& l : leads) {
-        if (!l.pad) continue;
+        if (!l.pad || !evidence(l)) continue;
         const Vec3& x = oc.q(l.i);
         const double ur = x.x() - u_root - g.pad_centre_x_m, wr = x.z() - p.w;
         if (l.lead >= t.first_pad - 0.5 * res) {
@@ -516,17 +529,25 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
                 ++st.rejected_pad;
                 continue;
               }
-              const double worst = std::max(L.angle_rad, Rt.angle_rad);
-              if (worst > cone) {
+              // A hypothesised contact's normal and pad margin are unknown until a probe: it
+              // is not refused on them, and counts half on each.
+              auto fric = [&](const FingerTouch& t) {
+                return t.hypothesised ? 0.5 : 1.0 - t.angle_rad / cone;
+              };
+              auto padMargin = [&](const FingerTouch& t) {
+                if (t.hypothesised) return 0.5;
+                return o.pad_tolerance_m > 0
+                           ? 1.0 - std::clamp((t.first - t.first_pad) / o.pad_tolerance_m, 0.0, 1.0)
+                           : 1.0;
+              };
+              if ((!L.hypothesised && L.angle_rad > cone) ||
+                  (!Rt.hypothesised && Rt.angle_rad > cone)) {
                 ++st.rejected_friction;
                 continue;
               }
-              const double margin = std::max(L.first - L.first_pad, Rt.first - Rt.first_pad);
-              const double q_fric = 1.0 - worst / cone;
+              const double q_fric = std::min(fric(L), fric(Rt));
               const double q_cov = std::min(L.coverage, Rt.coverage);
-              const double q_margin = o.pad_tolerance_m > 0
-                                          ? 1.0 - std::clamp(margin / o.pad_tolerance_m, 0.0, 1.0)
-                                          : 1.0;
+              const double q_margin = std::min(padMargin(L), padMargin(Rt));
               const double slack = 0.5 * (opening - width);
               const double q_clear = o.finger_clearance_m > 0
                                          ? std::clamp(slack / o.finger_clearance_m, 0.0, 1.0)

@@ -13,6 +13,10 @@ struct SurfacePlannerOptions {
   /// checker's default obstacle threshold has it, so that no candidate is planned through a cell
   /// the approach check then refuses).
   double collision_min_p = 0.5;
+  /// Cells with p >= this are sensed: the pad rule and the friction cone are checked on them.
+  /// A finger that meets only hypothesised cells has a contact for the stability metric to
+  /// weigh and the loop to probe (0.69: one Kinect hit gives 0.7).
+  double sensed_min_p = 0.69;
   double mu = 0.5;                   ///< Pad friction coefficient; cone half angle atan(mu).
   double friction_margin_deg = 5.0;  ///< Contacts must lie this far inside the cone.
   /// A finger's first touch may be at most this much nearer than its pad's (the judge's rule).
