@@ -16,7 +16,15 @@ namespace pretouch::plugins {
 ///     from the occupied cell holds p0 exp(-decay_per_m x), p0 the occupied cell's occupancy.
 ///  3. Rays from the sensor to the shadow points: the cells where they cross a column are the
 ///     transparent surface, and take that column's p.
-/// A fully transparent object with no opaque part gives no column, so it gets nothing.
+///  4. A shadow none of whose rays meets a column was cast by an object the sensor saw nothing
+///     of (all glass). If the shadow begins where the table returned, on the side towards the
+///     sensor (shadowBase()), an object stands there, somewhere on the rays into the shadow:
+///     columns rise from every shadow point for as long as the ray from the sensor through them
+///     still ends in the shadow (beyond, the table returned behind them: nothing is there), p at
+///     height x being `shadow_seed_p` exp(-decay_per_m x), and step 3's rays meet them above
+///     the table. This is every place the glass can be: the whole shadow at the table, tapering
+///     with height, more than the object (the shadow cannot tell its back from its top); the
+///     probes carve it. `shadow_seed_p` 0.5 turns this off.
 ///
 /// How it combines with the sensor (`rule`):
 ///  - `set` (default, the paper): a cell takes p unless the sensor's value is further from 0.5.
@@ -38,6 +46,11 @@ class TransparencyPrior final : public ShapePrior {
   std::vector<std::vector<Vec3>> findShadows(const DepthFrame& frame,
                                              const TabletopSegmentation& scene,
                                              double grid_m) const;
+  /// The points of one shadow (as findShadows() gives it) where its object would stand: those
+  /// whose neighbour `grid_m` towards the sensor's foot on the table returned the table (not an
+  /// object in front, not another shadow). Exposed for tests.
+  std::vector<Vec3> shadowBase(const DepthFrame& frame, const TabletopSegmentation& scene,
+                               const std::vector<Vec3>& shadow, double grid_m) const;
 
  private:
   double decay_per_m_;
@@ -45,6 +58,7 @@ class TransparencyPrior final : public ShapePrior {
   double min_p_;
   int min_shadow_cells_;
   int shadow_link_cells_;
+  double shadow_seed_p_;
   PriorRule rule_;
 };
 
