@@ -174,10 +174,14 @@ GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& cloud, const Gr
   return plan(cloud, g, table, nullptr);
 }
 
-GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& cloud, const GripperModel& g,
+GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& all, const GripperModel& g,
                                        const TablePlane& table, HullPlanStats* stats) const {
   const HullPlannerOptions& o = options_;
-  checkCloud(cloud, kWho);
+  checkCloud(all, kWho);
+  // The hull is the object's shape only without the stray cells around it: one cell of a prior's
+  // seed 30 cm away on the table made every hull face a sliver between it and the object, and
+  // left no antipodal pair (0 candidates on juice_bottle seeds 1-3).
+  const ProbabilisticCloud cloud = largestComponent(all);
   checkGripper(g, kWho);
   const Vec3 up = tableNormal(table, kWho);
   HullPlanStats local;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "pretouch/core/error.hpp"
 
@@ -134,6 +135,53 @@ GraspCandidate makeCandidate(const Pose& world_T_tool, const GripperModel& g, do
   c.family = std::move(family);
   c.contacts_world = contacts_world;
   return c;
+}
+
+ProbabilisticCloud largestComponent(const ProbabilisticCloud& cloud) {
+  ProbabilisticCloud out;
+  out.resolution_m = cloud.resolution_m;
+  const std::size_t n = cloud.points.size();
+  if (n == 0) return out;
+  auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
+    constexpr std::int64_t kOff = 1 << 20;
+    return ((i + kOff) << 42) | ((j + kOff) << 21) | (k + kOff);
+  };
+  std::vector<std::array<std::int64_t, 3>> idx(n);
+  std::unordered_map<std::int64_t, int> at;
+  at.reserve(2 * n);
+  for (std::size_t p = 0; p < n; ++p) {
+    for (int d = 0; d < 3; ++d)
+      idx[p][static_cast<std::size_t>(d)] =
+          static_cast<std::int64_t>(std::floor(cloud.points[p].position_m[d] / cloud.resolution_m));
+    at.emplace(pack(idx[p][0], idx[p][1], idx[p][2]), static_cast<int>(p));
+  }
+  std::vector<int> label(n, -1), stack;
+  std::vector<std::size_t> sizes;
+  for (std::size_t seed = 0; seed < n; ++seed) {
+    if (label[seed] >= 0) continue;
+    const int l = static_cast<int>(sizes.size());
+    sizes.push_back(0);
+    label[seed] = l;
+    stack.assign(1, static_cast<int>(seed));
+    while (!stack.empty()) {
+      const auto& c = idx[static_cast<std::size_t>(stack.back())];
+      const std::int64_t ci = c[0], cj = c[1], ck = c[2];
+      stack.pop_back();
+      ++sizes.back();
+      for (int di = -1; di <= 1; ++di)
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int dk = -1; dk <= 1; ++dk) {
+            const auto it = at.find(pack(ci + di, cj + dj, ck + dk));
+            if (it == at.end() || label[static_cast<std::size_t>(it->second)] >= 0) continue;
+            label[static_cast<std::size_t>(it->second)] = l;
+            stack.push_back(it->second);
+          }
+    }
+  }
+  const int best = static_cast<int>(std::max_element(sizes.begin(), sizes.end()) - sizes.begin());
+  for (std::size_t p = 0; p < n; ++p)
+    if (label[p] == best) out.points.push_back(cloud.points[p]);
+  return out;
 }
 
 void rankCandidates(GraspCandidates& candidates, std::size_t max_count) {

@@ -51,6 +51,13 @@ GraspCandidate makeCandidate(const Pose& world_T_tool, const GripperModel& gripp
                              double opening_m, double score, std::string family,
                              const std::array<Vec3, 2>& contacts_world);
 
+/// The points of the largest group of cells that touch (26-connected on the cloud's lattice:
+/// cells whose centres are at most one cell apart along each axis), in cloud order. The object
+/// cloud the loop hands a planner holds every cell above the table, so a few stray cells (a
+/// prior's seed on the table, a speck of depth noise) can lie far from the object; a planner
+/// that takes the cloud's hull or extent as the object's shape must drop them first.
+ProbabilisticCloud largestComponent(const ProbabilisticCloud& cloud);
+
 /// Sorts best first (stable, so equal scores keep their generation order) and keeps `max_count`.
 void rankCandidates(GraspCandidates& candidates, std::size_t max_count);
 
