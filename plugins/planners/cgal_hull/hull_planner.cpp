@@ -259,6 +259,9 @@ GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& all, const Grip
     Eigen::Matrix3d r;
     r.col(0) = L.approach, r.col(1) = L.closing, r.col(2) = L.approach.cross(L.closing);
     const Vec3 b = r.col(2);
+    const double half_a = 0.5 * res * L.approach.cwiseAbs().sum(),
+                 half_c = 0.5 * res * L.closing.cwiseAbs().sum(),
+                 half_b = 0.5 * res * b.cwiseAbs().sum();
     const auto boxes = gripperBoxes(g, L.opening);
     double min_ax = std::numeric_limits<double>::infinity(), max_ax = -min_ax;
     for (const Vec3& p : pos) {
@@ -275,9 +278,13 @@ GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& all, const Grip
       if (std::abs(y) <= 0.5 * L.opening + 0.01 && std::abs(z) <= 0.05)
         near.push_back(static_cast<int>(i));
       if (cloud.points[i].p < o.collision_min_p) continue;
+      // A cell is a cube (world-aligned), not its centre: the surface it stands for may lie
+      // anywhere in it, so the gripper stops where it would meet the cube (the palm stopped at
+      // the centres met the true surface of juice_bottle in 43 of 50 oracle-map trials).
       for (const Box& B : boxes)
-        if (y >= B.min_m.y() && y <= B.max_m.y() && z >= B.min_m.z() && z <= B.max_m.z())
-          s_stop = std::min(s_stop, ax + tp - B.max_m.x());
+        if (y >= B.min_m.y() - half_c && y <= B.max_m.y() + half_c && z >= B.min_m.z() - half_b &&
+            z <= B.max_m.z() + half_b)
+          s_stop = std::min(s_stop, ax - half_a + tp - B.max_m.x());
     }
     Pose at0 = Pose::Identity();
     at0.linear() = r;
