@@ -392,19 +392,23 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
                  });
       if (leads.empty()) return t;
       t.touched = true;
-      // Where the finger meets sensed cells, they are the evidence: a hypothesis (the occlusion
-      // prior's smear behind a face) says where something may be, not its shape. A finger that
-      // meets only hypothesised cells has a contact the loop must probe; its shape is unknown.
-      t.hypothesised =
-          std::none_of(leads.begin(), leads.end(), [](const Lead& l) { return l.sensed; });
-      auto evidence = [&](const Lead& l) { return t.hypothesised || l.sensed; };
+      // Sensed cells are the evidence; a hypothesis (the occlusion prior's smear behind a face)
+      // says where something may be, not its shape. So a sensed cell the finger would meet off
+      // its pad before the pad meets anything fails the grasp, a hypothesised one never does;
+      // and where the pad meets the hypothesis first, the contact is left to the stability
+      // metric and the probes (its normal is unknown until then).
+      double first_sensed = -kInf, first_pad_sensed = -kInf, first_pad_any = -kInf;
       for (const Lead& l : leads) {
-        if (!evidence(l)) continue;
-        t.first = std::max(t.first, l.lead);
-        if (l.pad) t.first_pad = std::max(t.first_pad, l.lead);
+        if (l.sensed) first_sensed = std::max(first_sensed, l.lead);
+        if (l.pad) first_pad_any = std::max(first_pad_any, l.lead);
+        if (l.pad && l.sensed) first_pad_sensed = std::max(first_pad_sensed, l.lead);
       }
-      if (!std::isfinite(t.first_pad)) return t;
-      t.pad = t.hypothesised || t.first - t.first_pad <= o.pad_tolerance_m;
+      if (!std::isfinite(first_pad_any)) return t;
+      t.hypothesised = first_pad_sensed < first_pad_any - o.pad_tolerance_m;
+      t.first = std::isfinite(first_sensed) ? first_sensed : first_pad_any;
+      t.first_pad = t.hypothesised ? first_pad_any : first_pad_sensed;
+      t.pad = t.first - first_pad_any <= o.pad_tolerance_m;
+      auto evidence = [&](const Lead& l) { return t.hypothesised || l.sensed; };
       // The contact: the leading pad cells (a flat face ties many). The pad may meet any of them
       // first, so the worst of their normals counts; the one nearest the pad centre is the point.
       double worst = -1.0;

@@ -139,3 +139,35 @@ TEST(SurfaceGrasp, AFlatPlateOnTheTableGivesNoCandidate) {
                                 Vec3(0.65, -0.05, kTable), Vec3(0.75, 0.05, kTable + 0.0105));
   EXPECT_TRUE(planner().plan(cloud, GripperModel{}, TablePlane::horizontal(kTable)).empty());
 }
+
+TEST(SurfaceGrasp, AContactOnTheHypothesisIsPlannedForTheProbesAndRanksBelowASensedOne) {
+  // The box with its +x face as the occlusion prior would leave it (p 0.55, a guess): a grasp
+  // closing across x is still planned, with its +x contact on the hypothesis for the stability
+  // metric to find weak, and ranks below the same grasp on a sensed face (its friction and pad
+  // margin are unknown until a probe).
+  const GripperModel g;
+  auto bestAcrossX = [&](double p_face, double* far_p) {
+    ProbabilisticCloud cloud = boxShell(0.0);
+    for (auto& pt : cloud.points)
+      if (pt.position_m.x() > 0.7 + 0.027) pt.p = p_face;
+    SurfacePlannerOptions o;
+    o.max_candidates = 1000;
+    const auto cands = SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable));
+    for (const auto& k : cands) {
+      if (std::abs(k.closing_axis.x()) < 0.99) continue;
+      const Vec3& far = k.contacts_world[0].x() > k.contacts_world[1].x() ? k.contacts_world[0]
+                                                                          : k.contacts_world[1];
+      *far_p = 0.0;
+      for (const auto& pt : cloud.points)
+        if ((pt.position_m - far).norm() < 1e-6) *far_p = pt.p;
+      return k.score;
+    }
+    return -1.0;
+  };
+  double p_sensed = 0, p_hyp = 0;
+  const double sensed = bestAcrossX(0.971, &p_sensed), hypothesised = bestAcrossX(0.55, &p_hyp);
+  ASSERT_GT(sensed, 0.0);
+  ASSERT_GT(hypothesised, 0.0);
+  EXPECT_DOUBLE_EQ(p_hyp, 0.55) << "the +x contact stands on the hypothesis";
+  EXPECT_LT(hypothesised, sensed);
+}
