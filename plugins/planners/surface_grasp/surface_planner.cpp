@@ -213,6 +213,10 @@ ParamSchema SurfacePlannerOptions::schema() {
                 "candidate"),
       intParam("min_cluster_points", static_cast<std::int64_t>(d.min_cluster_points), 4, 1e9,
                "Clouds with fewer points give no candidate"),
+      realParam("distinct_distance_m", d.distinct_distance_m, "m", 0.0, 1.0,
+                "A candidate whose tool lies this close to a better one's..."),
+      realParam("distinct_angle_deg", d.distinct_angle_deg, "deg", 0.0, 180.0,
+                "...with approach and closing axis within this angle of it is not returned"),
       intParam("max_candidates", static_cast<std::int64_t>(d.max_candidates), 1, 10000,
                "Candidates returned, best first"),
   };
@@ -243,6 +247,8 @@ SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
   o.min_thickness_m = p.real("min_thickness_m");
   o.min_cluster_points = static_cast<std::size_t>(p.integer("min_cluster_points"));
   o.max_candidates = static_cast<std::size_t>(p.integer("max_candidates"));
+  o.distinct_distance_m = p.real("distinct_distance_m");
+  o.distinct_angle_deg = p.real("distinct_angle_deg");
   return o;
 }
 
@@ -589,7 +595,23 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   }
   for (const double y : top_yaws)
     orientation(-Vec3::UnitZ(), Vec3(std::cos(y), std::sin(y), 0.0), true);
-  rankCandidates(found, o.max_candidates);
+  // Best first, and no two alike: the loop tries candidates in order and passes over one whose
+  // approach is blocked or whose weak contact cannot be probed; its near twins (the next yaw
+  // step, a depth 5 mm back) would be passed over for the same reason.
+  rankCandidates(found, found.size());
+  GraspCandidates distinct;
+  const double cos_alike = std::cos(o.distinct_angle_deg * M_PI / 180.0);
+  for (const GraspCandidate& c : found) {
+    if (distinct.size() >= o.max_candidates) break;
+    bool alike = false;
+    for (const GraspCandidate& d : distinct)
+      alike = alike || ((c.world_T_tool.translation() - d.world_T_tool.translation()).norm() <
+                            o.distinct_distance_m &&
+                        c.approach_dir.dot(d.approach_dir) > cos_alike &&
+                        std::abs(c.closing_axis.dot(d.closing_axis)) > cos_alike);
+    if (!alike) distinct.push_back(c);
+  }
+  found.swap(distinct);
   st.search_s = since(t0);
   return found;
 }

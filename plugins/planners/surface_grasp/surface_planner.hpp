@@ -41,6 +41,8 @@ struct SurfacePlannerOptions {
   double min_thickness_m = 0.003;
   std::size_t min_cluster_points = 10;
   std::size_t max_candidates = 20;
+  /// Candidates within this distance and angle of a better one are not returned (0: all are).
+  double distinct_distance_m = 0.015, distinct_angle_deg = 20.0;
 
   static ParamSchema schema();
   static SurfacePlannerOptions fromParams(const ParamSet& params);
