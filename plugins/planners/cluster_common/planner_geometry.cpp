@@ -150,9 +150,11 @@ ProbabilisticCloud largestComponent(const ProbabilisticCloud& cloud) {
   std::unordered_map<std::int64_t, int> at;
   at.reserve(2 * n);
   for (std::size_t p = 0; p < n; ++p) {
+    // Rounded from the first point, not floored from the origin: a cloud whose centres lie on
+    // cell boundaries (any lattice but the map's own) must not split between neighbours.
     for (int d = 0; d < 3; ++d)
-      idx[p][static_cast<std::size_t>(d)] =
-          static_cast<std::int64_t>(std::floor(cloud.points[p].position_m[d] / cloud.resolution_m));
+      idx[p][static_cast<std::size_t>(d)] = static_cast<std::int64_t>(std::llround(
+          (cloud.points[p].position_m[d] - cloud.points[0].position_m[d]) / cloud.resolution_m));
     at.emplace(pack(idx[p][0], idx[p][1], idx[p][2]), static_cast<int>(p));
   }
   std::vector<int> label(n, -1), stack;
