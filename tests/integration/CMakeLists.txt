@@ -31,3 +31,12 @@ if(TARGET pretouch_sim_core)
   endif()
   gtest_discover_tests(test_oracle_grasp DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "integration")
 endif()
+
+# `pretouch bench` end to end: the command run as a user would, the database read back.
+add_executable(test_bench test_bench.cpp)
+target_link_libraries(test_bench PRIVATE pretouch::framework GTest::gtest_main)
+target_compile_definitions(test_bench PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              PRETOUCH_TEST_PLUGIN_DIR="${PRETOUCH_TEST_PLUGIN_DIR}"
+                                              PRETOUCH_CLI="$<TARGET_FILE:pretouch_cli>")
+add_dependencies(test_bench pretouch_test_plugins pretouch_cli)
+gtest_discover_tests(test_bench DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration")
