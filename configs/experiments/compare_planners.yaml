@@ -1,5 +1,6 @@
 # The planners on every shipped scene, paired by seed: the paper's weighted PCA planner with the
-# priors and the seashell probes (the default), the CGAL convex-hull planner, and the "traditional"
+# priors and the seashell probes (the default), the surface grasp planner and the CGAL convex-hull
+# planner with the same, and the "traditional"
 # baseline: an unweighted cluster box on what the camera saw, without priors or probes.
 #   pretouch bench configs/experiments/compare_planners.yaml --trials 50
 name: compare_planners
@@ -15,6 +16,8 @@ scenes:
 variants:
   - name: default
     config: ../default.yaml
+  - name: surface_grasp
+    config: ../presets/surface_grasp.yaml
   - name: cgal_hull
     config: ../presets/cgal_hull.yaml
   - name: pca_baseline
