@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "markup.hpp"
 #include "pretouch/engine/trial_record.hpp"
 
 namespace fs = std::filesystem;
@@ -117,36 +118,6 @@ std::vector<CloudPoint> readCloudPcd(const fs::path& path) {
 
 // ---- drawing ------------------------------------------------------------------------------
 
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        // Control characters are not allowed in XML 1.0 text.
-        if (static_cast<unsigned char>(c) >= 0x20 || c == '\n' || c == '\t') o += c;
-    }
-  }
-  return o;
-}
-
-std::string num(double v, int decimals = 1) {
-  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0.0;  // no "-0"
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", decimals, v);
-  return b;
-}
 
 /// Viridis-like ramp over p in [0.5, 1].
 std::string colourOf(double p) {

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "markup.hpp"
 #include "pretouch/experiment/results_store.hpp"
 
 namespace fs = std::filesystem;
@@ -39,38 +40,6 @@ struct ReportOptions {
 
 // ---- text -----------------------------------------------------------------------------------
 
-/// Escapes text for HTML and SVG, in element content and in double-quoted attributes.
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        // Control characters are not allowed in XML 1.0 text (inline SVG is parsed as HTML, but
-        // the same page may be saved as XHTML).
-        if (static_cast<unsigned char>(c) >= 0x20 || c == '\n' || c == '\t') o += c;
-    }
-  }
-  return o;
-}
-
-std::string num(double v, int decimals = 1) {
-  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0.0;  // no "-0"
-  char b[48];
-  std::snprintf(b, sizeof b, "%.*f", decimals, v);
-  return b;
-}
 
 std::string percent(double rate) {
   return num(100.0 * rate, 0) + " %";
