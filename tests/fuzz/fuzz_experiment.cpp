@@ -13,7 +13,8 @@
 using namespace pretouch;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path = "/tmp/pretouch_fuzz_experiment_" + std::to_string(getpid()) + ".yaml";
+  static const std::string path =
+      "/tmp/pretouch_fuzz_experiment_" + std::to_string(getpid()) + ".yaml";
   {
     std::ofstream f(path, std::ios::binary);
     f.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));

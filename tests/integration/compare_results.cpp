@@ -17,9 +17,8 @@ using pretouch::ResultsStore;
 namespace {
 
 std::size_t countTrials(const std::vector<std::string>& lines) {
-  return static_cast<std::size_t>(std::count_if(lines.begin(), lines.end(), [](const auto& l) {
-    return l.rfind("trial|", 0) == 0;
-  }));
+  return static_cast<std::size_t>(std::count_if(
+      lines.begin(), lines.end(), [](const auto& l) { return l.rfind("trial|", 0) == 0; }));
 }
 
 /// The lines of `a` missing from `b`, at most `limit` of them (both are sorted by key).
@@ -53,11 +52,12 @@ int main(int argc, char** argv) {
                 << " trial, iteration and probe rows\n";
       return 0;
     }
-    std::cout << "different: " << args[0] << " has " << countTrials(a) << " trials ("
-              << a.size() << " rows), " << args[1] << " " << countTrials(b) << " (" << b.size()
-              << " rows)\n";
-    for (const auto& l : missing(a, b, 10)) std::cout << "  only in " << args[0] << ": " << l << "\n";
-    for (const auto& l : missing(b, a, 10)) std::cout << "  only in " << args[1] << ": " << l << "\n";
+    std::cout << "different: " << args[0] << " has " << countTrials(a) << " trials (" << a.size()
+              << " rows), " << args[1] << " " << countTrials(b) << " (" << b.size() << " rows)\n";
+    for (const auto& l : missing(a, b, 10))
+      std::cout << "  only in " << args[0] << ": " << l << "\n";
+    for (const auto& l : missing(b, a, 10))
+      std::cout << "  only in " << args[1] << ": " << l << "\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "compare_results: " << e.what() << "\n";

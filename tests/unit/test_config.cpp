@@ -136,8 +136,7 @@ TEST(Config, IncludeLoopIsReported) {
 
 TEST(Config, MissingFileIsReported) {
   const std::string msg = only(problems("/nonexistent/dir/c.yaml"));
-  EXPECT_NE(msg.find("no such file '/nonexistent/dir/c.yaml'"), std::string::npos)
-      << msg;
+  EXPECT_NE(msg.find("no such file '/nonexistent/dir/c.yaml'"), std::string::npos) << msg;
 }
 
 TEST(Config, MissingIncludeNamesTheIncludingLine) {

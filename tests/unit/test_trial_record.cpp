@@ -77,7 +77,8 @@ TEST(TrialRecord, WriteReadWriteGivesTheSameRecord) {
   const std::string once = trialToJson(r);
   const TrialResult back = trialFromJson(once, "test");
   const std::string twice = trialToJson(back);
-  EXPECT_TRUE(withoutRotations(twice) == withoutRotations(once)) << "the texts differ beyond rotations";
+  EXPECT_TRUE(withoutRotations(twice) == withoutRotations(once))
+      << "the texts differ beyond rotations";
   EXPECT_NE(withoutRotations(once).find("ROT"), std::string::npos);
   EXPECT_EQ(back.seed, r.seed);
   EXPECT_EQ(back.outcome, r.outcome);
@@ -113,7 +114,8 @@ TEST(TrialRecord, BadRecordsNameWhatIsWrong) {
     return std::string("accepted");
   };
   EXPECT_NE(message("{").find("t.json: not valid JSON"), std::string::npos);
-  EXPECT_NE(message("[]").find("t.json: the record is not an object"), std::string::npos) << message("[]");
+  EXPECT_NE(message("[]").find("t.json: the record is not an object"), std::string::npos)
+      << message("[]");
   EXPECT_NE(message(R"({"seed": -1, "outcome": "grasped", "iterations": []})")
                 .find("seed is not a non-negative integer"),
             std::string::npos);
@@ -131,9 +133,9 @@ TEST(TrialRecord, BadRecordsNameWhatIsWrong) {
 }
 
 TEST(TrialRecord, EveryOutcomeHasAName) {
-  for (TrialOutcome o : {TrialOutcome::grasped, TrialOutcome::failed_grasp,
-                         TrialOutcome::object_disturbed, TrialOutcome::no_stable_grasp,
-                         TrialOutcome::no_reachable_probe, TrialOutcome::fault}) {
+  for (TrialOutcome o :
+       {TrialOutcome::grasped, TrialOutcome::failed_grasp, TrialOutcome::object_disturbed,
+        TrialOutcome::no_stable_grasp, TrialOutcome::no_reachable_probe, TrialOutcome::fault}) {
     TrialOutcome back = TrialOutcome::grasped;
     ASSERT_TRUE(parseOutcome(toString(o), &back));
     EXPECT_EQ(back, o);

@@ -118,7 +118,6 @@ std::vector<CloudPoint> readCloudPcd(const fs::path& path) {
 
 // ---- drawing ------------------------------------------------------------------------------
 
-
 /// Viridis-like ramp over p in [0.5, 1].
 std::string colourOf(double p) {
   static const std::array<std::array<double, 3>, 5> stops{

@@ -40,7 +40,6 @@ struct ReportOptions {
 
 // ---- text -----------------------------------------------------------------------------------
 
-
 std::string percent(double rate) {
   return num(100.0 * rate, 0) + " %";
 }

@@ -32,8 +32,7 @@ LoadedConfig TrialOverrides::load(const std::string& path, const PluginPolicy& p
 
 bool parseSeed(const std::string& text, std::uint64_t* seed) {
   // The config's own range for seeds; CLI11 would wrap "-1" around to 2^64 - 1.
-  if (text.empty() || text.size() > 16 ||
-      text.find_first_not_of("0123456789") != std::string::npos)
+  if (text.empty() || text.size() > 16 || text.find_first_not_of("0123456789") != std::string::npos)
     return false;
   *seed = std::stoull(text);
   return *seed >= 1 && *seed <= 9000000000000000ULL;

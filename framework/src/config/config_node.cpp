@@ -170,8 +170,7 @@ ConfigNode loadRecursive(const std::string& path, std::vector<std::string>& stac
                             "'; check the path (relative paths are relative to the including "
                             "file)"}});
   std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw ConfigError({{where, "", "cannot read '" + path + "' (permissions?)"}});
+  if (!in) throw ConfigError({{where, "", "cannot read '" + path + "' (permissions?)"}});
   std::stringstream ss;
   ss << in.rdbuf();
   ConfigNode doc = parseYaml(ss.str(), path);
