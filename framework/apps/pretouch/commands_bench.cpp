@@ -291,10 +291,6 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
               << ": expected I/N with 1 <= I <= N (e.g. 2/4: the second of four shards)\n";
     return kExitBadConfig;
   }
-  if (o.jobs < 0) {
-    std::cerr << "pretouch bench: --jobs " << o.jobs << ": expected at least 1\n";
-    return kExitBadConfig;
-  }
   Experiment e;
   std::vector<VariantSetup> setups;
   try {
@@ -530,10 +526,6 @@ void addBenchCommand(CLI::App& app, int& exit_code) {
       std::cerr
           << "pretouch bench: name an experiment file (e.g. configs/experiments/table1.yaml)\n"
           << cmd->help();
-      exit_code = kExitBadConfig;
-      return;
-    }
-    if (cmd->count("--jobs") && o->jobs < 1) {
       exit_code = kExitBadConfig;
       return;
     }

@@ -435,7 +435,7 @@ std::vector<SummaryRow> ResultsStore::summary(const Experiment* e) const {
     r.reference.source = s.text(11);
     r.reference.trials = static_cast<int>(s.integer(12));
     r.reference.successes = static_cast<int>(s.integer(13));
-    r.reference.probes_per_grasp = s.columns() > 14 && !s.text(14).empty() ? s.real(14) : -1.0;
+    r.reference.probes_per_grasp = s.text(14).empty() ? -1.0 : s.real(14);  // NULL: none
     rows.push_back(std::move(r));
   }
   Stmt o(db_->db, "SELECT variant, scene, outcome, count(*) FROM trial GROUP BY 1, 2, 3", path_);
