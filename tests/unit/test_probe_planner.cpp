@@ -176,3 +176,35 @@ TEST_F(ProbePlannerTest, ThePalmAndTheOtherFingerStopShortOfBelievedCells) {
   EXPECT_FALSE(blocked.ok);
   EXPECT_NE(blocked.why_not.find("probe travel blocked"), std::string::npos);
 }
+
+TEST_F(ProbePlannerTest, OffersTheFingersStackedAlongTheNormalFirstThenSideBySide) {
+  const std::vector<ProbePlan> ways = planner.aimings(g, Finger::left, FingerStability{}, cloud);
+  ASSERT_EQ(ways.size(), 4u);
+  for (std::size_t k = 0; k < ways.size(); ++k) {
+    const ProbePlan& w = ways[k];
+    EXPECT_TRUE(w.ok);
+    EXPECT_TRUE(w.motion.direction.isApprox(ways[0].motion.direction));
+    // Tool y runs from the right finger to the left one: along the table normal for the first
+    // two, level for the other two.
+    const double along_up = std::abs(w.world_T_tool.linear().col(1).dot(Vec3::UnitZ()));
+    EXPECT_NEAR(along_up, k < 2 ? 1.0 : 0.0, 1e-9) << "way " << k;
+    // Whichever way it is held, the probing sensor leads toward the contact area.
+    const Pose sensor = w.world_T_tool * gripper.toolTSensor(Finger::left, w.motion.opening_m);
+    EXPECT_TRUE(sensor.isApprox(w.motion.world_T_sensor_start, 1e-9));
+    EXPECT_NEAR(w.motion.target_m.y(), 0.02, 0.5 * kCell);
+  }
+  // The two level ways are mirror images: the other finger on either side of the probing one.
+  EXPECT_NEAR(ways[2].world_T_tool.linear().col(1).dot(ways[3].world_T_tool.linear().col(1)), -1.0,
+              1e-9);
+  EXPECT_TRUE(planner.aim(g, Finger::left, FingerStability{}, cloud)
+                  .world_T_tool.isApprox(ways[0].world_T_tool, 1e-12));
+}
+
+TEST_F(ProbePlannerTest, TheAimSlidesOntoTheLeadingCellsAlongBothAxesOfTheFace) {
+  // A thin upright rod 6 mm to the side of and 5 mm below the grasp's contact: each way of
+  // holding the gripper centres its sensor on the rod, whichever axis of the fingertip's face
+  // lies across it.
+  const ProbabilisticCloud rod = block(Vec3(0.705, 0.015, 0.81), Vec3(0.705, 0.02, 0.83), 0.6);
+  for (const ProbePlan& w : planner.aimings(g, Finger::left, FingerStability{}, rod))
+    EXPECT_NEAR(w.motion.world_T_sensor_start.translation().x(), 0.705, 1e-3);
+}

@@ -52,11 +52,11 @@ FaceContact ProbePlanner::faceContact(const ProbabilisticCloud& cloud, const Pos
       out.other_first_m = std::min(out.other_first_m, v.z());
     }
   }
-  double sum = 0.0;
+  Vec3 sum = Vec3::Zero();
   int n = 0;
   for (const Vec3& v : own)
-    if (v.z() < out.own_first_m + 0.5 * cell) sum += v.y(), ++n;
-  if (n > 0) out.lateral_m = sum / n;
+    if (v.z() < out.own_first_m + 0.5 * cell) sum += v, ++n;
+  if (n > 0) out.lateral_m = sum.y() / n, out.across_m = sum.x() / n;
   return out;
 }
 
@@ -97,59 +97,84 @@ bool ProbePlanner::sensedCellOnAxis(const ProbabilisticCloud& cloud, const Pose&
   return false;
 }
 
-ProbePlan ProbePlanner::aim(const GraspCandidate& g, Finger f, const FingerStability& fs,
-                            const ProbabilisticCloud& cloud) const {
+std::vector<ProbePlan> ProbePlanner::aimings(const GraspCandidate& g, Finger f,
+                                             const FingerStability& fs,
+                                             const ProbabilisticCloud& cloud) const {
   const Eigen::Matrix3d R = g.world_T_tool.linear();
   const Vec3 dir = (R * GripperModel::closingDirection(f)).normalized();
   const Vec3 target = loop_.probe_target == "knn_centroid" ? fs.contact_centroid_m
                       : loop_.probe_target == "contact"
                           ? g.contacts_world[f == Finger::left ? 0 : 1]
                           : firstTouch(g, f, cloud);
-  // The other finger beside the probing one along the table normal (a vertical probe: along the
-  // grasp's approach). The sensor stays at the contact's height and moves across its face onto
-  // the middle of the cells that face would meet first, so it is the first part of the gripper
-  // near the believed surface.
+  // The closed fingers side by side across the line of travel: along the table normal (the other
+  // finger above or below the probing one) or across it (beside it, the palm lying flat). Stacked
+  // along the normal the palm's width stands upright, which near the table it cannot; beside each
+  // other the other fingertip comes as near a flat face as the sensor does.
   Vec3 up = up_ - up_.dot(dir) * dir;
   if (up.norm() < 0.2) up = -g.approach_dir - (-g.approach_dir).dot(dir) * dir;
   up.normalize();
+  const Vec3 across = dir.cross(up).normalized();
+  // The left finger is on tool +y, the right on -y: seen from the probing finger's sensor
+  // (sensor x = tool y), the other finger lies toward sensor -x (left probing) or +x (right).
+  const double other_sign = f == Finger::left ? -1.0 : 1.0;
+  // Stacked along the normal first: the fingertip's narrow side then lies across an upright
+  // round object, whose surface falls away least over it, so the sensor's 4 mm range is reached
+  // before the face's edge meets the glass. Of each pair, the other finger furthest behind the
+  // believed surface first.
+  std::vector<ProbePlan> out;
+  for (const Vec3& axis : {up, across}) {
+    ProbePlan pair[2];
+    double margin[2];
+    for (int k = 0; k < 2; ++k) {
+      pair[k] = aimWith(f, dir, target, other_sign * (k == 0 ? axis : Vec3(-axis)), cloud);
+      const FaceContact fc = faceContact(cloud, pair[k].motion.world_T_sensor_start, other_sign,
+                                         pair[k].motion.travel_m);
+      margin[k] = fc.other_first_m - fc.own_first_m;
+    }
+    const int first = margin[1] > margin[0] + 1e-9 ? 1 : 0;
+    out.push_back(pair[first]);
+    out.push_back(pair[1 - first]);
+  }
+  return out;
+}
+
+ProbePlan ProbePlanner::aim(const GraspCandidate& g, Finger f, const FingerStability& fs,
+                            const ProbabilisticCloud& cloud) const {
+  return aimings(g, f, fs, cloud).front();
+}
+
+ProbePlan ProbePlanner::aimWith(Finger f, const Vec3& dir, const Vec3& target, const Vec3& tool_y,
+                                const ProbabilisticCloud& cloud) const {
   const double opening = gripper_.min_opening_m;
   const Pose tool_T_sensor = gripper_.toolTSensor(f, opening);
   const double start_dist = loop_.probe_backoff_m;
   const double travel = start_dist + loop_.probe_overshoot_m;
-  // The left finger is on tool +y, the right on -y: seen from the probing finger's sensor
-  // (sensor x = tool y), the other finger lies toward sensor -x (left probing) or +x (right).
   const double other_sign = f == Finger::left ? -1.0 : 1.0;
-  Pose best_sensor = Pose::Identity();
-  double best_margin = -std::numeric_limits<double>::infinity();
-  for (const double side : {1.0, -1.0}) {  // the other finger above, then below
-    const Vec3 tool_y = other_sign * side * up;
-    Pose world_T_tool = Pose::Identity();
-    world_T_tool.linear().col(0) = dir;
-    world_T_tool.linear().col(1) = tool_y;
-    world_T_tool.linear().col(2) = dir.cross(tool_y);
-    Pose world_T_sensor = world_T_tool * tool_T_sensor;
-    Vec3 aim = target;
-    FaceContact fc;
-    for (int k = 0; k < 3; ++k) {  // the leading cells shift as the face moves across
-      world_T_sensor.translation() = aim - start_dist * dir;
-      fc = faceContact(cloud, world_T_sensor, other_sign, travel);
-      aim += fc.lateral_m * world_T_sensor.linear().col(1);
-    }
+  Pose world_T_tool = Pose::Identity();
+  world_T_tool.linear().col(0) = dir;
+  world_T_tool.linear().col(1) = tool_y;
+  world_T_tool.linear().col(2) = dir.cross(tool_y);
+  Pose world_T_sensor = world_T_tool * tool_T_sensor;
+  // The sensor stays at the contact's height and moves across its face onto the middle of the
+  // cells that face would meet first, so it is the first part of the gripper near the surface.
+  Vec3 aim = target;
+  for (int k = 0; k < 3; ++k) {  // the leading cells shift as the face moves across
     world_T_sensor.translation() = aim - start_dist * dir;
-    fc = faceContact(cloud, world_T_sensor, other_sign, travel);
-    const double margin = fc.other_first_m - fc.own_first_m;
-    if (margin > best_margin + 1e-9) best_margin = margin, best_sensor = world_T_sensor;
+    const FaceContact fc = faceContact(cloud, world_T_sensor, other_sign, travel);
+    aim += fc.lateral_m * world_T_sensor.linear().col(1) +
+           fc.across_m * world_T_sensor.linear().col(0);
   }
+  world_T_sensor.translation() = aim - start_dist * dir;
   ProbePlan plan;
   plan.ok = true;
-  plan.world_T_tool = best_sensor * tool_T_sensor.inverse();
+  plan.world_T_tool = world_T_sensor * tool_T_sensor.inverse();
   plan.motion.finger = f;
   plan.motion.opening_m = opening;
   plan.motion.direction = dir;
-  plan.motion.target_m = best_sensor.translation() + start_dist * dir;
+  plan.motion.target_m = world_T_sensor.translation() + start_dist * dir;
   plan.motion.travel_m = travel;
   plan.motion.speed_m_per_s = loop_.probe_speed_m_per_s;
-  plan.motion.world_T_sensor_start = best_sensor;
+  plan.motion.world_T_sensor_start = world_T_sensor;
   return plan;
 }
 

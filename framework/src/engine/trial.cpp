@@ -308,6 +308,27 @@ class TrialRunner {
     return probeWeakContacts(tag, g, st, cloud, it, pass);
   }
 
+  /// The first way of holding the gripper for a probe of finger `f`'s contact that is new and
+  /// clear; otherwise the best one's reason why not.
+  ProbePlan planProbe(const ProbePlanner& planner, const GraspCandidate& g, Finger f,
+                      const FingerStability& fs, const ProbabilisticCloud& cloud,
+                      IterationRecord& it) {
+    ProbePlan first;
+    for (ProbePlan plan : planner.aimings(g, f, fs, cloud)) {
+      plan = planner.unlessRepeated(plan, probed_);
+      if (plan.repeat) return plan;  // every way aims at the same place
+      if (plan.ok && e_.motion) {
+        const auto t = Clock::now();
+        plan = e_.motion.call(
+            [&](MotionChecker& m) { return planner.clear(plan, m, homeFor(g), cloud); });
+        it.times.motion_s += since(t);
+      }
+      if (plan.ok) return plan;
+      if (first.why_not.empty()) first = plan;
+    }
+    return first;
+  }
+
   /// Step: probe the candidate's weak contacts, the weakest first. After each probe the cloud is
   /// rebuilt from the updated map and the other contact weighed again: a probe that confirmed the
   /// surface there spares the second probe, and the second aims at the surface as it now stands.
@@ -321,13 +342,7 @@ class TrialRunner {
     for (Finger f : order) {
       if (!weak(st[f].s)) continue;
       if (r_.probes >= c_.loop.max_probes) break;
-      ProbePlan plan = planner.unlessRepeated(planner.aim(g, f, st[f], cloud), probed_);
-      if (plan.ok && e_.motion) {
-        const auto t = Clock::now();
-        plan = e_.motion.call(
-            [&](MotionChecker& m) { return planner.clear(plan, m, homeFor(g), cloud); });
-        it.times.motion_s += since(t);
-      }
+      const ProbePlan plan = planProbe(planner, g, f, st[f], cloud, it);
       if (!plan.ok) {
         pass.unreached = pass.unreached || !plan.repeat;
         ProbeRecord skipped;

@@ -24,9 +24,10 @@ struct ProbePlan {
 /// How the closed fingertips' end faces, moving from a sensor pose along the sensor's z, would
 /// meet a cloud: the distance at which the probing finger's face meets its first cell, the
 /// distance at which the other finger's face meets its first (travel + a cell when none), and
-/// the lateral offset (sensor y) of the probing finger's leading cells.
+/// the mean offset of the probing finger's leading cells from its sensor along sensor y
+/// (`lateral_m`) and sensor x (`across_m`, across the finger's thickness).
 struct FaceContact {
-  double own_first_m = 0, other_first_m = 0, lateral_m = 0;
+  double own_first_m = 0, other_first_m = 0, lateral_m = 0, across_m = 0;
 };
 
 /// Plans pretouch probes (Section V of the paper): a straight, slow motion of the closed gripper,
@@ -39,11 +40,17 @@ class PRETOUCH_API ProbePlanner {
   ProbePlanner(const LoopConfig& loop, const GripperModel& gripper, double resolution_m,
                const Vec3& up);
 
-  /// The probe's start pose, direction and nominal travel toward finger `f`'s contact area of `g`
-  /// (`loop.probe_target` says which point: first_touch, contact or knn_centroid). The sensor is
-  /// the gripper's leading point: the gripper is closed, the other finger beside the probing one
-  /// along the table normal (above or below, whichever stays further behind the believed surface),
-  /// and the aim slides across the fingertip's face onto the cells it would meet first.
+  /// The probe's start poses, direction and nominal travel toward finger `f`'s contact area of
+  /// `g` (`loop.probe_target` says which point: first_touch, contact or knn_centroid), one per
+  /// way of holding the closed gripper: the other finger beside the probing one along the table
+  /// normal (above, below) or across it (to either side), in that order, each pair with the other
+  /// finger furthest behind the believed surface first. In each the sensor is the gripper's
+  /// leading point and the aim slides across the fingertip's face onto the cells it would meet
+  /// first. The caller takes the first that `clear` lets through.
+  std::vector<ProbePlan> aimings(const GraspCandidate& g, Finger f, const FingerStability& fs,
+                                 const ProbabilisticCloud& cloud) const;
+
+  /// The first of aimings().
   ProbePlan aim(const GraspCandidate& g, Finger f, const FingerStability& fs,
                 const ProbabilisticCloud& cloud) const;
 
@@ -70,6 +77,8 @@ class PRETOUCH_API ProbePlanner {
                           double other_sign, double travel_m) const;
 
  private:
+  ProbePlan aimWith(Finger f, const Vec3& dir, const Vec3& target, const Vec3& tool_y,
+                    const ProbabilisticCloud& cloud) const;
   bool sensedCellOnAxis(const ProbabilisticCloud& cloud, const Pose& world_T_sensor,
                         double blocked_m) const;
 
