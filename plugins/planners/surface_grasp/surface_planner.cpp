@@ -148,6 +148,7 @@ struct FingerTouch {
   double angle_rad = 0.0;                   // contact normal to the closing axis
   double coverage = 0.0;                    // fraction of the pad's area on the surface
   bool hypothesised = false;                // only hypothesised cells under the finger
+  double p = 0.0;                           // mean occupancy of the cells the pad meets first
   int contact = -1;                         // the point the pad meets
 };
 
@@ -206,6 +207,9 @@ ParamSchema SurfacePlannerOptions::schema() {
                 "Weight of the room each finger has beside the held segment"),
       realParam("weight_height", d.weight_height, "", 0.0, 100.0,
                 "Weight of holding the object near its middle height"),
+      realParam("weight_certainty", d.weight_certainty, "", 0.0, 100.0,
+                "Weight of the weaker contact's occupancy (mean p of the cells its pad meets, "
+                "0 at p = 0.5, 1 at p = 1): contacts the camera saw before hypothesised ones"),
       realParam("outline_min_p", d.outline_min_p, "", 0.0, 1.0,
                 "Cells with p at least this give the outline's axes (two Kinect hits: 0.845)"),
       realParam("min_thickness_m", d.min_thickness_m, "m", 0.0, 0.1,
@@ -243,6 +247,7 @@ SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
   o.weight_pad_margin = p.real("weight_pad_margin");
   o.weight_clearance = p.real("weight_clearance");
   o.weight_height = p.real("weight_height");
+  o.weight_certainty = p.real("weight_certainty");
   o.outline_min_p = p.real("outline_min_p");
   o.min_thickness_m = p.real("min_thickness_m");
   o.min_cluster_points = static_cast<std::size_t>(p.integer("min_cluster_points"));
@@ -418,7 +423,8 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       // The contact: the leading pad cells (a flat face ties many). The pad may meet any of them
       // first, so the worst of their normals counts; the one nearest the pad centre is the point.
       double worst = -1.0;
-      double best_d = kInf;
+      double best_d = kInf, p_sum = 0.0;
+      int p_n = 0;
       const int cu = std::max(1, static_cast<int>(std::round(g.pad_length_m / res)));
       const int cw = std::max(1, static_cast<int>(std::round(g.pad_height_m / res)));
       std::vector<char> covered(static_cast<std::size_t>(cu * cw), 0);
@@ -434,6 +440,8 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
           }
           const double d = std::hypot(ur, wr);
           if (d < best_d) best_d = d, t.contact = l.i;
+          p_sum += cloud.points[static_cast<std::size_t>(l.i)].p;
+          ++p_n;
         }
         if (l.lead >= t.first_pad - o.pad_tolerance_m - 0.5 * res) {
           const int iu = std::clamp(
@@ -446,6 +454,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
         }
       }
       t.angle_rad = worst >= 0.0 ? worst : 0.5 * M_PI;
+      t.p = p_n > 0 ? p_sum / p_n : 0.0;
       t.coverage = static_cast<double>(std::count(covered.begin(), covered.end(), 1)) /
                    static_cast<double>(covered.size());
       return t;
@@ -565,12 +574,16 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               const Vec3 cl = R * oc.q(L.contact), cr = R * oc.q(Rt.contact);
               const double mid = 0.5 * z_top, hc = 0.5 * (cl.z() + cr.z());
               const double q_height = 1.0 - std::clamp(std::abs(hc - mid) / mid, 0.0, 1.0);
+              // How sure the map is of the surface each pad meets: 0 at p = 0.5 (nothing known),
+              // 1 at p = 1. A contact on the occlusion prior's smear far behind a face, where
+              // the object may well not reach, ranks below one on cells the camera saw.
+              const double q_cert = std::clamp((std::min(L.p, Rt.p) - 0.5) / 0.5, 0.0, 1.0);
               const double wsum = o.weight_friction + o.weight_coverage + o.weight_pad_margin +
-                                  o.weight_clearance + o.weight_height;
+                                  o.weight_clearance + o.weight_height + o.weight_certainty;
               const double score =
                   wsum > 0 ? (o.weight_friction * q_fric + o.weight_coverage * q_cov +
                               o.weight_pad_margin * q_margin + o.weight_clearance * q_clear +
-                              o.weight_height * q_height) /
+                              o.weight_height * q_height + o.weight_certainty * q_cert) /
                                  wsum
                            : 0.0;
               ++st.valid;

@@ -34,9 +34,10 @@ struct SurfacePlannerOptions {
   double min_planarity = 0.2;
   /// Weights of the geometric quality terms: friction (antipodal within the cone), pad coverage,
   /// pad margin (first touch on the pad), clearance (room beside the fingers), height (contacts
-  /// near the object's middle height rather than its top or bottom).
+  /// near the object's middle height rather than its top or bottom), certainty (how sure the map
+  /// is of the weaker contact's cells).
   double weight_friction = 1.0, weight_coverage = 1.0, weight_pad_margin = 1.0,
-         weight_clearance = 0.5, weight_height = 0.5;
+         weight_clearance = 0.5, weight_height = 0.5, weight_certainty = 3.0;
   double outline_min_p = 0.8;  ///< Cells with p >= this give the outline's axes.
   double min_thickness_m = 0.003;
   std::size_t min_cluster_points = 10;
