@@ -19,3 +19,5 @@ if(TARGET test_scene_priors)
   target_compile_definitions(test_scene_priors PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_scene_priors pretouch_occlusion pretouch_transparency)
 endif()
+
+pretouch_add_plugin_test(test_depth_bound SOURCES test_depth_bound.cpp LIBRARIES pretouch_priors_common)

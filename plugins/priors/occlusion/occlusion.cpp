@@ -4,6 +4,7 @@
 #include <limits>
 #include <unordered_map>
 
+#include "pretouch/priors/depth_bound.hpp"
 #include "pretouch/priors/prior_common.hpp"
 
 namespace pretouch::plugins {
@@ -17,6 +18,10 @@ ParamSchema OcclusionPrior::schema() {
       realParam("max_depth_m", 0.30, "m", 0.0, 2.0, "No cell further than this behind the surface"),
       realParam("min_p", 0.5, "", 0.5, 1.0,
                 "A ray stops once p falls to this (0.5: only possibly-occupied cells)"),
+      realParam("depth_per_width", 1.0, "", 0.0, 10.0,
+                "No cell further behind the object's nearest point, along the line of sight, "
+                "than this times its width across it (or than what was seen of its top): "
+                "objects about as deep as wide; 0: no such bound (the paper's)"),
       realParam("free_tolerance_m", 0.01, "m", 0.0, 1.0,
                 "A cell sensed free this far behind the surface ends the ray (nearer ones are "
                 "skipped as noise)"),
@@ -27,6 +32,7 @@ ParamSchema OcclusionPrior::schema() {
 OcclusionPrior::OcclusionPrior(const ParamSet& params)
     : decay_per_m_(params.real("decay_per_m")),
       max_depth_m_(params.real("max_depth_m")),
+      depth_per_width_(params.real("depth_per_width")),
       min_p_(params.real("min_p")),
       free_tolerance_m_(params.real("free_tolerance_m")),
       rule_(priors::parseRule(params.string("rule"))) {}
@@ -47,17 +53,27 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
   struct Acc {
     Vec3 sum = Vec3::Zero();
     int n = 0;
+    std::size_t object = 0;
   };
   std::unordered_map<CellKey, Acc, CellKey::KeyHash> surface;
-  for (const auto& object : scene.object_pixels)
-    for (int i : object) {
+  // Each object's bound on how far behind its seen surface it can reach.
+  std::vector<priors::DepthBound> bounds;
+  std::vector<Vec3> seen;
+  for (std::size_t o = 0; o < scene.object_pixels.size(); ++o) {
+    seen.clear();
+    for (int i : scene.object_pixels[o]) {
       Vec3 p;
       CellKey k;
       if (!priors::pixelWorld(frame, i, &p) || !map.keyOf(p, &k)) continue;
+      seen.push_back(p);
       Acc& a = surface[k];
+      if (a.n == 0) a.object = o;
       a.sum += p;
       ++a.n;
     }
+    bounds.emplace_back(seen, origin, scene.table, depth_per_width_, map.resolution(),
+                        /*points_on_object=*/true);
+  }
 
   // One ray per surface cell; each half of the cells on its own thread, the cells found joined
   // in the single loop's order.
@@ -73,6 +89,7 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
     for (std::size_t j = sources.size() * half / 2, j1 = sources.size() * (half + 1) / 2; j < j1;
          ++j) {
       const auto& [key, acc] = *sources[j];
+      const priors::DepthBound& bound = bounds[acc.object];
       const priors::CellState s0 = priors::cellState(search, key);
       if (s0.sensed != Sensed::occupied) continue;  // the scan did not keep this cell occupied
       const Vec3 p = acc.sum / acc.n;
@@ -96,6 +113,7 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
         if (k == key) continue;
         const Vec3 c = map.centreOf(k);
         if (scene.table_found && scene.table.height(c) < 0) break;  // truncated at the table
+        if (!bound.contains(c)) break;  // past where an object this wide can reach
         const double x = std::max(0.0, (c - start).dot(d));
         const priors::CellState s = priors::cellState(search, k);
         if (s.sensed == Sensed::occupied &&

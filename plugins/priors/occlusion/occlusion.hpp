@@ -10,7 +10,10 @@ namespace pretouch::plugins {
 /// gave the surface cell. A ray stops at the table plane, at `max_depth_m`, where p falls to
 /// `min_p`, and at a cell the sensor saw free more than `free_tolerance_m` behind the surface
 /// (the object does not extend there). When a ray meets another sensed occupied cell, x and p0
-/// restart there.
+/// restart there. A ray also stops where it leaves the footprint the object can cover if it is
+/// about as deep as it is wide (`depth_per_width`, see priors::DepthBound): without that bound
+/// the hypothesis runs on behind a jug for as far as the decay allows (13 cm from a surface
+/// seen twice), and a grasp planned on it closes on the back of a smear instead of the jug.
 ///
 /// How it combines with the sensor (`rule`):
 ///  - `set` (default, the paper): a cell takes p unless the sensor's value is further from 0.5.
@@ -36,6 +39,7 @@ class OcclusionPrior final : public ShapePrior {
  private:
   double decay_per_m_;
   double max_depth_m_;
+  double depth_per_width_;
   double min_p_;
   double free_tolerance_m_;
   PriorRule rule_;

@@ -13,10 +13,12 @@ using pretouch::plugins::OcclusionPrior;
 
 namespace {
 
-OcclusionPrior makePrior(const std::string& rule = "set", double max_depth_m = 0.30) {
+OcclusionPrior makePrior(const std::string& rule = "set", double max_depth_m = 0.30,
+                         double depth_per_width = 1.0) {
   ParamSet p = ParamSet::defaults(OcclusionPrior::schema());
   p.set("rule", rule);
   p.set("max_depth_m", max_depth_m);
+  p.set("depth_per_width", depth_per_width);
   return OcclusionPrior(p);
 }
 
@@ -71,7 +73,7 @@ TEST(OcclusionPrior, RayBehindACertainSurfaceReachesHalfNearSeventeenCentimetres
   CellKey k;
   ASSERT_TRUE(map.keyOf(s.point, &k));
   map.applyProbabilities({{k, 0.9999}});
-  const auto stats = makePrior("set", 0.5).apply(s.frame, s.seg, map);
+  const auto stats = makePrior("set", 0.5, 0.0).apply(s.frame, s.seg, map);
   EXPECT_EQ(stats.rays, 1u);
   EXPECT_GT(stats.cells_written, 25u);
   double last_above = 0;
@@ -92,7 +94,7 @@ TEST(OcclusionPrior, DecayStartsFromTheSensedOccupancy) {
   CellKey k;
   ASSERT_TRUE(map.keyOf(s.point, &k));
   map.applyScan({}, {k});
-  makePrior().apply(s.frame, s.seg, map);
+  makePrior("set", 0.30, 0.0).apply(s.frame, s.seg, map);  // the paper's decay, unbounded
   double last_above = 0;
   for (double x = 0.01; x < 0.3; x += 0.001)
     if (map.probability(s.point + x * s.dir) > 0.5) last_above = x;
@@ -206,4 +208,29 @@ TEST(OcclusionPrior, BadCloudsAreHandled) {
   EXPECT_TRUE(seg.table_found);
   EXPECT_GT(stats.cells_written, 0u);
   EXPECT_LT(s, 5.0) << "segmentation + occlusion on a million points took " << s << " s";
+}
+
+// A wall 10 mm thick and 80 mm wide, whose top the camera sees: behind its face the prior
+// reaches no further than a quarter of its width when told so (depth_per_width 0.25), and on
+// for as far as the decay and the table allow without the bound (the paper's).
+TEST(OcclusionPrior, StopsWhereAnObjectAsDeepAsItIsWideWouldEnd) {
+  const Box wall{Vec3(0.77, -0.04, 0.75), Vec3(0.78, 0.04, 0.87)};
+  test::SyntheticScene scene;
+  scene.add(wall, false);
+  auto deepest = [&](double depth_per_width) {
+    Scan s = scanOf(scene);
+    const ProbabilisticCloud before = s.map.probabilisticCloud();
+    makePrior("set", 0.30, depth_per_width).apply(s.frame, s.seg, s.map);
+    double x = 0.0;
+    for (const auto& p : test::addedCells(s.map, before, s.map.probabilisticCloud()))
+      x = std::max(x, p.position_m.x());
+    return x;
+  };
+  const double bounded = deepest(0.25), unbounded = deepest(0.0);
+  std::cout << "deepest hypothesised cell behind the wall: " << bounded << " m bounded, "
+            << unbounded << " m without the bound\n";
+  // The camera looks along about +x: 0.25 x 80 mm behind the face at 0.77 m, plus a cell.
+  EXPECT_LT(bounded, 0.77 + 0.02 + 0.0075);
+  EXPECT_GT(bounded, 0.77 + 0.01);
+  EXPECT_GT(unbounded, bounded + 0.03);
 }

@@ -11,10 +11,12 @@ using pretouch::plugins::TransparencyPrior;
 
 namespace {
 
-TransparencyPrior makePrior(const std::string& rule = "set", double shadow_seed_p = 0.8) {
+TransparencyPrior makePrior(const std::string& rule = "set", double shadow_seed_p = 0.8,
+                            double depth_per_width = 1.0) {
   ParamSet p = ParamSet::defaults(TransparencyPrior::schema());
   p.set("rule", rule);
   p.set("shadow_seed_p", shadow_seed_p);
+  p.set("depth_per_width", depth_per_width);
   return TransparencyPrior(p);
 }
 
@@ -227,4 +229,28 @@ TEST(TransparencyPrior, AShadowWithASensedCellInItIsNotSeeded) {
   EXPECT_EQ(with_seed.cells_written, without.cells_written);
   EXPECT_EQ(with_seed.rays, without.rays);
   EXPECT_DOUBLE_EQ(a.map.probabilisticCloud().mass(), b.map.probabilisticCloud().mass());
+}
+
+// The tumbler's shadow runs about twice its depth back from its foot (it is 95 mm tall, seen from
+// above at a slant). Seeded over the whole shadow, the hypothesis runs as far; bounded to as deep
+// as the shadow is wide, it ends about where the glass does, and still holds the glass.
+TEST(TransparencyPrior, TheSeedFromAShadowReachesAsFarBackAsTheShadowIsWide) {
+  auto seeded = [&](double depth_per_width, double* held) {
+    Scan s = scanOf(true, false);
+    const ProbabilisticCloud before = s.map.probabilisticCloud();
+    makePrior("set", 0.8, depth_per_width).apply(s.frame, s.seg, s.map);
+    *held = test::fractionAbove(s.map, test::cellCentresInside(kTumbler, 0.005));
+    double x = 0.0;
+    for (const auto& p : test::addedCells(s.map, before, s.map.probabilisticCloud()))
+      x = std::max(x, p.position_m.x());
+    return x;
+  };
+  double held_bounded = 0, held_whole = 0;
+  const double bounded = seeded(1.0, &held_bounded), whole = seeded(0.0, &held_whole);
+  std::cout << "deepest seeded cell: " << bounded << " m bounded (holding " << held_bounded
+            << " of the glass), " << whole << " m over the whole shadow (" << held_whole << ")\n";
+  const double depth = kTumbler.max_m.x() - kTumbler.min_m.x();
+  EXPECT_LT(bounded, kTumbler.max_m.x() + 0.3 * depth);
+  EXPECT_GT(whole, bounded + 0.03);
+  EXPECT_GT(held_bounded, 0.8);
 }

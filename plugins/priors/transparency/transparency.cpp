@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "pretouch/priors/depth_bound.hpp"
 #include "pretouch/priors/prior_common.hpp"
 
 namespace pretouch::plugins {
@@ -27,6 +28,10 @@ ParamSchema TransparencyPrior::schema() {
       realParam("shadow_seed_p", 0.8, "", 0.5, 1.0,
                 "p at the table of the columns raised over a shadow no sensed cell explains "
                 "(an object seen not at all); 0.5: such shadows get nothing"),
+      realParam("depth_per_width", 1.0, "", 0.0, 10.0,
+                "Columns over a shadow no sensed cell explains rise only within this times the "
+                "shadow's width behind its near edge (a tall object's shadow reaches further "
+                "back than the object); 0: over the whole shadow"),
       priors::ruleParam(),
   };
 }
@@ -38,6 +43,7 @@ TransparencyPrior::TransparencyPrior(const ParamSet& params)
       min_shadow_cells_(static_cast<int>(params.integer("min_shadow_cells"))),
       shadow_link_cells_(static_cast<int>(params.integer("shadow_link_cells"))),
       shadow_seed_p_(params.real("shadow_seed_p")),
+      depth_per_width_(params.real("depth_per_width")),
       rule_(priors::parseRule(params.string("rule"))) {}
 
 std::vector<std::vector<Vec3>> TransparencyPrior::findShadows(const DepthFrame& frame,
@@ -352,8 +358,10 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
       const double above = scene.table.height(origin);
       if (!shadowBase(frame, scene, shadow, res).empty()) {
         const ShadowCells in_shadow(scene, shadow, res);
+        const priors::DepthBound bound(shadow, origin, scene.table, depth_per_width_, res,
+                                       /*points_on_object=*/false);
         for (const Vec3& b : shadow)
-          for (int s = 0; s <= steps; ++s) {
+          for (int s = 0; s <= steps && bound.contains(b); ++s) {
             const double x = (s + 0.5) * res;  // the cells from the table up
             if (x > extent_m_ || x >= above) break;
             const double p = shadow_seed_p_ * std::exp(-decay_per_m_ * x);

@@ -24,7 +24,9 @@ namespace pretouch::plugins {
 ///     height x being `shadow_seed_p` exp(-decay_per_m x), and step 3's rays meet them above
 ///     the table. This is every place the glass can be: the whole shadow at the table, tapering
 ///     with height, more than the object (the shadow cannot tell its back from its top); the
-///     probes carve it. `shadow_seed_p` 0.5 turns this off.
+///     probes carve it. `shadow_seed_p` 0.5 turns this off. Only shadow points within
+///     `depth_per_width` times the shadow's width behind its near edge raise columns (see
+///     priors::DepthBound): a tall glass's shadow runs twice its depth back from its foot.
 ///
 /// How it combines with the sensor (`rule`):
 ///  - `set` (default, the paper): a cell takes p unless the sensor's value is further from 0.5.
@@ -59,6 +61,7 @@ class TransparencyPrior final : public ShapePrior {
   int min_shadow_cells_;
   int shadow_link_cells_;
   double shadow_seed_p_;
+  double depth_per_width_;
   PriorRule rule_;
 };
 
