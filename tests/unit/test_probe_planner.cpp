@@ -208,3 +208,25 @@ TEST_F(ProbePlannerTest, TheAimSlidesOntoTheLeadingCellsAlongBothAxesOfTheFace) 
   for (const ProbePlan& w : planner.aimings(g, Finger::left, FingerStability{}, rod))
     EXPECT_NEAR(w.motion.world_T_sensor_start.translation().x(), 0.705, 1e-3);
 }
+
+TEST_F(ProbePlannerTest, TheProbingFaceEntersAHypothesisOnlyWhereItsSensorLooks) {
+  CorridorChecker m;  // the checker sees nothing in the way
+  const ProbePlan plan = planner.aim(g, Finger::left, FingerStability{}, cloud);
+  const Pose& sensor = plan.motion.world_T_sensor_start;
+  const Vec3 dir = plan.motion.direction;
+  // A hypothesised cell on the sensor's axis, 30 mm ahead: the sensor would report it before
+  // the face reaches it, so the probe may go on into it.
+  ProbabilisticCloud on_axis;
+  on_axis.resolution_m = kCell;
+  on_axis.points.push_back({sensor.translation() + 0.03 * dir, 0.6});
+  const ProbePlan through = planner.clear(plan, m, Pose::Identity(), on_axis);
+  ASSERT_TRUE(through.ok) << through.why_not;
+  EXPECT_DOUBLE_EQ(through.motion.travel_m, plan.motion.travel_m);
+  // The same cell 10 mm to the side, still under the fingertip's face (sensor y runs along the
+  // finger's 23 mm height): met unannounced, so the travel ends half a cell before it.
+  ProbabilisticCloud beside = on_axis;
+  beside.points[0].position_m += 0.01 * sensor.linear().col(1);
+  const ProbePlan cut = planner.clear(plan, m, Pose::Identity(), beside);
+  ASSERT_TRUE(cut.ok) << cut.why_not;
+  EXPECT_NEAR(cut.motion.travel_m, 0.03 - 0.5 * kCell, 1e-6);
+}

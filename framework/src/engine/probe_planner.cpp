@@ -237,6 +237,21 @@ ProbePlan ProbePlanner::clear(ProbePlan plan, MotionChecker& m, const Pose& home
     free_m =
         std::min(free_m, sweepClearance(cloud, plan.world_T_tool, part, dir, sensed_only.saved()));
   }
+  // The probing fingertip itself enters a hypothesised cell only where its sensor looks: on the
+  // sensor's axis the sensor reports a surface there within its range before the face reaches
+  // it, but a cell elsewhere under the face (glass beside the line of travel, a rim under the
+  // face's edge while the sensor looks into the opening) would be met unannounced.
+  ProbabilisticCloud off_axis;
+  off_axis.resolution_m = cloud.resolution_m;
+  const Pose sensor_T_world = plan.motion.world_T_sensor_start.inverse();
+  for (const auto& pt : cloud.points) {
+    if (pt.p < sensed_only.saved()) continue;
+    const Vec3 v = sensor_T_world * pt.position_m;
+    if (std::hypot(v.x(), v.y()) > 0.75 * resolution_m_) off_axis.points.push_back(pt);
+  }
+  free_m = std::min(free_m, sweepClearance(off_axis, plan.world_T_tool,
+                                           gripper_.fingerBox(plan.motion.finger, opening), dir,
+                                           sensed_only.saved()));
   if (free_m < 0.5 * start_dist) {
     freeTo(plan.motion.travel_m);
     plan.ok = false;
