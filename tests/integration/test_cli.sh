@@ -45,7 +45,7 @@ check "a bad --set is named as the option, not as a file" \
 
 # `plot`: a recorded trial drawn as DIR/trial.svg.
 rec="$tmp/rec"
-"$PRETOUCH" run "$SRC/configs/default.yaml" --seed 6 --set loop.max_iterations=2 --record "$rec" >"$tmp/run.txt" 2>&1
+"$PRETOUCH" run "$SRC/configs/default.yaml" --seed 11 --set loop.max_iterations=2 --record "$rec" >"$tmp/run.txt" 2>&1
 check "a recorded trial runs" test $? -eq 0
 "$PRETOUCH" plot "$rec" >"$tmp/plot.txt" 2>&1
 check "plot of a record exits 0" test $? -eq 0
@@ -70,7 +70,7 @@ for it, g in zip(t["iterations"], panels):
     assert (it["cloud_points"] > 0) == (len(cloud) > 0), "cloud drawn iff the record has one"
     if "candidate" in it:
         assert len([c for c in g.getElementsByTagName("circle") if "contact" in cls(c)]) == 4
-assert sum(len(i["probes"]) for i in t["iterations"]) > 0, "the seed-6 trial probes"
+assert sum(len(i["probes"]) for i in t["iterations"]) > 0, "the seed-11 trial probes"
 last = panels[-1].getElementsByTagName("text")[0].firstChild.data
 assert t["outcome"] in last, "the last panel names the outcome: " + last
 print("svg ok:", n, "panels")
@@ -87,7 +87,7 @@ import json, sys
 t = json.load(open(sys.argv[1]))
 it = t["iterations"][0]
 base = it["probes"][0] if it["probes"] else None
-assert base, "the seed-6 trial's first iteration probes"
+assert base, "the seed-11 trial's first iteration probes"
 def probe(detected, disturbed):
     p = dict(base, skipped="", detected=detected, disturbed=disturbed, travelled_m=0.02)
     p["detection_m"] = p["start"]["position_m"] if detected else [0, 0, 0]

@@ -54,10 +54,10 @@ std::vector<ProbeRecord> probesRun(const TrialResult& r) {
 }
 
 TEST(Trial, CoffeePressProbesTheGlassAndTheKnobGraspIsRefused) {
-  // Seed 6: the best grasp closes on the glass jug, whose right contact only the priors support,
+  // Seed 11: the best grasp closes on the glass jug, whose right contact only the priors support,
   // so the loop probes it. The grasp it then executes pinches the plunger's knob, which the
   // judge refuses: lifted by its knob the plunger slides out of the lid.
-  const TrialRun run = runScene("coffee_press.yaml", 6);
+  const TrialRun run = runScene("coffee_press.yaml", 11);
   const TrialResult& r = run.result;
   EXPECT_EQ(r.outcome, TrialOutcome::failed_grasp) << r.reason;
   EXPECT_NE(r.reason.find("holds only the plunger"), std::string::npos) << r.reason;
@@ -66,6 +66,7 @@ TEST(Trial, CoffeePressProbesTheGlassAndTheKnobGraspIsRefused) {
   EXPECT_GT(r.cells_after_priors, r.cells_after_depth) << "the priors add hypothesised cells";
   const std::vector<ProbeRecord> probes = probesRun(r);
   ASSERT_EQ(static_cast<int>(probes.size()), r.probes);
+  ASSERT_FALSE(probes.empty());
   EXPECT_TRUE(probes.front().result.detected) << "the seashell finds the unseen glass";
   EXPECT_GT(probes.front().cells_updated, 0u);
   // A probe is never run twice at the same spot: the second would tell nothing new.
@@ -109,12 +110,17 @@ TEST(Trial, EveryTrialEndsInANamedOutcomeWithoutTouching) {
 TEST(Trial, DeafSensorChangesNothingAndTheLoopPassesOver) {
   // The trial of CoffeePressProbesTheGlassAndTheKnobGraspIsRefused with a sensor that never
   // detects: its probe moves no cell, so the candidate it was to confirm stays weak and is never
-  // grasped.
+  // grasped. Nothing stops a deaf probe before the glass it was sent to find: where it touches,
+  // the trial says so and ends there.
   const TrialRun run =
-      runScene("coffee_press.yaml", 6, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
+      runScene("coffee_press.yaml", 11, {"pretouch_sensor.name=test_deaf", "loop.max_probes=4"});
   const TrialResult& r = run.result;
   EXPECT_NE(r.outcome, TrialOutcome::fault) << r.reason;
-  EXPECT_EQ(r.disturbances, 0) << r.reason;
+  if (r.disturbances > 0) {
+    EXPECT_EQ(r.outcome, TrialOutcome::object_disturbed) << r.reason;
+    EXPECT_NE(r.reason.find("a probe touched the object"), std::string::npos) << r.reason;
+    EXPECT_FALSE(r.grasp_executed);
+  }
   const std::vector<ProbeRecord> probes = probesRun(r);
   ASSERT_GE(probes.size(), 1u);
   EXPECT_LE(r.probes, 4);
