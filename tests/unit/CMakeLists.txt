@@ -1,4 +1,4 @@
-add_executable(test_framework test_config.cpp test_map.cpp test_registry.cpp test_core.cpp
+add_executable(test_framework test_parallel.cpp test_config.cpp test_map.cpp test_registry.cpp test_core.cpp
   test_trial_record.cpp test_probe_planner.cpp test_results_store.cpp)
 target_link_libraries(test_framework PRIVATE pretouch::framework GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(test_framework PRIVATE

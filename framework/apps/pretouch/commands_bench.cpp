@@ -26,6 +26,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "pretouch/core/parallel.hpp"
 #include "pretouch/engine/trial_record.hpp"
 #include "pretouch/experiment/results_store.hpp"
 
@@ -149,7 +150,10 @@ std::string recordDirFor(const BenchOptions& o, const std::string& variant,
 
 /// The worker: runs one trial and writes its record to `fd`. Never returns.
 [[noreturn]] void runWorker(int fd, const Config& config, const PluginRegistry& registry,
-                            const TrialKey& key, const std::string& record_dir) {
+                            const TrialKey& key, const std::string& record_dir, int threads) {
+  // The workers share the machine's cores: a worker's own parallel loops (camera, priors,
+  // segmentation) get its share, or they compete with the other workers' trials.
+  setThreadBudget(threads);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   // Plugins may print; the parent's terminal belongs to the progress bar.
@@ -333,10 +337,11 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
             ResultsStore::trialKey(e.variants[k.variant].name, e.scenes[k.scene].name, k.index)))
       todo.push_back(k);
   const int jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+  const int worker_threads = std::max(1, threadBudget() / jobs);
   std::cerr << "bench: " << e.name << ": " << e.variants.size() << " variant(s) x "
             << e.scenes.size() << " scene(s), " << keys.size() << " trials"
             << (shards > 1 ? " in shard " + o.shard : "") << "; " << todo.size() << " to run on "
-            << jobs << " worker(s), into " << out << "\n";
+            << jobs << " worker(s) of " << worker_threads << " thread(s), into " << out << "\n";
 
   RunInfo info;
   info.command_line = commandLine();
@@ -373,7 +378,7 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
       if (pid < 0) throw Error("bench: fork failed");
       if (pid == 0) {
         close(fds[0]);
-        runWorker(fds[1], cfg, *setups[k.variant].registry, k, rec);
+        runWorker(fds[1], cfg, *setups[k.variant].registry, k, rec, worker_threads);
       }
       close(fds[1]);
       Worker w;

@@ -3,11 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <thread>
 #include <unordered_map>
 
 #include <pcl/ModelCoefficients.h>
@@ -24,6 +22,7 @@
 #include <Eigen/SVD>
 
 #include "pretouch/core/error.hpp"
+#include "pretouch/core/parallel.hpp"
 
 namespace pretouch {
 namespace {
@@ -32,29 +31,6 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 bool boxEmpty(const Box& b) {
   return (b.max_m.array() <= b.min_m.array()).any();
-}
-
-/// fn(0) on a second thread and fn(1) on the caller's, both finished on return; the first
-/// exception is rethrown (this is a 2-core machine).
-template <class Fn>
-void inTwoHalves(Fn&& fn) {
-  std::exception_ptr error;
-  std::thread first([&] {
-    try {
-      fn(0);
-    } catch (...) {
-      error = std::current_exception();
-    }
-  });
-  std::exception_ptr own;
-  try {
-    fn(1);
-  } catch (...) {
-    own = std::current_exception();
-  }
-  first.join();
-  if (error) std::rethrow_exception(error);
-  if (own) std::rethrow_exception(own);
 }
 
 /// Least-squares plane through `pts[idx]`: normal (unit, pointing to +z of world) and offset.
@@ -267,7 +243,7 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
       pixels[h].resize(static_cast<std::size_t>(pixel_out - pixels[h].data()));
       positions[h].resize(static_cast<std::size_t>(position_out - positions[h].data()));
     };
-    inTwoHalves(find);
+    parallelFor(2, find);
     usable = std::move(pixels[0]);
     usable.insert(usable.end(), pixels[1].begin(), pixels[1].end());
   }
@@ -315,7 +291,7 @@ TabletopSegmentation segmentTabletop(const DepthFrame& frame, const TabletopPara
     // Each half of the points (those of each half of the pixels) on its own thread, joined in
     // order: the single loop's list.
     inliers.clear(), half_inliers.clear();
-    inTwoHalves([&](int h) {
+    parallelFor(2, [&](int h) {
       std::vector<int>& into = h == 0 ? inliers : half_inliers;
       const int base = h == 0 ? 0 : world.split;
       const std::vector<Vec3>& pts = positions[h];

@@ -14,7 +14,6 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -26,6 +25,7 @@
 #endif
 
 #include "pretouch/core/error.hpp"
+#include "pretouch/core/parallel.hpp"
 #include "pretouch/kinect/kinect_sensor.hpp"
 
 namespace pretouch::kinect {
@@ -240,25 +240,6 @@ struct CellGrid {
   }
   std::size_t cells() const { return std::size_t(n[0]) * n[1] * n[2]; }
 };
-
-// Runs fn(t) on `threads` threads (t = 0 on the caller's), rethrowing the first exception.
-template <class Fn>
-void parallel(int threads, Fn fn) {
-  std::vector<std::exception_ptr> errors(threads);
-  auto guarded = [&](int t) {
-    try {
-      fn(t);
-    } catch (...) {
-      errors[t] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(guarded, t);
-  guarded(0);
-  for (auto& th : pool) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
 
 // Ray walker with octomap's computeRayKeys semantics (Amanatides-Woo on the tree's float
 // coordinates), started at the entry into the clip box instead of at the origin.
@@ -800,6 +781,9 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
   const auto t_start = Clock::now();
   const octomap::OcTree& tree = *map.tree();
   const double maxrange = options_.integration_max_range_m;
+  // The endpoints are split in `threads` parts whatever the budget lets run at once: the parts'
+  // caches drop repeats per part, so the rays walked and points_used depend on the split (the
+  // map does not), and a run's log should not change with the machine's cores.
   const int threads = std::max(1, options_.threads);
   const octomap::point3d origin = sensorOriginWorld(frame);
   CellKey key_origin;
@@ -827,7 +811,7 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
   std::vector<Part> parts(threads);
   std::vector<double> cpu(threads, 0.0);
   const std::size_t n = frame.points_camera.size();
-  parallel(threads, [&](int t) {
+  parallelFor(threads, [&](int t) {
     const double c0 = threadCpu_s();
     Part& part = parts[t];
     const std::size_t begin = n * t / threads, end = n * (t + 1) / threads;
@@ -955,7 +939,7 @@ ScanStats KinectSensor::integrate(const DepthFrame& frame, const Box& workspace_
   const Walker walker(tree, origin, origin_ok, box);
   std::unique_ptr<DenseAddress> address;
   if (dense) address = std::make_unique<DenseAddress>(block_lo, blocks_n);
-  parallel(threads, [&](int t) {
+  parallelFor(threads, [&](int t) {
     const double c0 = threadCpu_s();
     Marks& m = marks[t];
     if (dense) {

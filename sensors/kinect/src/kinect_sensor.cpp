@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <thread>
 #include <vector>
 
 #include "pretouch/core/error.hpp"
+#include "pretouch/core/parallel.hpp"
 #include "pretouch/kinect/noise_model.hpp"
 
 namespace pretouch::kinect {
@@ -152,16 +152,14 @@ DepthFrame KinectSensor::render(const GroundTruth& world, const Pose& world_T_ca
               static_cast<float>((v - in.cy_px) / in.fy_px * z), static_cast<float>(z));
   };
 
-  // Rows interleaved between threads (neighbouring rows cost about the same).
-  const int threads = std::max(1, std::min(o.threads, in.height_px));
+  // Rows interleaved between parts (neighbouring rows cost about the same); each pixel's value
+  // depends on its seed only, so the parts may run on fewer threads than asked for.
+  const int threads = std::max(1, std::min({o.threads, in.height_px, threadBudget()}));
   auto work = [&](int t) {
     for (int v = t; v < in.height_px; v += threads)
       for (int u = 0; u < in.width_px; ++u) renderPixel(u, v);
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& th : pool) th.join();
+  parallelFor(threads, work);
   return frame;
 }
 

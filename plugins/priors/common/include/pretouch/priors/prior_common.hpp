@@ -3,13 +3,12 @@
 // Helpers both shape priors use: the combination rule parameter and reads of what the sensor
 // left in the map.
 
-#include <exception>
 #include <string>
-#include <thread>
 
 #include "pretouch/config/params.hpp"
 #include "pretouch/core/depth_frame.hpp"
 #include "pretouch/core/error.hpp"
+#include "pretouch/core/parallel.hpp"
 #include "pretouch/map/occupancy_map.hpp"
 
 namespace pretouch::priors {
@@ -61,28 +60,11 @@ inline CellState cellState(CellSearch& search, const CellKey& key) {
   return out->allFinite();
 }
 
-/// fn(0) on a second thread and fn(1) on the caller's, both finished on return; the first
-/// exception is rethrown. For the priors' independent loops: this is a 2-core machine, and a
-/// loop split in two halves whose outputs are joined in order gives the single loop's result.
+/// fn(0) and fn(1), on two threads when the process's thread budget allows: the priors' loops
+/// split in two halves whose outputs are joined in order, which gives the single loop's result.
 template <class Fn>
 void inTwoHalves(Fn&& fn) {
-  std::exception_ptr error;
-  std::thread first([&] {
-    try {
-      fn(0);
-    } catch (...) {
-      error = std::current_exception();
-    }
-  });
-  std::exception_ptr own;
-  try {
-    fn(1);
-  } catch (...) {
-    own = std::current_exception();
-  }
-  first.join();
-  if (error) std::rethrow_exception(error);
-  if (own) std::rethrow_exception(own);
+  parallelFor(2, fn);
 }
 
 inline octomap::point3d toOcto(const Vec3& v) {
