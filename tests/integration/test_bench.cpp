@@ -88,7 +88,9 @@ TEST(Bench, SameExperimentAndSeedGiveTheSameRowsAndASummary) {
   ASSERT_EQ(b.code, 0) << b.out;
   const auto fa = fingerprints(t.path("a.db")), fb = fingerprints(t.path("b.db"));
   EXPECT_GE(fa.size(), 8u);  // 8 trials, each with at least one iteration
+  // --jobs 2 gives each worker half the cores' threads, --jobs 1 all: the rows do not change.
   EXPECT_EQ(fa, fb);
+  EXPECT_NE(a.out.find("2 worker(s) of "), std::string::npos) << a.out;
   EXPECT_NE(a.out.find("juice_bottle"), std::string::npos) << a.out;
   EXPECT_NE(a.out.find("95% CI"), std::string::npos) << a.out;
 

@@ -162,5 +162,30 @@ check "--plugin-dir FILE says it is a file" grep -q "is a file, not a plugin dir
 check "a file that is not a library: the loader's reason, no stray errno" \
   bash -c "grep -q 'not_elf.so: cannot load as a shared library (file too short)' '$tmp/notelf.err' && ! grep -q 'Bad file descriptor' '$tmp/notelf.err'"
 
+# Meshes: non-finite, absurd and degenerate geometry is refused, naming the file and the element.
+# `validate` does not read the hardware's scene files yet: `run` fails on them before it moves
+# (exit 1, the plugin's creation failed).
+failsat() {  # failsat <description> <expected message> <command arguments...>
+  local what=$1 expect=$2; shift 2
+  "$PRETOUCH" "$@" >"$tmp/failsat.out" 2>&1
+  local rc=$?
+  check "$what exits 1 (got $rc)" test $rc -eq 1
+  check "$what says: $expect" grep -qF -- "$expect" "$tmp/failsat.out"
+}
+meshscene() {  # meshscene <mesh file name> <mesh text>: a scene of one object made of that mesh
+  printf '%b' "$2" >"$tmp/$1"
+  printf 'parts:\n  - {type: mesh, file: %s}\n' "$1" >"$tmp/mesh_object.yaml"
+  sed "s|../objects/box.yaml|$tmp/mesh_object.yaml|" "$SRC/configs/scenes/box.yaml" >"$tmp/mesh_scene.yaml"
+}
+meshscene inf.obj 'v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n'
+failsat "a mesh vertex at inf" "inf.obj:3: vertex 3 has a coordinate that is not finite" \
+  run "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
+meshscene huge.obj 'v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n'
+failsat "a mesh vertex at 1e39" "huge.obj': face 1, vertex 2 (1e+39, 0, 0) lies more than 10 m" \
+  run "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
+meshscene flat.obj 'v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n'
+failsat "a mesh of zero-area triangles" "flat.obj': all of its 1 triangles have zero area" \
+  run "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
+
 cat "$tmp/err.txt"
 exit $fail

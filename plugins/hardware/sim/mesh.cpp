@@ -3,7 +3,11 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <sstream>
+#include <string>
 #include <utility>
+
+#include "pretouch/core/error.hpp"
 
 namespace pretouch::sim {
 
@@ -72,14 +76,58 @@ bool TriMesh::closed() const {
   return true;
 }
 
+namespace {
+
+double triangleArea_m2(const TriMesh& m, const std::array<int, 3>& tri) {
+  const Vec3& a = m.vertices[static_cast<std::size_t>(tri[0])];
+  return 0.5 * (m.vertices[static_cast<std::size_t>(tri[1])] - a)
+                   .cross(m.vertices[static_cast<std::size_t>(tri[2])] - a)
+                   .norm();
+}
+
+std::string point(const Vec3& v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+void checkVertices(const TriMesh& mesh, const std::string& file, double max_coordinate_m,
+                   const std::string& how) {
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int i : mesh.triangles[t]) {
+      const Vec3& v = mesh.vertices[static_cast<std::size_t>(i)];
+      const std::string where = "mesh file '" + file + "': face " + std::to_string(t + 1) +
+                                ", vertex " + std::to_string(i + 1) + " " + point(v);
+      if (!v.allFinite()) throw Error(where + " is not a finite coordinate");
+      if (v.cwiseAbs().maxCoeff() > max_coordinate_m) {
+        std::ostringstream limit;
+        limit << max_coordinate_m;
+        throw Error(where + " lies more than " + limit.str() + " m from the object's origin" + how +
+                    ": no tabletop object is that large (a unit mistake? set the object's scale)");
+      }
+    }
+}
+
+void checkNotDegenerate(const TriMesh& mesh, const std::string& file) {
+  for (const auto& tri : mesh.triangles)
+    if (triangleArea_m2(mesh, tri) > 0.5e-14) return;
+  if (mesh.triangles.empty()) throw Error("mesh file '" + file + "' has no faces");
+  const auto& tri = mesh.triangles.front();
+  throw Error("mesh file '" + file + "': all of its " + std::to_string(mesh.triangles.size()) +
+              " triangles have zero area (the first, face 1: " +
+              point(mesh.vertices[static_cast<std::size_t>(tri[0])]) + " " +
+              point(mesh.vertices[static_cast<std::size_t>(tri[1])]) + " " +
+              point(mesh.vertices[static_cast<std::size_t>(tri[2])]) + "); nothing to simulate");
+}
+
 void TriMesh::removeDegenerate() {
   std::size_t out = 0;
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     const auto& tri = triangles[t];
-    const Vec3& a = vertices[static_cast<std::size_t>(tri[0])];
-    const Vec3 n = (vertices[static_cast<std::size_t>(tri[1])] - a)
-                       .cross(vertices[static_cast<std::size_t>(tri[2])] - a);
-    if (n.norm() <= 1e-14) continue;
+    if (triangleArea_m2(*this, tri) <= 0.5e-14) continue;
     triangles[out] = tri;
     triangle_material[out] = triangle_material[t];
     if (!triangle_owner.empty()) triangle_owner[out] = triangle_owner[t];

@@ -51,4 +51,18 @@ struct TriMesh {
   void setOwner(const Owner& o) { triangle_owner.assign(triangles.size(), o); }
 };
 
+/// Farther than this from an object's origin (after scale), a vertex belongs to no tabletop
+/// object: a unit mistake (millimetres read as metres) or a broken file.
+constexpr double kMaxObjectCoordinate_m = 10.0;
+
+/// Throws pretouch::Error naming `file` and the first face whose vertex is not finite or lies
+/// farther than `max_coordinate_m` from the origin on an axis; `how` ends the message (say, the
+/// scale that was applied).
+void checkVertices(const TriMesh& mesh, const std::string& file, double max_coordinate_m,
+                   const std::string& how = "");
+
+/// Throws pretouch::Error naming `file` and its first triangle when every triangle has zero
+/// area (nothing to cast a ray at or grasp).
+void checkNotDegenerate(const TriMesh& mesh, const std::string& file);
+
 }  // namespace pretouch::sim

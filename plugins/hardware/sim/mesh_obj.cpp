@@ -110,6 +110,10 @@ TriMesh readObj(const std::string& path, const MeshImportOptions& options) {
     if (tag == "v") {
       const double x = number(ls, path, line, "x"), y = number(ls, path, line, "y"),
                    z = number(ls, path, line, "z");
+      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+        failLine(path, line,
+                 "vertex " + std::to_string(mesh.vertices.size() + 1) +
+                     " has a coordinate that is not finite");
       mesh.vertices.emplace_back(x, y, z);
     } else if (tag == "f") {
       std::vector<int> idx;

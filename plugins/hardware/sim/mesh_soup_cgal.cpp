@@ -4,6 +4,13 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
 #include <vector>
 
 #include "object_model.hpp"
@@ -11,7 +18,37 @@
 
 namespace pretouch::sim {
 
+namespace {
+
+// A binary STL holds raw floats, and CGAL's reader merges equal points through a comparison
+// that NaN defeats (a NaN corner becomes some other vertex): its corners are checked here,
+// before CGAL sees them. Files that are not binary STL by their size are left to CGAL.
+void checkBinaryStlCorners(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char header[84];
+  if (!in.read(header, sizeof header)) return;
+  std::uint32_t facets = 0;
+  std::memcpy(&facets, header + 80, 4);
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (ec || bytes != 84 + 50 * std::uint64_t(facets)) return;
+  char record[50];
+  for (std::uint32_t f = 0; f < facets && in.read(record, sizeof record); ++f)
+    for (int c = 0; c < 3; ++c) {
+      float xyz[3];
+      std::memcpy(xyz, record + 12 + 12 * c, 12);
+      if (std::isfinite(xyz[0]) && std::isfinite(xyz[1]) && std::isfinite(xyz[2])) continue;
+      std::ostringstream where;
+      where << "mesh file '" << path << "': binary STL facet " << f + 1 << ", corner " << c + 1
+            << " (" << xyz[0] << ", " << xyz[1] << ", " << xyz[2] << ") is not a finite coordinate";
+      throw Error(where.str());
+    }
+}
+
+}  // namespace
+
 TriMesh readPolygonSoup(const std::string& path, const Material& material) {
+  checkBinaryStlCorners(path);
   using K = CGAL::Simple_cartesian<double>;
   std::vector<K::Point_3> points;
   std::vector<std::vector<std::size_t>> polygons;
@@ -43,6 +80,8 @@ TriMesh readPolygonSoup(const std::string& path, const Material& material) {
       m.triangle_material.push_back(id);
     }
   }
+  // A binary STL stores raw floats: NaN and infinity arrive unchecked.
+  checkVertices(m, path, std::numeric_limits<double>::infinity());
   return m;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <sstream>
 
 #include "pretouch/core/error.hpp"
 #include "yaml_reader.hpp"
@@ -243,6 +244,15 @@ TriMesh boxMesh(const Vec3& s, const Material& mat) {
   return m;
 }
 
+namespace {
+std::string scaleNote(const MeshImportOptions& o) {
+  if (o.scale[0] == 1.0 && o.scale[1] == 1.0 && o.scale[2] == 1.0) return "";
+  std::ostringstream s;
+  s << " after scale [" << o.scale[0] << ", " << o.scale[1] << ", " << o.scale[2] << "]";
+  return s.str();
+}
+}  // namespace
+
 TriMesh importMesh(const std::string& path, const MeshImportOptions& o) {
   if (!fs::is_regular_file(path))
     throw Error("mesh file '" + path +
@@ -279,6 +289,8 @@ TriMesh importMesh(const std::string& path, const MeshImportOptions& o) {
     throw Error("mesh file '" + path + "': up_axis '" + u + "' is not one of x, y, z, -x, -y, -z");
   for (Vec3& v : m.vertices)
     v = r * Vec3(v.x() * o.scale[0], v.y() * o.scale[1], v.z() * o.scale[2]);
+  checkVertices(m, path, kMaxObjectCoordinate_m, scaleNote(o));
+  checkNotDegenerate(m, path);
   m.removeDegenerate();
   const Box b = m.bounds();
   Vec3 shift = Vec3::Zero();

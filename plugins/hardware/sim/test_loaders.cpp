@@ -3,8 +3,11 @@
 // from Debian's sweethome3d-furniture at test time when it is installed.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 
 #include "object_model.hpp"
 #include "scene.hpp"
@@ -153,6 +156,61 @@ TEST(PolygonSoup, StlAndOffLoadAndTruncatedFilesFail) {
   const std::string bad = dir.write("cut.off", "OFF\n4 4 0\n0 0 0\n1 0\n");
   const std::string e = errorOf([&] { importMesh(bad, o); });
   EXPECT_NE(e.find("cut.off"), std::string::npos) << e;
+}
+
+namespace {
+// A binary STL of one facet with the given vertex coordinates (9 floats, little-endian as x86).
+std::string binaryStl(const std::array<float, 9>& v) {
+  std::string b(80, ' ');
+  const std::uint32_t n = 1;
+  b.append(reinterpret_cast<const char*>(&n), 4);
+  const float normal[3] = {0, 0, 1};
+  b.append(reinterpret_cast<const char*>(normal), 12);
+  b.append(reinterpret_cast<const char*>(v.data()), 36);
+  b.append(2, '\0');
+  return b;
+}
+}  // namespace
+
+TEST(MalformedMeshes, NonFiniteAbsurdAndDegenerateGeometryIsRefusedNamingTheElement) {
+  TempDir dir;
+  MeshImportOptions o;
+  auto err = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir.write(name, text);
+    return errorOf([&] { importMesh(path, o); });
+  };
+  std::string e = err("inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
+  EXPECT_NE(e.find("inf.obj:3: vertex 3 has a coordinate that is not finite"), std::string::npos)
+      << e;
+  // 1e39 is a finite double, but no tabletop object reaches that far.
+  e = err("huge.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_NE(e.find("huge.obj': face 1, vertex 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("more than 10 m"), std::string::npos) << e;
+  // A mesh in millimetres read as metres: fine at scale 0.001, refused at scale 1.
+  const std::string mm =
+      "v 0 0 0\nv 80 0 0\nv 0 80 0\nv 0 0 80\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  o.scale[0] = o.scale[1] = o.scale[2] = 0.001;
+  EXPECT_NO_THROW(importMesh(dir.write("mm.obj", mm), o));
+  o.scale[0] = o.scale[1] = o.scale[2] = 1.0;
+  e = err("mm.obj", mm);
+  EXPECT_NE(e.find("mm.obj': face 1, vertex 3 (0, 80, 0) lies more than 10 m"), std::string::npos)
+      << e;
+  o.scale[0] = o.scale[1] = o.scale[2] = 200.0;
+  e = err("big.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n");
+  EXPECT_NE(e.find("after scale [200, 200, 200]"), std::string::npos) << e;
+  o.scale[0] = o.scale[1] = o.scale[2] = 1.0;
+  e = err("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 2 3 4\n");
+  EXPECT_NE(e.find("flat.obj': all of its 2 triangles have zero area"), std::string::npos) << e;
+  e = err("flat.off", "OFF\n3 1 0\n0 0 0\n0 0 0\n0 0 0\n3 0 1 2\n");
+  EXPECT_NE(e.find("flat.off': all of its 1 triangles have zero area"), std::string::npos) << e;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  e = err("nan.stl", binaryStl({0, 0, 0, 1, 0, 0, 0, nan, 0}));
+  EXPECT_NE(e.find("nan.stl': binary STL facet 1, corner 3 (0, nan, 0)"), std::string::npos) << e;
+  EXPECT_NE(e.find("is not a finite coordinate"), std::string::npos) << e;
+  e = err("inf.stl", binaryStl({0, 0, 0, 1, 0, 0, 0, 0, std::numeric_limits<float>::infinity()}));
+  EXPECT_NE(e.find("is not a finite coordinate"), std::string::npos) << e;
+  // The same facet with finite corners loads.
+  EXPECT_NO_THROW(importMesh(dir.write("ok.stl", binaryStl({0, 0, 0, 0.1f, 0, 0, 0, 0.1f, 0})), o));
 }
 
 TEST(ShippedConfigs, ScenesLoadWithAHeadCameraLookingAtTheTable) {
