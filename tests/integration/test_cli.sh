@@ -187,5 +187,15 @@ meshscene flat.obj 'v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n'
 failsat "a mesh of zero-area triangles" "flat.obj': all of its 1 triangles have zero area" \
   run "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
 
+# Scenes: an object hanging over the table's edge is refused; one that leaves the workspace warned of.
+sed "s|pose: {x_m: 0.68|pose: {x_m: 1.14|; s|\.\./objects/|$SRC/configs/objects/|" \
+  "$SRC/configs/scenes/box.yaml" >"$tmp/edge_scene.yaml"
+failsat "an object over the table's edge" "the object's poses reach off the table: its footprint spans x" \
+  run "$SRC/configs/default.yaml" --scene "$tmp/edge_scene.yaml"
+"$PRETOUCH" run "$SRC/configs/default.yaml" --scene "$SRC/configs/scenes/box.yaml" \
+  --set workspace.max_m=[0.70,0.40,1.10] >"$tmp/ws.out" 2>&1
+check "an object leaving the workspace is warned of" \
+  grep -qF "warning: $SRC/configs/scenes/box.yaml: objects[0] ('box') can lie outside the config's workspace" "$tmp/ws.out"
+
 cat "$tmp/err.txt"
 exit $fail

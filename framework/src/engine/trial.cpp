@@ -103,6 +103,7 @@ class TrialRunner {
     ctx.pretouch = e_.pretouch_sensor ? &e_.pretouch_sensor.get() : nullptr;
     ctx.gripper = c_.gripper;
     ctx.seed = deriveSeed(o_.seed, 0);
+    ctx.workspace = c_.workspace;
     expectOk(hw.call([&](Hardware& h) { return h.configure(ctx); }), "configure");
     expectOk(hw.call([&](Hardware& h) { return h.activate(); }), "activate");
     expectOk(hw.call([&](Hardware& h) { return h.beginTrial(o_.seed); }), "beginTrial");

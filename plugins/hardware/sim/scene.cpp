@@ -1,7 +1,10 @@
 #include "scene.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <random>
+#include <sstream>
 
 #include "pretouch/core/error.hpp"
 #include "yaml_reader.hpp"
@@ -39,7 +42,35 @@ std::array<double, 2> range(const YamlMap& y, const std::string& key) {
   return {v[0], v[1]};
 }
 
+/// The largest cos(t) for t in [a, b].
+double maxCos(double a, double b) {
+  const double two_pi = 2.0 * M_PI;
+  if (b - a >= two_pi || std::ceil(a / two_pi) * two_pi <= b) return 1.0;
+  return std::max(std::cos(a), std::cos(b));
+}
+
 }  // namespace
+
+Footprint footprintOver(const TriMesh& mesh, const std::array<double, 2>& x_m,
+                        const std::array<double, 2>& y_m, const std::array<double, 2>& yaw_rad) {
+  // A vertex at radius r and angle phi in the object's x-y plane lies, at yaw t, at
+  // r cos(t + phi) along world x and r sin(t + phi) = r cos(t + phi - pi/2) along world y: its
+  // reach in each direction over the yaw range is a largest cosine over an interval.
+  double reach[4] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL};  // +x, -x, +y, -y
+  const double turn[4] = {0.0, M_PI, -M_PI / 2, M_PI / 2};
+  for (const auto& tri : mesh.triangles)
+    for (int i : tri) {
+      const Vec3& v = mesh.vertices[static_cast<std::size_t>(i)];
+      const double r = std::hypot(v.x(), v.y()), phi = std::atan2(v.y(), v.x());
+      for (int d = 0; d < 4; ++d)
+        reach[d] =
+            std::max(reach[d], r * maxCos(yaw_rad[0] + phi + turn[d], yaw_rad[1] + phi + turn[d]));
+    }
+  Footprint f;
+  f.min_xy_m = {x_m[0] - reach[1], y_m[0] - reach[3]};
+  f.max_xy_m = {x_m[1] + reach[0], y_m[1] + reach[2]};
+  return f;
+}
 
 std::vector<TablePose> Scene::nominalPoses() const {
   std::vector<TablePose> out;
@@ -59,6 +90,33 @@ std::vector<TablePose> Scene::samplePoses(std::uint64_t trial_seed) const {
     p.y_m += draw(o.y_range_m);
     p.yaw_rad += draw(o.yaw_range_rad);
     out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<std::string> workspaceWarnings(const Scene& scene, const Box& workspace) {
+  std::vector<std::string> out;
+  if ((workspace.max_m.array() <= workspace.min_m.array()).any()) return out;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const SceneObject& o = scene.objects[i];
+    const Box b = o.model.mesh.bounds();
+    const Vec3 lo(o.footprint.min_xy_m.x(), o.footprint.min_xy_m.y(),
+                  scene.table.height_m + b.min_m.z());
+    const Vec3 hi(o.footprint.max_xy_m.x(), o.footprint.max_xy_m.y(),
+                  scene.table.height_m + b.max_m.z());
+    for (int a = 0; a < 3; ++a) {
+      if (lo[a] >= workspace.min_m[a] && hi[a] <= workspace.max_m[a]) continue;
+      std::ostringstream m;
+      m.precision(3);
+      m << scene.file << ": objects[" << i << "] ('" << o.model.name
+        << "') can lie outside the config's workspace: it spans "
+        << "xyz"[a] << " [" << lo[a] << ", " << hi[a] << "] m over its poses, the workspace ["
+        << workspace.min_m[a] << ", " << workspace.max_m[a]
+        << "]; the map crops the rest away (widen workspace or move the "
+        << "object)";
+      out.push_back(m.str());
+      break;
+    }
   }
   return out;
 }
@@ -116,13 +174,34 @@ Scene loadScene(const std::string& yaml_path) {
       so.y_range_m = range(r, "y_m");
       so.yaw_range_rad = range(r, "yaw_rad");
     }
-    const double x_lo = so.nominal.x_m + so.x_range_m[0], x_hi = so.nominal.x_m + so.x_range_m[1];
-    const double y_lo = so.nominal.y_m + so.y_range_m[0], y_hi = so.nominal.y_m + so.y_range_m[1];
-    if (x_lo < s.table.min_xy_m.x() || x_hi > s.table.max_xy_m.x() || y_lo < s.table.min_xy_m.y() ||
-        y_hi > s.table.max_xy_m.y())
-      o.fail(o.has("sample") ? "sample" : "pose",
-             "the object's poses reach off the table; keep nominal pose plus "
-             "sample range inside table.min_xy_m .. table.max_xy_m");
+    const auto add = [](double v, const std::array<double, 2>& r) {
+      return std::array<double, 2>{v + r[0], v + r[1]};
+    };
+    const Footprint f =
+        footprintOver(so.model.mesh, add(so.nominal.x_m, so.x_range_m),
+                      add(so.nominal.y_m, so.y_range_m), add(so.nominal.yaw_rad, so.yaw_range_rad));
+    const TableSpec& tb = s.table;
+    const std::string key = o.has("sample") ? "sample" : "pose";
+    auto span = [](double lo, double hi) {
+      std::ostringstream m;
+      m.precision(3);
+      m << "[" << lo << ", " << hi << "]";
+      return m.str();
+    };
+    for (int a = 0; a < 2; ++a) {
+      const char* axis = a == 0 ? "x" : "y";
+      if (f.max_xy_m[a] - f.min_xy_m[a] > tb.max_xy_m[a] - tb.min_xy_m[a])
+        o.fail(key, std::string("the object is larger than the table: its footprint spans ") +
+                        axis + " " + span(f.min_xy_m[a], f.max_xy_m[a]) +
+                        " m over its poses, the table " + span(tb.min_xy_m[a], tb.max_xy_m[a]));
+      if (f.min_xy_m[a] < tb.min_xy_m[a] || f.max_xy_m[a] > tb.max_xy_m[a])
+        o.fail(key, std::string("the object's poses reach off the table: its footprint spans ") +
+                        axis + " " + span(f.min_xy_m[a], f.max_xy_m[a]) +
+                        " m (every pose and yaw the sample ranges allow), beyond the table's " +
+                        span(tb.min_xy_m[a], tb.max_xy_m[a]) +
+                        "; move the pose or narrow the sample range");
+    }
+    so.footprint = f;
     s.objects.push_back(std::move(so));
   }
   return s;

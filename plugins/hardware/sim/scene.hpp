@@ -21,13 +21,25 @@ struct TablePose {
   double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
 };
 
+/// An axis-aligned x-y rectangle (world frame) that an object covers.
+struct Footprint {
+  Eigen::Vector2d min_xy_m{0.0, 0.0}, max_xy_m{0.0, 0.0};
+};
+
 /// One object of a scene: its model, nominal pose and the offsets a trial samples from
 /// (uniformly, each range [lo, hi] added to the nominal value).
 struct SceneObject {
   ObjectModel model;
   TablePose nominal;
   std::array<double, 2> x_range_m{0.0, 0.0}, y_range_m{0.0, 0.0}, yaw_range_rad{0.0, 0.0};
+  /// What the object covers over every pose the ranges allow (footprintOver).
+  Footprint footprint;
 };
+
+/// The x-y bounds of `mesh` (object frame) placed at every x in x_m, y in y_m and yaw in
+/// yaw_rad (closed ranges): exact for the mesh's vertices, whatever the yaw range.
+Footprint footprintOver(const TriMesh& mesh, const std::array<double, 2>& x_m,
+                        const std::array<double, 2>& y_m, const std::array<double, 2>& yaw_rad);
 
 /// A tabletop scene as `configs/scenes/*.yaml` describes it. Copyable value.
 struct Scene {
@@ -47,6 +59,10 @@ struct Scene {
 /// Reads a scene file (and the object files it names, relative to it). Throws pretouch::Error
 /// naming the file, line and key of the first problem.
 Scene loadScene(const std::string& yaml_path);
+
+/// One sentence per object that can lie (over the poses its sample ranges allow) partly outside
+/// `workspace` (world frame; none when it has no volume): the map crops that part away.
+std::vector<std::string> workspaceWarnings(const Scene& scene, const Box& workspace);
 
 /// An optical-frame camera pose looking from `position_m` at `target_m` with world z up.
 Pose lookAt(const Vec3& position_m, const Vec3& target_m);

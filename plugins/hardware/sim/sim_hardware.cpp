@@ -84,6 +84,9 @@ HardwareStatus SimHardware::configure(const HardwareContext& context) {
     return HardwareStatus::fault;
   }
   context_ = context;
+  // Only a warning: a scene may be meant to test what happens to what the map cannot hold.
+  for (const std::string& w : workspaceWarnings(scene_, context.workspace))
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
   state_ = State::configured;
   last_error_.clear();
   return HardwareStatus::ok;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -304,6 +305,80 @@ TEST(MalformedScenes, FailWithFileLineAndKey) {
   e = errorOf([&] { loadObjectModel(unknown_mat); });
   EXPECT_NE(e.find("unknown_mat.yaml:3:"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'glass'"), std::string::npos) << e;
+}
+
+TEST(SceneFootprints, AreExactOverTheSampledPosesAndYaws) {
+  // A 0.4 x 0.2 rectangle's corners (+-0.2, +-0.1), as one quad.
+  TriMesh m;
+  m.vertices = {{-0.2, -0.1, 0}, {0.2, -0.1, 0}, {0.2, 0.1, 0}, {-0.2, 0.1, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  Footprint f = footprintOver(m, {1.0, 1.0}, {0.0, 0.0}, {0.0, 0.0});
+  EXPECT_NEAR(f.min_xy_m.x(), 0.8, 1e-12);
+  EXPECT_NEAR(f.max_xy_m.x(), 1.2, 1e-12);
+  EXPECT_NEAR(f.max_xy_m.y(), 0.1, 1e-12);
+  // A quarter turn: the long side along y.
+  f = footprintOver(m, {1.0, 1.0}, {0.0, 0.0}, {M_PI / 2, M_PI / 2});
+  EXPECT_NEAR(f.max_xy_m.x(), 1.1, 1e-12);
+  EXPECT_NEAR(f.max_xy_m.y(), 0.2, 1e-12);
+  // Yaw over [0, pi/2] passes the diagonal (radius hypot(0.2, 0.1)) on the way; x and y ranges
+  // add their ends.
+  f = footprintOver(m, {1.0, 1.5}, {-0.1, 0.1}, {0.0, M_PI / 2});
+  const double r = std::hypot(0.2, 0.1);
+  EXPECT_NEAR(f.max_xy_m.x(), 1.5 + r, 1e-12);
+  EXPECT_NEAR(f.min_xy_m.x(), 1.0 - r, 1e-12);
+  EXPECT_NEAR(f.max_xy_m.y(), 0.1 + r, 1e-12);
+}
+
+TEST(MalformedScenes, AnObjectLargerThanOrHangingOffTheTableIsRefused) {
+  TempDir dir;
+  const std::string camera = "camera: {position_m: [0.1, 0, 1.4], look_at_m: [0.7, 0, 0.8]}\n";
+  const std::string table =
+      "table: {height_m: 0.75, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n";
+  auto object = [&](const std::string& name, double x_m, double y_m) {
+    return dir.write(name, "materials: {m: {}}\nparts:\n  - {type: box, size_m: [" +
+                               std::to_string(x_m) + ", " + std::to_string(y_m) +
+                               ", 0.1], material: m}\n");
+  };
+  auto err = [&](const std::string& name, const std::string& model, const std::string& place) {
+    const std::string path =
+        dir.write(name, table + camera + "objects:\n  - model: " + model + "\n" + place);
+    return errorOf([&] { loadScene(path); });
+  };
+  const std::string wide = object("wide.yaml", 1.2, 0.1);  // the table is 0.8 m deep (x)
+  std::string e = err("wide_scene.yaml", wide, "    pose: {x_m: 0.7}\n");
+  EXPECT_NE(e.find("wide_scene.yaml:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("larger than the table: its footprint spans x [0.1, 1.3] m"), std::string::npos)
+      << e;
+  // Its centre at 1.05 is on the table (< 1.1); half of its 0.2 m overhangs the edge.
+  const std::string cube = object("cube.yaml", 0.2, 0.2);
+  e = err("edge.yaml", cube, "    pose: {x_m: 1.05}\n");
+  EXPECT_NE(e.find("edge.yaml:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("reach off the table: its footprint spans x [0.95, 1.15] m"), std::string::npos)
+      << e;
+  // On the table at yaw 0, over the edge once turned by 45 degrees (the diagonal is 0.141 m).
+  EXPECT_NO_THROW(loadScene(dir.write(
+      "fits.yaml", table + camera + "objects:\n  - model: " + cube + "\n    pose: {x_m: 0.99}\n")));
+  e = err("turned.yaml", cube, "    pose: {x_m: 0.99}\n    sample: {yaw_rad: [0, 0.8]}\n");
+  EXPECT_NE(e.find("turned.yaml:6:"), std::string::npos) << e;
+  EXPECT_NE(e.find("reach off the table"), std::string::npos) << e;
+}
+
+TEST(SceneFootprints, AnObjectThatCanLeaveTheWorkspaceIsNamedInAWarning) {
+  const Scene s = loadScene(sourceConfig("scenes/box.yaml"));
+  Box ws{Vec3(0.30, -0.40, 0.60), Vec3(1.10, 0.40, 1.10)};  // configs/default.yaml's
+  EXPECT_TRUE(workspaceWarnings(s, ws).empty());
+  ws.max_m.x() = 0.70;  // the box stands at x 0.68 +- 0.03 and is 0.06 x 0.08 m
+  auto w = workspaceWarnings(s, ws);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("box.yaml: objects[0] ('box') can lie outside the config's workspace: it "
+                      "spans x [0.6"),
+            std::string::npos)
+      << w[0];
+  ws.max_m.x() = 1.10, ws.max_m.z() = 0.80;  // lower than the box's top (0.75 + 0.12)
+  w = workspaceWarnings(s, ws);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("spans z [0.75, 0.87] m"), std::string::npos) << w[0];
+  EXPECT_TRUE(workspaceWarnings(s, Box{}).empty()) << "no workspace, no crop, no warning";
 }
 
 TEST(ObjectBodies, PartsAndBandsNameTheirBodies) {

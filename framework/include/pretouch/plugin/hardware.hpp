@@ -25,6 +25,9 @@ struct HardwareContext {
   const PretouchSensor* pretouch = nullptr;
   GripperModel gripper;
   std::uint64_t seed = 0;
+  /// The config's workspace (world frame; min == max: no crop): what the map keeps of the
+  /// camera's view. A simulator warns when its objects can lie outside it.
+  Box workspace;
 };
 
 /// A robot or a simulator. Lifecycle: created -> configure() -> activate() -> (beginTrial(),
