@@ -3,12 +3,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <unordered_map>
 
 #include <pcl/ModelCoefficients.h>
+#include <pcl/PCLPointCloud2.h>
 #include <pcl/PointIndices.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
@@ -446,7 +451,7 @@ bool recoverCamera(const std::vector<Vec3>& pts, int width, int height, const Ve
 /// A virtual 640 x 480 camera at `origin` looking at the points' centroid; each point lands in
 /// its pixel, the nearest one winning.
 DepthFrame projectIntoVirtualCamera(const std::vector<Vec3>& pts, const Vec3& origin,
-                                    const std::string& path) {
+                                    const std::string& path, PcdLoadReport* report) {
   Vec3 centroid = Vec3::Zero();
   std::size_t count = 0;
   for (const auto& p : pts)
@@ -483,22 +488,119 @@ DepthFrame projectIntoVirtualCamera(const std::vector<Vec3>& pts, const Vec3& or
   k.fx_px = k.fy_px = fx;
   frame.points_camera.assign(static_cast<std::size_t>(k.width_px) * k.height_px,
                              Vec3f::Constant(kNaN));
+  std::size_t outside = 0, landed = 0;
   for (const auto& p : pts) {
     if (!p.allFinite()) continue;
     const Vec3 c = camera_T_world * p;
     if (c.z() <= 1e-6) continue;
     const long u = std::lround(k.fx_px * c.x() / c.z() + k.cx_px),
                v = std::lround(k.fy_px * c.y() / c.z() + k.cy_px);
-    if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) continue;
+    if (u < 0 || v < 0 || u >= k.width_px || v >= k.height_px) {
+      ++outside;
+      continue;
+    }
+    ++landed;
     Vec3f& slot = frame.points_camera[v * k.width_px + u];
     if (!slot.allFinite() || slot.z() > c.z()) slot = c.cast<float>();
   }
+  report->organised = false;
+  report->non_finite = pts.size() - count;
+  report->behind_sensor = count - in_front;
+  report->outside_view = outside;
+  report->used = frame.validCount();
+  report->behind_nearer_point = landed - report->used;
   return frame;
 }
 
 }  // namespace
 
+namespace {
+
+/// Checks DATA ascii line by line (PCL's reader turns a word into 0 or stops early, silently):
+/// each line holds `values` numbers.
+void checkAsciiData(const std::string& path, std::size_t values) {
+  std::ifstream in(path);
+  std::string line;
+  int line_no = 0;
+  bool data = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!data) {
+      data = line.rfind("DATA", 0) == 0;
+      continue;
+    }
+    std::istringstream tokens(line);
+    std::string tok;
+    std::size_t n = 0;
+    while (tokens >> tok) {
+      char* end = nullptr;
+      std::strtod(tok.c_str(), &end);
+      if (end != tok.c_str() + tok.size())
+        throw Error(path + ":" + std::to_string(line_no) + ":" +
+                    std::to_string(line.find(tok) + 1) + ": expected a number, got '" + tok + "'");
+      ++n;
+    }
+    if (n != 0 && n != values)
+      throw Error(path + ":" + std::to_string(line_no) + ": expected " + std::to_string(values) +
+                  " numbers (one per FIELDS entry and COUNT), got " + std::to_string(n));
+  }
+}
+
+const char* typeName(std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8:
+      return "I 1";
+    case pcl::PCLPointField::UINT8:
+      return "U 1";
+    case pcl::PCLPointField::INT16:
+      return "I 2";
+    case pcl::PCLPointField::UINT16:
+      return "U 2";
+    case pcl::PCLPointField::INT32:
+      return "I 4";
+    case pcl::PCLPointField::UINT32:
+      return "U 4";
+    case pcl::PCLPointField::FLOAT32:
+      return "F 4";
+    case pcl::PCLPointField::FLOAT64:
+      return "F 8";
+    default:
+      return "unknown";
+  }
+}
+
+}  // namespace
+
+std::string PcdLoadReport::summary(const std::string& path) const {
+  std::ostringstream s;
+  s << points_in_file << " points in " << path << ": " << used << " used"
+    << (organised ? " (its pixel layout kept)" : " (projected into a virtual 640 x 480 camera)");
+  const std::size_t dropped = points_in_file - used;
+  if (dropped == 0) return s.str();
+  s << ", " << dropped << " dropped (";
+  const char* sep = "";
+  auto part = [&](std::size_t n, const char* why) {
+    if (n) s << sep << n << " " << why, sep = ", ";
+  };
+  part(non_finite, "non-finite");
+  part(behind_sensor, "behind the sensor origin");
+  part(outside_view, "outside the virtual camera's view");
+  part(behind_nearer_point, "behind a nearer point in the same virtual pixel");
+  s << ")";
+  return s.str();
+}
+
 DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_world) {
+  PcdLoadReport report;
+  return loadDepthFramePcd(path, sensor_origin_world, &report);
+}
+
+DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_world,
+                             PcdLoadReport* report) {
+  PcdLoadReport own;
+  if (!report) report = &own;
+  *report = PcdLoadReport{};
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
@@ -516,30 +618,60 @@ DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_
   if (header.fields.empty())
     throw Error(path + ": not a readable PCD file (no FIELDS in its header)");
   bool has[3] = {false, false, false};
-  for (const auto& f : header.fields)
+  std::size_t values = 0;
+  for (const auto& f : header.fields) {
+    values += f.count;
     for (int a = 0; a < 3; ++a)
       if (f.name == std::string(1, "xyz"[a])) has[a] = true;
+  }
   if (!(has[0] && has[1] && has[2])) throw Error(path + ": the PCD file has no x, y, z fields");
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  if (reader.read(path, cloud) != 0)
+  if (data_type == 0) checkAsciiData(path, values);
+  pcl::PCLPointCloud2 blob;
+  if (reader.read(path, blob) != 0)
     throw Error(path + ": cannot read the points of the PCD file (truncated data?)");
-  if (cloud.empty()) throw Error(path + ": the cloud has no points; nothing to perceive");
-
-  std::vector<Vec3> pts(cloud.size());
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (n == 0) throw Error(path + ": the cloud has no points; nothing to perceive");
+  if (blob.data.size() < n * blob.point_step)
+    throw Error(path + ": the data holds fewer points than WIDTH x HEIGHT (truncated?)");
+  // Each coordinate as float32 or float64, wherever its field lies in a point.
+  std::uint32_t offset[3] = {0, 0, 0};
+  bool wide[3] = {false, false, false};
+  for (int a = 0; a < 3; ++a)
+    for (const auto& f : blob.fields)
+      if (f.name == std::string(1, "xyz"[a])) {
+        if (f.datatype != pcl::PCLPointField::FLOAT32 && f.datatype != pcl::PCLPointField::FLOAT64)
+          throw Error(path + ": field '" + f.name + "' has TYPE/SIZE " + typeName(f.datatype) +
+                      "; x, y and z must be floating point (TYPE F, SIZE 4 or 8)");
+        offset[a] = f.offset;
+        wide[a] = f.datatype == pcl::PCLPointField::FLOAT64;
+      }
+  report->points_in_file = n;
+  std::vector<Vec3> pts(n);
   std::size_t finite = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& q = cloud[i];
-    const Vec3 p(q.x, q.y, q.z);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* point = blob.data.data() + i * blob.point_step;
+    Vec3 p;
+    for (int a = 0; a < 3; ++a) {
+      if (wide[a]) {
+        double v;
+        std::memcpy(&v, point + offset[a], sizeof v);
+        p[a] = v;
+      } else {
+        float v;
+        std::memcpy(&v, point + offset[a], sizeof v);
+        p[a] = v;
+      }
+    }
     pts[i] = p.allFinite() ? p : Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
     finite += pts[i].allFinite() ? 1 : 0;
   }
   if (finite == 0)
     throw Error(path + ": the cloud holds no finite point (all NaN or inf); nothing to perceive");
 
-  if (cloud.height > 1 && static_cast<std::size_t>(cloud.width) * cloud.height == cloud.size()) {
+  if (blob.height > 1) {
     Eigen::Matrix3d r;
     CameraIntrinsics k;
-    if (recoverCamera(pts, static_cast<int>(cloud.width), static_cast<int>(cloud.height),
+    if (recoverCamera(pts, static_cast<int>(blob.width), static_cast<int>(blob.height),
                       sensor_origin_world, &r, &k)) {
       DepthFrame frame;
       frame.intrinsics = k;
@@ -547,15 +679,19 @@ DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_
       frame.world_T_camera.linear() = r.transpose();
       frame.world_T_camera.translation() = sensor_origin_world;
       frame.points_camera.resize(pts.size());
+      report->organised = true;
+      report->non_finite = n - finite;
       for (std::size_t i = 0; i < pts.size(); ++i) {
         const Vec3 c = r * (pts[i] - sensor_origin_world);
-        frame.points_camera[i] =
-            pts[i].allFinite() && c.z() > 0 ? Vec3f(c.cast<float>()) : Vec3f(Vec3f::Constant(kNaN));
+        const bool ok = pts[i].allFinite() && c.z() > 0;
+        frame.points_camera[i] = ok ? Vec3f(c.cast<float>()) : Vec3f(Vec3f::Constant(kNaN));
+        report->used += ok;
+        report->behind_sensor += pts[i].allFinite() && !ok;
       }
       return frame;
     }
   }
-  return projectIntoVirtualCamera(pts, sensor_origin_world, path);
+  return projectIntoVirtualCamera(pts, sensor_origin_world, path, report);
 }
 
 void saveDepthFramePcd(const DepthFrame& frame, const std::string& path) {

@@ -146,3 +146,139 @@ TEST(TabletopPcd, BadFilesGiveClearErrors) {
   expectError(behind, "centred on the sensor origin");
   for (const auto& p : {garbage, nofields, allnan, behind}) std::filesystem::remove(p);
 }
+
+namespace {
+
+std::string pcdHeader(const std::string& size, const std::string& type, std::size_t points,
+                      const std::string& data) {
+  return "VERSION 0.7\nFIELDS x y z\nSIZE " + size + "\nTYPE " + type + "\nCOUNT 1 1 1\nWIDTH " +
+         std::to_string(points) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
+         std::to_string(points) + "\nDATA " + data + "\n";
+}
+
+// A small table top in front of a sensor at (0, 0, 1.5): `n` points of a 0.6 m grid at z 0.75.
+std::vector<Vec3> tableTop(int side) {
+  std::vector<Vec3> pts;
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j)
+      pts.emplace_back(0.5 + 0.6 * i / side, -0.3 + 0.6 * j / side, 0.75);
+  return pts;
+}
+
+PcdLoadReport load(const std::string& path) {
+  PcdLoadReport r;
+  loadDepthFramePcd(path, Vec3(0, 0, 1.5), &r);
+  return r;
+}
+
+std::string errorOf(const std::string& path) {
+  try {
+    loadDepthFramePcd(path, Vec3(0, 0, 1.5));
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(TabletopPcd, Float64FieldsAreReadInAsciiAndBinary) {
+  const auto pts = tableTop(20);
+  const std::string ascii = tempPath("f64_ascii.pcd"), binary = tempPath("f64_binary.pcd");
+  {
+    std::ofstream a(ascii);
+    a << pcdHeader("8 8 8", "F F F", pts.size(), "ascii");
+    a.precision(17);
+    for (const auto& p : pts) a << p.x() << " " << p.y() << " " << p.z() << "\n";
+    std::ofstream b(binary, std::ios::binary);
+    b << pcdHeader("8 8 8", "F F F", pts.size(), "binary");
+    for (const auto& p : pts) b.write(reinterpret_cast<const char*>(p.data()), 24);
+  }
+  for (const auto& path : {ascii, binary}) {
+    const PcdLoadReport r = load(path);
+    EXPECT_EQ(r.points_in_file, pts.size()) << path;
+    EXPECT_EQ(r.used + r.behind_nearer_point, pts.size()) << r.summary(path);
+    EXPECT_GT(r.used, pts.size() * 9 / 10) << r.summary(path);
+    std::filesystem::remove(path);
+  }
+}
+
+TEST(TabletopPcd, BinaryCompressedIsRead) {
+  // PCL's binary_compressed: sizes, then LZF data of the fields one after another (all x, then
+  // all y, then all z). LZF literal runs (a control byte below 32: that many bytes + 1) are a
+  // valid LZF stream.
+  const auto pts = tableTop(10);
+  std::string raw;
+  for (int a = 0; a < 3; ++a)
+    for (const auto& p : pts) {
+      const float v = static_cast<float>(p[a]);
+      raw.append(reinterpret_cast<const char*>(&v), 4);
+    }
+  std::string lzf;
+  for (std::size_t i = 0; i < raw.size(); i += 32) {
+    const std::size_t run = std::min<std::size_t>(32, raw.size() - i);
+    lzf.push_back(static_cast<char>(run - 1));
+    lzf.append(raw, i, run);
+  }
+  const std::string path = tempPath("compressed.pcd");
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << pcdHeader("4 4 4", "F F F", pts.size(), "binary_compressed");
+    const std::uint32_t sizes[2] = {static_cast<std::uint32_t>(lzf.size()),
+                                    static_cast<std::uint32_t>(raw.size())};
+    out.write(reinterpret_cast<const char*>(sizes), 8);
+    out << lzf;
+  }
+  const PcdLoadReport r = load(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(r.points_in_file, pts.size());
+  EXPECT_EQ(r.used, pts.size()) << r.summary(path);
+}
+
+TEST(TabletopPcd, AsciiWordsAndIntegerCoordinatesAreRefusedWithTheLine) {
+  const std::string words = tempPath("words.pcd");
+  std::ofstream(words) << pcdHeader("4 4 4", "F F F", 3, "ascii")
+                       << "0.5 0 0.75\n0.6 zero 0.75\n0.7 0 0.75\n";
+  EXPECT_NE(errorOf(words).find("words.pcd:12:5: expected a number, got 'zero'"), std::string::npos)
+      << errorOf(words);
+  const std::string shortline = tempPath("short.pcd");
+  std::ofstream(shortline) << pcdHeader("4 4 4", "F F F", 2, "ascii") << "0.5 0 0.75\n0.6 0\n";
+  EXPECT_NE(errorOf(shortline).find("short.pcd:12: expected 3 numbers"), std::string::npos)
+      << errorOf(shortline);
+  const std::string ints = tempPath("ints.pcd");
+  std::ofstream(ints) << pcdHeader("4 4 4", "I I I", 1, "ascii") << "1 0 0\n";
+  EXPECT_NE(errorOf(ints).find("field 'x' has TYPE/SIZE I 4"), std::string::npos) << errorOf(ints);
+  for (const auto& p : {words, shortline, ints}) std::filesystem::remove(p);
+}
+
+TEST(TabletopPcd, AnUnorganisedCloudSaysHowManyPointsItUsedAndWhyItDroppedTheRest) {
+  // 40000 points on a 0.6 m square, and two more: one behind the sensor and one NaN. The
+  // virtual camera's pixels are fewer than the points: most share a pixel with a nearer one.
+  auto pts = tableTop(200);
+  pts.emplace_back(-0.5, 0.0, 1.6);  // behind the sensor, which looks forward and down
+  pts.emplace_back(NAN, 0.0, 0.75);  // no return
+  const std::string path = tempPath("dense.pcd");
+  {
+    std::ofstream b(path, std::ios::binary);
+    b << pcdHeader("4 4 4", "F F F", pts.size(), "binary");
+    for (const auto& p : pts) {
+      const Eigen::Vector3f f = p.cast<float>();
+      b.write(reinterpret_cast<const char*>(f.data()), 12);
+    }
+  }
+  const PcdLoadReport r = load(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(r.points_in_file, pts.size());
+  EXPECT_FALSE(r.organised);
+  EXPECT_EQ(r.non_finite, 1u);
+  EXPECT_EQ(r.behind_sensor, 1u);
+  EXPECT_GT(r.behind_nearer_point, 0u);
+  EXPECT_EQ(r.used + r.non_finite + r.behind_sensor + r.outside_view + r.behind_nearer_point,
+            r.points_in_file);
+  const std::string s = r.summary("dense.pcd");
+  EXPECT_NE(s.find("40002 points in dense.pcd: " + std::to_string(r.used) + " used"),
+            std::string::npos)
+      << s;
+  EXPECT_NE(s.find("1 non-finite, 1 behind the sensor origin"), std::string::npos) << s;
+  EXPECT_NE(s.find("behind a nearer point in the same virtual pixel"), std::string::npos) << s;
+}

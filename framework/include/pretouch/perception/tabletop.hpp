@@ -61,6 +61,27 @@ PRETOUCH_API TabletopSegmentation segmentTabletop(const DepthFrame& frame,
 /// when it cannot be read, has no x/y/z fields, or holds no finite point in front of the sensor.
 PRETOUCH_API DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_world);
 
+/// What loadDepthFramePcd made of a file's points: every point of the file is counted once, as
+/// used (a pixel of the frame) or under the reason it was dropped.
+struct PcdLoadReport {
+  std::size_t points_in_file = 0;
+  bool organised = false;  ///< The file's pixel layout was kept (else: a virtual camera).
+  std::size_t used = 0;
+  std::size_t non_finite = 0;           ///< NaN or infinite coordinates ("no return").
+  std::size_t behind_sensor = 0;        ///< Not in front of the sensor origin.
+  std::size_t outside_view = 0;         ///< Outside the virtual camera's image.
+  std::size_t behind_nearer_point = 0;  ///< Shared a virtual pixel with a nearer point.
+  /// One line: "N points in FILE: U used, D dropped (a non-finite, b behind ..., ...)".
+  PRETOUCH_API std::string summary(const std::string& path) const;
+};
+
+/// loadDepthFramePcd, also saying how many points it used and why it dropped the others.
+/// Reads DATA ascii, binary and binary_compressed; x, y, z as float32 or float64 (TYPE F,
+/// SIZE 4 or 8). Throws pretouch::Error naming the file (and the line, for ASCII data) on a
+/// field type it cannot read or a data line that is not numbers.
+PRETOUCH_API DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_world,
+                                          PcdLoadReport* report);
+
 /// Writes `frame` as a binary PCD in the world frame: organised (WIDTH x HEIGHT as the camera)
 /// with NaN where there was no return, VIEWPOINT = the camera pose. pcl_viewer opens it as is
 /// and loadDepthFramePcd() reads it back. Throws pretouch::Error on failure.
