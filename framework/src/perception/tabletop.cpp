@@ -533,12 +533,15 @@ void checkAsciiData(const std::string& path, std::size_t values) {
     std::istringstream tokens(line);
     std::string tok;
     std::size_t n = 0;
-    while (tokens >> tok) {
+    for (;;) {
+      tokens >> std::ws;
+      const auto column = static_cast<long>(tokens.tellg()) + 1;
+      if (!(tokens >> tok)) break;
       char* end = nullptr;
       std::strtod(tok.c_str(), &end);
       if (end != tok.c_str() + tok.size())
-        throw Error(path + ":" + std::to_string(line_no) + ":" +
-                    std::to_string(line.find(tok) + 1) + ": expected a number, got '" + tok + "'");
+        throw Error(path + ":" + std::to_string(line_no) + ":" + std::to_string(column) +
+                    ": expected a number, got '" + tok + "'");
       ++n;
     }
     if (n != 0 && n != values)

@@ -238,7 +238,7 @@ TEST(TabletopPcd, BinaryCompressedIsRead) {
 TEST(TabletopPcd, AsciiWordsAndIntegerCoordinatesAreRefusedWithTheLine) {
   const std::string words = tempPath("words.pcd");
   std::ofstream(words) << pcdHeader("4 4 4", "F F F", 3, "ascii")
-                       << "0.5 0 0.75\n0.6 zero 0.75\n0.7 0 0.75\n";
+                       << "0.5 0 0.75\n0.6 zero 0.75\n0.7 0 0.75 0\n";
   EXPECT_NE(errorOf(words).find("words.pcd:12:5: expected a number, got 'zero'"), std::string::npos)
       << errorOf(words);
   const std::string shortline = tempPath("short.pcd");
