@@ -16,8 +16,8 @@ using namespace pretouch;
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // The reader takes a path: one file per process, rewritten for each input.
   static const std::string path = "/tmp/fuzz_pcd_" + std::to_string(getpid()) + ".pcd";
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(data),
-                                              static_cast<std::streamsize>(size));
+  std::ofstream(path, std::ios::binary)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   try {
     PcdLoadReport r;
     const DepthFrame f = loadDepthFramePcd(path, Vec3(0, 0, 1.5), &r);

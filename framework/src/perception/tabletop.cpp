@@ -616,8 +616,15 @@ DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_
   Eigen::Quaternionf orientation;
   int version = 0, data_type = 0;
   unsigned int data_idx = 0;
-  if (reader.readHeader(path, header, origin4, orientation, version, data_type, data_idx) != 0)
-    throw Error(path + ": not a readable PCD file (bad or truncated header)");
+  // PCL's reader can also throw (a std::out_of_range on some malformed headers).
+  int header_status = -1;
+  try {
+    header_status =
+        reader.readHeader(path, header, origin4, orientation, version, data_type, data_idx);
+  } catch (const std::exception& e) {
+    throw Error(path + ": not a readable PCD file (" + e.what() + ")");
+  }
+  if (header_status != 0) throw Error(path + ": not a readable PCD file (bad or truncated header)");
   if (header.fields.empty())
     throw Error(path + ": not a readable PCD file (no FIELDS in its header)");
   bool has[3] = {false, false, false};
@@ -630,7 +637,13 @@ DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_
   if (!(has[0] && has[1] && has[2])) throw Error(path + ": the PCD file has no x, y, z fields");
   if (data_type == 0) checkAsciiData(path, values);
   pcl::PCLPointCloud2 blob;
-  if (reader.read(path, blob) != 0)
+  int read_status = -1;
+  try {
+    read_status = reader.read(path, blob);
+  } catch (const std::exception& e) {
+    throw Error(path + ": cannot read the points of the PCD file (" + e.what() + ")");
+  }
+  if (read_status != 0)
     throw Error(path + ": cannot read the points of the PCD file (truncated data?)");
   const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
   if (n == 0) throw Error(path + ": the cloud has no points; nothing to perceive");

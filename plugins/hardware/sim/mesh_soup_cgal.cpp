@@ -45,10 +45,38 @@ void checkBinaryStlCorners(const std::string& path) {
     }
 }
 
+// CGAL's PLY reader adds a `property` to the last `element` without checking there is one (a
+// crash on a header whose property comes first): the header's order is checked here.
+void checkPlyHeader(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not PLY: CGAL decides
+  bool element = false;
+  for (int line_no = 2; std::getline(in, line); ++line_no) {
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "end_header") return;
+    if (word == "element") {
+      std::string name;
+      long long count = -1;
+      if (!(words >> name >> count) || count < 0)
+        throw Error(path + ":" + std::to_string(line_no) +
+                    ": a PLY 'element' needs a name and a count of at least 0");
+      element = true;
+    } else if (word == "property" && !element) {
+      throw Error(path + ":" + std::to_string(line_no) +
+                  ": a PLY 'property' before any 'element' (the header is malformed)");
+    }
+  }
+  throw Error(path + ": the PLY header has no end_header line (truncated or malformed)");
+}
+
 }  // namespace
 
 TriMesh readPolygonSoup(const std::string& path, const Material& material) {
   checkBinaryStlCorners(path);
+  checkPlyHeader(path);
   using K = CGAL::Simple_cartesian<double>;
   std::vector<K::Point_3> points;
   std::vector<std::vector<std::size_t>> polygons;

@@ -210,6 +210,14 @@ TEST(MalformedMeshes, NonFiniteAbsurdAndDegenerateGeometryIsRefusedNamingTheElem
   EXPECT_NE(e.find("is not a finite coordinate"), std::string::npos) << e;
   e = err("inf.stl", binaryStl({0, 0, 0, 1, 0, 0, 0, 0, std::numeric_limits<float>::infinity()}));
   EXPECT_NE(e.find("is not a finite coordinate"), std::string::npos) << e;
+  // A header CGAL's PLY reader would crash on (found by fuzz_mesh): a property before any element.
+  e = err("early_property.ply",
+          "ply\nformat ascii 1.0\nproperty float x\nelement vertex 3\nend_header\n");
+  EXPECT_NE(e.find("early_property.ply:3: a PLY 'property' before any 'element'"),
+            std::string::npos)
+      << e;
+  e = err("no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
+  EXPECT_NE(e.find("no_end.ply: the PLY header has no end_header line"), std::string::npos) << e;
   // The same facet with finite corners loads.
   EXPECT_NO_THROW(importMesh(dir.write("ok.stl", binaryStl({0, 0, 0, 0.1f, 0, 0, 0, 0.1f, 0})), o));
 }
