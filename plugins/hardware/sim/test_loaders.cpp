@@ -3,8 +3,12 @@
 // from Debian's sweethome3d-furniture at test time when it is installed.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 
 #include "object_model.hpp"
 #include "scene.hpp"
@@ -155,6 +159,69 @@ TEST(PolygonSoup, StlAndOffLoadAndTruncatedFilesFail) {
   EXPECT_NE(e.find("cut.off"), std::string::npos) << e;
 }
 
+namespace {
+// A binary STL of one facet with the given vertex coordinates (9 floats, little-endian as x86).
+std::string binaryStl(const std::array<float, 9>& v) {
+  std::string b(80, ' ');
+  const std::uint32_t n = 1;
+  b.append(reinterpret_cast<const char*>(&n), 4);
+  const float normal[3] = {0, 0, 1};
+  b.append(reinterpret_cast<const char*>(normal), 12);
+  b.append(reinterpret_cast<const char*>(v.data()), 36);
+  b.append(2, '\0');
+  return b;
+}
+}  // namespace
+
+TEST(MalformedMeshes, NonFiniteAbsurdAndDegenerateGeometryIsRefusedNamingTheElement) {
+  TempDir dir;
+  MeshImportOptions o;
+  auto err = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir.write(name, text);
+    return errorOf([&] { importMesh(path, o); });
+  };
+  std::string e = err("inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
+  EXPECT_NE(e.find("inf.obj:3: vertex 3 has a coordinate that is not finite"), std::string::npos)
+      << e;
+  // 1e39 is a finite double, but no tabletop object reaches that far.
+  e = err("huge.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_NE(e.find("huge.obj': face 1, vertex 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("more than 10 m"), std::string::npos) << e;
+  // A mesh in millimetres read as metres: fine at scale 0.001, refused at scale 1.
+  const std::string mm =
+      "v 0 0 0\nv 80 0 0\nv 0 80 0\nv 0 0 80\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  o.scale[0] = o.scale[1] = o.scale[2] = 0.001;
+  EXPECT_NO_THROW(importMesh(dir.write("mm.obj", mm), o));
+  o.scale[0] = o.scale[1] = o.scale[2] = 1.0;
+  e = err("mm.obj", mm);
+  EXPECT_NE(e.find("mm.obj': face 1, vertex 3 (0, 80, 0) lies more than 10 m"), std::string::npos)
+      << e;
+  o.scale[0] = o.scale[1] = o.scale[2] = 200.0;
+  e = err("big.obj", "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n");
+  EXPECT_NE(e.find("after scale [200, 200, 200]"), std::string::npos) << e;
+  o.scale[0] = o.scale[1] = o.scale[2] = 1.0;
+  e = err("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nf 1 2 3\nf 2 3 4\n");
+  EXPECT_NE(e.find("flat.obj': all of its 2 triangles have zero area"), std::string::npos) << e;
+  e = err("flat.off", "OFF\n3 1 0\n0 0 0\n0 0 0\n0 0 0\n3 0 1 2\n");
+  EXPECT_NE(e.find("flat.off': all of its 1 triangles have zero area"), std::string::npos) << e;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  e = err("nan.stl", binaryStl({0, 0, 0, 1, 0, 0, 0, nan, 0}));
+  EXPECT_NE(e.find("nan.stl': binary STL facet 1, corner 3 (0, nan, 0)"), std::string::npos) << e;
+  EXPECT_NE(e.find("is not a finite coordinate"), std::string::npos) << e;
+  e = err("inf.stl", binaryStl({0, 0, 0, 1, 0, 0, 0, 0, std::numeric_limits<float>::infinity()}));
+  EXPECT_NE(e.find("is not a finite coordinate"), std::string::npos) << e;
+  // A header CGAL's PLY reader would crash on (found by fuzz_mesh): a property before any element.
+  e = err("early_property.ply",
+          "ply\nformat ascii 1.0\nproperty float x\nelement vertex 3\nend_header\n");
+  EXPECT_NE(e.find("early_property.ply:3: a PLY 'property' before any 'element'"),
+            std::string::npos)
+      << e;
+  e = err("no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
+  EXPECT_NE(e.find("no_end.ply: the PLY header has no end_header line"), std::string::npos) << e;
+  // The same facet with finite corners loads.
+  EXPECT_NO_THROW(importMesh(dir.write("ok.stl", binaryStl({0, 0, 0, 0.1f, 0, 0, 0, 0.1f, 0})), o));
+}
+
 TEST(ShippedConfigs, ScenesLoadWithAHeadCameraLookingAtTheTable) {
   for (const char* name :
        {"coffee_press", "press_jug", "juice_bottle", "box", "mug", "clear_tumbler"}) {
@@ -246,6 +313,80 @@ TEST(MalformedScenes, FailWithFileLineAndKey) {
   e = errorOf([&] { loadObjectModel(unknown_mat); });
   EXPECT_NE(e.find("unknown_mat.yaml:3:"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'glass'"), std::string::npos) << e;
+}
+
+TEST(SceneFootprints, AreExactOverTheSampledPosesAndYaws) {
+  // A 0.4 x 0.2 rectangle's corners (+-0.2, +-0.1), as one quad.
+  TriMesh m;
+  m.vertices = {{-0.2, -0.1, 0}, {0.2, -0.1, 0}, {0.2, 0.1, 0}, {-0.2, 0.1, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  Footprint f = footprintOver(m, {1.0, 1.0}, {0.0, 0.0}, {0.0, 0.0});
+  EXPECT_NEAR(f.min_xy_m.x(), 0.8, 1e-12);
+  EXPECT_NEAR(f.max_xy_m.x(), 1.2, 1e-12);
+  EXPECT_NEAR(f.max_xy_m.y(), 0.1, 1e-12);
+  // A quarter turn: the long side along y.
+  f = footprintOver(m, {1.0, 1.0}, {0.0, 0.0}, {M_PI / 2, M_PI / 2});
+  EXPECT_NEAR(f.max_xy_m.x(), 1.1, 1e-12);
+  EXPECT_NEAR(f.max_xy_m.y(), 0.2, 1e-12);
+  // Yaw over [0, pi/2] passes the diagonal (radius hypot(0.2, 0.1)) on the way; x and y ranges
+  // add their ends.
+  f = footprintOver(m, {1.0, 1.5}, {-0.1, 0.1}, {0.0, M_PI / 2});
+  const double r = std::hypot(0.2, 0.1);
+  EXPECT_NEAR(f.max_xy_m.x(), 1.5 + r, 1e-12);
+  EXPECT_NEAR(f.min_xy_m.x(), 1.0 - r, 1e-12);
+  EXPECT_NEAR(f.max_xy_m.y(), 0.1 + r, 1e-12);
+}
+
+TEST(MalformedScenes, AnObjectLargerThanOrHangingOffTheTableIsRefused) {
+  TempDir dir;
+  const std::string camera = "camera: {position_m: [0.1, 0, 1.4], look_at_m: [0.7, 0, 0.8]}\n";
+  const std::string table =
+      "table: {height_m: 0.75, min_xy_m: [0.3, -0.5], max_xy_m: [1.1, 0.5]}\n";
+  auto object = [&](const std::string& name, double x_m, double y_m) {
+    return dir.write(name, "materials: {m: {}}\nparts:\n  - {type: box, size_m: [" +
+                               std::to_string(x_m) + ", " + std::to_string(y_m) +
+                               ", 0.1], material: m}\n");
+  };
+  auto err = [&](const std::string& name, const std::string& model, const std::string& place) {
+    const std::string path =
+        dir.write(name, table + camera + "objects:\n  - model: " + model + "\n" + place);
+    return errorOf([&] { loadScene(path); });
+  };
+  const std::string wide = object("wide.yaml", 1.2, 0.1);  // the table is 0.8 m deep (x)
+  std::string e = err("wide_scene.yaml", wide, "    pose: {x_m: 0.7}\n");
+  EXPECT_NE(e.find("wide_scene.yaml:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("larger than the table: its footprint spans x [0.1, 1.3] m"), std::string::npos)
+      << e;
+  // Its centre at 1.05 is on the table (< 1.1); half of its 0.2 m overhangs the edge.
+  const std::string cube = object("cube.yaml", 0.2, 0.2);
+  e = err("edge.yaml", cube, "    pose: {x_m: 1.05}\n");
+  EXPECT_NE(e.find("edge.yaml:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("reach off the table: its footprint spans x [0.95, 1.15] m"), std::string::npos)
+      << e;
+  // On the table at yaw 0, over the edge once turned by 45 degrees (the diagonal is 0.141 m).
+  EXPECT_NO_THROW(loadScene(dir.write(
+      "fits.yaml", table + camera + "objects:\n  - model: " + cube + "\n    pose: {x_m: 0.99}\n")));
+  e = err("turned.yaml", cube, "    pose: {x_m: 0.99}\n    sample: {yaw_rad: [0, 0.8]}\n");
+  EXPECT_NE(e.find("turned.yaml:6:"), std::string::npos) << e;
+  EXPECT_NE(e.find("reach off the table"), std::string::npos) << e;
+}
+
+TEST(SceneFootprints, AnObjectThatCanLeaveTheWorkspaceIsNamedInAWarning) {
+  const Scene s = loadScene(sourceConfig("scenes/box.yaml"));
+  Box ws{Vec3(0.30, -0.40, 0.60), Vec3(1.10, 0.40, 1.10)};  // configs/default.yaml's
+  EXPECT_TRUE(workspaceWarnings(s, ws).empty());
+  ws.max_m.x() = 0.70;  // the box stands at x 0.68 +- 0.03 and is 0.06 x 0.08 m
+  auto w = workspaceWarnings(s, ws);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("box.yaml: objects[0] ('box') can lie outside the config's workspace: it "
+                      "spans x [0.6"),
+            std::string::npos)
+      << w[0];
+  ws.max_m.x() = 1.10, ws.max_m.z() = 0.80;  // lower than the box's top (0.75 + 0.12)
+  w = workspaceWarnings(s, ws);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("spans z [0.75, 0.87] m"), std::string::npos) << w[0];
+  EXPECT_TRUE(workspaceWarnings(s, Box{}).empty()) << "no workspace, no crop, no warning";
 }
 
 TEST(ObjectBodies, PartsAndBandsNameTheirBodies) {
