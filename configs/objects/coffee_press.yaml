@@ -4,9 +4,12 @@
 # it out and leaves the press on the table.
 # Object frame: z up, origin at the centre of the footprint.
 name: coffee_press
+# The model is solid where the press is a full jug of coffee, so its densities are what the solid
+# stands for (about 1.1 kg in all, as a filled 0.7 l press weighs): coffee in glass about
+# 1,000 kg/m3 over the jug, a thin steel shell over the band and the lid about 2,000.
 materials:
-  glass: {transparent: true, relative_permittivity: 6.0}
-  steel: {conductive: true, relative_permittivity: 1.0}
+  glass: {transparent: true, relative_permittivity: 6.0, density_kg_m3: 1000}
+  steel: {conductive: true, relative_permittivity: 1.0, density_kg_m3: 2000}
   plastic: {relative_permittivity: 2.5}
 bodies:                 # pieces apart from the press itself (the jug, its base band and the lid)
   plunger: {detaches: true, when_lifted: slides out of the lid}

@@ -2,10 +2,12 @@
 # opaque cap; the bottom, the shoulders and the neck are clear. The cap is screwed on: a grasp of
 # the cap lifts the bottle.
 name: juice_bottle
+# The model is solid where the bottle is full of juice (about 1,040 kg/m3; PET's own 1,380 is the
+# default for a solid of it): about 0.7 kg in all.
 materials:
-  pet: {transparent: true, relative_permittivity: 3.0}
-  label: {relative_permittivity: 2.5}
-  cap: {relative_permittivity: 2.3}
+  pet: {transparent: true, relative_permittivity: 3.0, density_kg_m3: 1040}
+  label: {relative_permittivity: 2.5, density_kg_m3: 1040}
+  cap: {relative_permittivity: 2.3, density_kg_m3: 950}
 bodies:
   cap: {detaches: false}    # screwed on
 parts:

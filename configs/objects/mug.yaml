@@ -3,7 +3,7 @@
 # Object frame: z up, origin at the centre of the footprint (on the mug's axis).
 name: mug
 materials:
-  ceramic: {relative_permittivity: 6.0}
+  ceramic: {relative_permittivity: 6.0}   # hollow as modelled: ceramic's own density and friction
 parts:
   - type: lathe
     segments: 64

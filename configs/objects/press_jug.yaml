@@ -3,9 +3,10 @@
 # coffee_press.yaml.
 # Object frame: z up, origin at the centre of the footprint.
 name: press_jug
+# Solid in the model where the jug is full of coffee: densities as coffee_press.yaml's.
 materials:
-  glass: {transparent: true, relative_permittivity: 6.0}
-  steel: {conductive: true, relative_permittivity: 1.0}
+  glass: {transparent: true, relative_permittivity: 6.0, density_kg_m3: 1000}
+  steel: {conductive: true, relative_permittivity: 1.0, density_kg_m3: 2000}
   plastic: {relative_permittivity: 2.5}
 parts:
   - type: lathe

@@ -141,6 +141,7 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
         return j;
       }
   }
+  j.approach_clear = true;
   // 3-4. Closing.
   std::array<FingerContact, 2> c{
       closeFinger(world, g, grasp.world_T_tool, Finger::left, opening, p),

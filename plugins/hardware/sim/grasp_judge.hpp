@@ -48,6 +48,9 @@ struct GraspJudgement {
   /// The body (SimWorld::Placed::bodies) of each finger's contact point; -1 without contact.
   std::array<int, 2> contact_body{-1, -1};
   double final_opening_m = 0.0;
+  /// The opening was in range and the approach touched nothing: the grasp reached the close
+  /// (what a physics lift test starts from).
+  bool approach_clear = false;
 };
 
 GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& gripper,

@@ -295,18 +295,38 @@ TriMesh importMesh(const std::string& path, const MeshImportOptions& o) {
 
 namespace {
 
-Material readMaterial(const ConfigNode& n, const std::string& name, const std::string& path) {
+Material readMaterial(const ConfigNode& n, const std::string& name, const std::string& path,
+                      MaterialPhysics* physics) {
   YamlMap y(n, path);
-  y.onlyKeys({"transparent", "conductive", "relative_permittivity"});
+  y.onlyKeys({"transparent", "conductive", "relative_permittivity", "density_kg_m3", "friction"});
   Material m;
   m.name = name;
   m.transparent = y.boolean("transparent", false);
   m.conductive = y.boolean("conductive", false);
   m.relative_permittivity = y.realIn("relative_permittivity", 3.0, 1.0, 1e6);
+  // Bounds that every real solid keeps (aerogel about 1 kg/m3, osmium 22,600 kg/m3; friction
+  // coefficients of dry solids stay below about 2): beyond them a value is a typo, and a physics
+  // engine would blow up on it.
+  *physics = defaultMaterialPhysics(name);
+  physics->density_kg_m3 = y.realIn("density_kg_m3", physics->density_kg_m3, 1.0, 25000.0);
+  physics->friction = y.realIn("friction", physics->friction, 0.0, 2.0);
   return m;
 }
 
 using Materials = std::map<std::string, Material>;
+using MaterialsPhysics = std::map<std::string, MaterialPhysics>;
+
+/// The pieces of a primitive part, with their materials' physics.
+ConvexPiece primitivePiece(ConvexPiece::Shape shape, const Pose& T, const Vec3& half,
+                           const std::string& material, int body) {
+  ConvexPiece p;
+  p.shape = shape;
+  p.object_T_shape = T;
+  p.half_size_m = half;
+  p.material = material;
+  p.body = body;
+  return p;
+}
 
 const Material& namedMaterial(const YamlMap& y, const std::string& key, const Materials& mats) {
   const std::string name = y.string(key);
@@ -382,10 +402,11 @@ Bodies readBodies(const YamlMap& top, const std::string& object_name) {
 struct PartResult {
   TriMesh mesh;
   bool closed = false;
+  std::vector<ConvexPiece> pieces;  ///< Object frame once readPart returns.
 };
 
 PartResult readPart(const ConfigNode& n, const std::string& path, const Materials& mats,
-                    Bodies& bodies, int part_index) {
+                    const MaterialsPhysics& physics, Bodies& bodies, int part_index) {
   YamlMap y(n, path);
   const std::string type = y.string("type");
   const int body = y.has("body") ? bodies.named(y, "body") : 0;
@@ -432,11 +453,20 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
     }
     mesh = latheMesh(profile, bands, segments, band_bodies);
     for (auto& o : mesh.triangle_owner) o.part = part_index;
+    std::vector<std::string> band_names;
+    for (const Material& m : bands) band_names.push_back(m.name);
+    // The physics model turns the profile with at most 32 sides: at a 0.04 m radius that stays
+    // within 0.2 mm of the circle, and keeps the lift test fast.
+    out.pieces = latheConvexPieces(profile, band_names, band_bodies, std::min(segments, 32));
   } else if (type == "box") {
     y.onlyKeys({"type", "size_m", "material", "body", "offset_m", "yaw_rad"});
     const Vec3 s = y.vec3("size_m");
     if ((s.array() <= 0).any()) y.fail("size_m", "every side must be positive");
     mesh = boxMesh(s, namedMaterial(y, "material", mats));
+    Pose T = Pose::Identity();
+    T.translation() = Vec3(0, 0, 0.5 * s.z());  // boxMesh stands on z = 0
+    out.pieces.push_back(
+        primitivePiece(ConvexPiece::Shape::box, T, 0.5 * s, y.string("material"), body));
   } else if (type == "cylinder") {
     y.onlyKeys(
         {"type", "radius_m", "height_m", "segments", "material", "body", "offset_m", "yaw_rad"});
@@ -446,6 +476,10 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
     if (!y.has("height_m")) y.fail("height_m", "missing required key 'height_m'");
     mesh = cylinderMesh(r, h, static_cast<int>(y.integer("segments", 48, 3, 4096)),
                         namedMaterial(y, "material", mats));
+    Pose T = Pose::Identity();
+    T.translation() = Vec3(0, 0, 0.5 * h);
+    out.pieces.push_back(primitivePiece(ConvexPiece::Shape::cylinder, T, Vec3(r, r, 0.5 * h),
+                                        y.string("material"), body));
   } else if (type == "torus") {
     y.onlyKeys({"type", "major_radius_m", "minor_radius_m", "sweep_rad", "axis", "segments",
                 "tube_segments", "material", "body", "offset_m", "yaw_rad"});
@@ -463,10 +497,23 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
       y.fail("axis", "axis '" + axis +
                          "' is not one of z (a ring lying flat) or y (upright in the x-z plane, "
                          "like a mug's handle); turn it about z with yaw_rad");
-    mesh = torusMesh(major, minor, sweep, axis == "y",
-                     static_cast<int>(y.integer("segments", 48, 3, 4096)),
-                     static_cast<int>(y.integer("tube_segments", 16, 3, 4096)),
+    const int arc_segments = static_cast<int>(y.integer("segments", 48, 3, 4096));
+    const int tube_segments = static_cast<int>(y.integer("tube_segments", 16, 3, 4096));
+    mesh = torusMesh(major, minor, sweep, axis == "y", arc_segments, tube_segments,
                      namedMaterial(y, "material", mats));
+    // The tube between two neighbouring rings of the tessellation is convex up to the bend of
+    // one segment (torusMesh lays ring i's vertices at i * tube_segments, ring after ring).
+    const bool full = sweep >= 2.0 * M_PI - 1e-9;
+    const int rings = full ? arc_segments : arc_segments + 1;
+    for (int i = 0; i < arc_segments; ++i) {
+      ConvexPiece p;
+      p.material = y.string("material");
+      p.body = body;
+      for (const int ring : {i, (i + 1) % rings})
+        for (int k = 0; k < tube_segments; ++k)
+          p.vertices_m.push_back(mesh.vertices[static_cast<std::size_t>(ring * tube_segments + k)]);
+      out.pieces.push_back(std::move(p));
+    }
   } else if (type == "mesh") {
     y.onlyKeys({"type", "file", "scale", "up_axis", "origin", "transparent_below_opacity",
                 "default_material", "materials", "body", "offset_m", "yaw_rad"});
@@ -505,12 +552,25 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
       }
     }
     out.closed = mesh.closed();
+    // No decomposition of a file's mesh: it collides as its convex hull (docs/simulation.md).
+    ConvexPiece p;
+    p.material = o.default_material.name;
+    p.body = body;
+    p.vertices_m = mesh.vertices;
+    out.pieces.push_back(std::move(p));
   } else {
     y.fail("type", "unknown part type '" + type + "'; one of lathe, box, cylinder, torus, mesh");
   }
   if (mesh.triangle_owner.empty()) mesh.setOwner({part_index, body});
   const Vec3 offset = y.vec3("offset_m", Vec3::Zero());
-  mesh.transform(makePose(offset, 0, 0, y.real("yaw_rad", 0.0)));
+  const Pose T = makePose(offset, 0, 0, y.real("yaw_rad", 0.0));
+  mesh.transform(T);
+  for (ConvexPiece& p : out.pieces) {
+    for (Vec3& v : p.vertices_m) v = T * v;
+    p.object_T_shape = T * p.object_T_shape;
+    const auto it = physics.find(p.material);
+    p.physics = it != physics.end() ? it->second : defaultMaterialPhysics(p.material);
+  }
   return out;
 }
 
@@ -524,10 +584,11 @@ ObjectModel loadObjectModel(const std::string& yaml_path) {
   model.file = yaml_path;
   model.name = y.string("name", fs::path(yaml_path).stem().string());
   Materials mats;
+  MaterialsPhysics physics;
   if (y.has("materials")) {
     YamlMap m(y.node("materials"), "materials");
     for (const auto& [name, node] : m.self().entries)
-      mats[name] = readMaterial(node, name, m.keyPath(name));
+      mats[name] = readMaterial(node, name, m.keyPath(name), &physics[name]);
   }
   Bodies bodies = readBodies(y, model.name);
   const ConfigNode& parts = y.node("parts");
@@ -535,10 +596,11 @@ ObjectModel loadObjectModel(const std::string& yaml_path) {
     failAt(parts, "parts", "expected a list of at least one part");
   model.closed = true;
   for (std::size_t i = 0; i < parts.items.size(); ++i) {
-    PartResult p = readPart(parts.items[i], "parts[" + std::to_string(i) + "]", mats, bodies,
-                            static_cast<int>(i));
+    PartResult p = readPart(parts.items[i], "parts[" + std::to_string(i) + "]", mats, physics,
+                            bodies, static_cast<int>(i));
     model.closed = model.closed && p.closed;
     model.mesh.append(p.mesh);
+    for (ConvexPiece& piece : p.pieces) model.pieces.push_back(std::move(piece));
   }
   model.mesh.removeDegenerate();
   for (std::size_t b = 1; b < bodies.list.size(); ++b)

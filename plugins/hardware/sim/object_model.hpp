@@ -20,6 +20,43 @@ struct Body {
   std::string when_lifted;
 };
 
+/// The mechanical properties of a material (`density_kg_m3`, `friction` in an object file's
+/// `materials:`), for the physics judge. Defaults by the material's name (docs/simulation.md
+/// gives the values and their source); any other name gets water's density and friction 0.5.
+struct MaterialPhysics {
+  double density_kg_m3 = 1000.0;
+  /// Coulomb coefficient against the gripper's pads and the table top.
+  double friction = 0.5;
+};
+/// The documented default for a material of this name ("glass", "steel", "pet", ...).
+MaterialPhysics defaultMaterialPhysics(const std::string& material_name);
+
+/// A convex piece of an object, for a physics engine that collides convex shapes only: the
+/// convex hull of `vertices_m` (object frame), made of one material and belonging to one body.
+/// Lathes are split by construction into exact pieces (see latheConvexPieces); a mesh part is
+/// one piece, its hull.
+struct ConvexPiece {
+  enum class Shape { hull, box, cylinder };
+  Shape shape = Shape::hull;
+  std::vector<Vec3> vertices_m;  ///< hull: the points; box, cylinder: unused.
+  /// box, cylinder: the primitive's pose in the object frame and its half sizes (box: x, y, z;
+  /// cylinder: radius, radius, half height along its z).
+  Pose object_T_shape = Pose::Identity();
+  Vec3 half_size_m = Vec3::Zero();
+  int body = 0;
+  std::string material;
+  MaterialPhysics physics;
+};
+
+/// The convex pieces of a lathe (same profile, band materials and bodies as latheMesh): the
+/// profile polygon is cut into horizontal slabs at every point's height, where each stretch of
+/// solid is a trapezoid; one that reaches the axis turns into one convex frustum, one that does
+/// not (a wall) into `segments` ring segments. Exact for the tessellation with `segments` sides.
+/// Each piece takes the material and body of its outer band.
+std::vector<ConvexPiece> latheConvexPieces(const std::vector<std::pair<double, double>>& profile,
+                                           const std::vector<std::string>& band_material,
+                                           const std::vector<int>& band_body, int segments);
+
 /// One object as `configs/objects/*.yaml` describes it, tessellated. Object frame: z up, origin
 /// at the centre of the object's footprint on the table (so placing it means setting x, y, yaw
 /// on the table top). Copyable value.
@@ -32,6 +69,9 @@ struct ObjectModel {
   bool closed = false;
   /// Index 0 is the object itself; the rest as the file declares them. Never empty once loaded.
   std::vector<Body> bodies{Body{}};
+  /// The object as convex pieces (object frame), with their materials' physics; what the
+  /// physics judge collides.
+  std::vector<ConvexPiece> pieces;
 };
 
 /// How a mesh file becomes an object part.

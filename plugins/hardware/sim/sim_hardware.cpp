@@ -56,6 +56,20 @@ ParamSchema SimHardware::schema() {
       realParam("pad_tolerance_m", 0.002, "m", 0.0, 0.02,
                 "How much farther than the finger's nearest contact the pad may be and still count "
                 "as touching"),
+      stringParam("judge", "geometric", {"geometric", "physics", "both"},
+                  "Who judges a grasp: the geometric checks alone, or a lift test in MuJoCo after "
+                  "them (physics), or both recorded with physics deciding"),
+      realParam("grip_force_n", 20.0, "N", 0.1, 500.0,
+                "Physics judge: squeeze of each pad (force-limited close; the PR2's about 20 N)"),
+      realParam("lift_height_m", 0.10, "m", 0.005, 1.0, "Physics judge: how high the hand lifts"),
+      realParam("lift_time_s", 1.0, "s", 0.05, 10.0, "Physics judge: how long the lift takes"),
+      realParam("hold_time_s", 0.5, "s", 0.0, 10.0, "Physics judge: how long the hand holds"),
+      realParam("tilt_limit_deg", 15.0, "deg", 0.0, 180.0,
+                "Physics judge: how far the object may tilt in the hand and still count"),
+      realParam("slip_limit_m", 0.01, "m", 0.0, 1.0,
+                "Physics judge: how far the object's centre of mass may fall behind the hand's "
+                "rise"),
+      realParam("physics_timestep_s", 0.002, "s", 1e-4, 0.01, "Physics judge: MuJoCo's time step"),
   };
 }
 
@@ -67,6 +81,23 @@ SimHardware::SimHardware(const ParamSet& params) {
   judge_.approach_step_m = params.real("approach_step_m");
   judge_.close_step_m = params.real("close_step_m");
   judge_.pad_tolerance_m = params.real("pad_tolerance_m");
+  const std::string mode = params.has("judge") ? params.string("judge") : "geometric";
+  judge_mode_ = mode == "physics" ? JudgeMode::physics
+                : mode == "both"  ? JudgeMode::both
+                                  : JudgeMode::geometric;
+#ifndef PRETOUCH_SIM_HAS_PHYSICS
+  if (judge_mode_ != JudgeMode::geometric)
+    throw Error("sim hardware: judge '" + mode +
+                "' needs the physics judge, which this build lacks (MuJoCo was not found when it "
+                "was configured); install libmujoco-dev and reconfigure, or use judge: geometric");
+#endif
+  physics_params_.grip_force_n = params.real("grip_force_n");
+  physics_params_.lift_height_m = params.real("lift_height_m");
+  physics_params_.lift_time_s = params.real("lift_time_s");
+  physics_params_.hold_time_s = params.real("hold_time_s");
+  physics_params_.tilt_limit_deg = params.real("tilt_limit_deg");
+  physics_params_.slip_limit_m = params.real("slip_limit_m");
+  physics_params_.timestep_s = params.real("physics_timestep_s");
   poses_ = scene_.nominalPoses();
   world_ = SimWorld::fromScene(scene_, poses_);
 }
@@ -84,6 +115,16 @@ HardwareStatus SimHardware::configure(const HardwareContext& context) {
     return HardwareStatus::fault;
   }
   context_ = context;
+#ifdef PRETOUCH_SIM_HAS_PHYSICS
+  if (judge_mode_ != JudgeMode::geometric) {
+    try {
+      physics_ = std::make_unique<PhysicsJudge>(scene_, context.gripper, physics_params_);
+    } catch (const Error& e) {
+      last_error_ = e.what();
+      return HardwareStatus::fault;
+    }
+  }
+#endif
   state_ = State::configured;
   last_error_.clear();
   return HardwareStatus::ok;
@@ -205,8 +246,28 @@ ProbeResult SimHardware::probe(const ProbeMotion& motion,
 GraspOutcome SimHardware::executeGrasp(const GraspCandidate& grasp) {
   requireTrial("executeGrasp()");
   last_judgement_ = judgeGrasp(*world_, context_.gripper, grasp, judge_);
+  last_physics_.reset();
   if (last_judgement_.outcome.disturbed) ++disturbances_;
-  return last_judgement_.outcome;
+  // The physics judge lifts what the geometric checks let reach the close: the approach is
+  // theirs (a disturbance or the table ends the grasp before any lift).
+  if (judge_mode_ == JudgeMode::geometric || !physics_ || !last_judgement_.approach_clear)
+    return last_judgement_.outcome;
+  std::vector<Pose> poses;
+  for (const auto& o : world_->objects()) poses.push_back(o.world_T_object);
+  last_physics_ = physics_->judge(poses, grasp);
+  const PhysicsJudgement& pj = *last_physics_;
+  GraspOutcome out;
+  out.success = pj.success;
+  out.reason = pj.reason;
+  JudgeVerdict phys{"physics", pj.success, pj.reason, {}};
+  phys.numbers = {{"lift_mm", 1e3 * pj.object_rise_m}, {"slip_mm", 1e3 * pj.slip_m},
+                  {"drift_mm", 1e3 * pj.drift_m},      {"tilt_deg", pj.tilt_deg},
+                  {"force_left_n", pj.pad_force_n[0]}, {"force_right_n", pj.pad_force_n[1]}};
+  if (judge_mode_ == JudgeMode::both)
+    out.verdicts.push_back(
+        {"geometric", last_judgement_.outcome.success, last_judgement_.outcome.reason, {}});
+  out.verdicts.push_back(std::move(phys));
+  return out;
 }
 
 }  // namespace pretouch::sim

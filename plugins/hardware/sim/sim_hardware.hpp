@@ -1,9 +1,11 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "grasp_judge.hpp"
+#include "physics_judge.hpp"
 #include "pretouch/plugin/hardware.hpp"
 #include "scene.hpp"
 #include "sim_world.hpp"
@@ -41,6 +43,8 @@ class SimHardware final : public Hardware {
   const std::vector<TablePose>& poses() const { return poses_; }
   /// The last grasp's judgement in detail.
   const GraspJudgement& lastJudgement() const { return last_judgement_; }
+  /// The last grasp's lift test, when the physics judge ran on it.
+  const std::optional<PhysicsJudgement>& lastPhysics() const { return last_physics_; }
 
   /// The built-in scene: `configs/scenes/coffee_press.yaml` of the source tree, else of the
   /// installed share directory. Throws pretouch::Error if neither exists.
@@ -53,6 +57,11 @@ class SimHardware final : public Hardware {
 
   Scene scene_;
   GraspJudgeParams judge_;
+  enum class JudgeMode { geometric, physics, both };
+  JudgeMode judge_mode_ = JudgeMode::geometric;
+  PhysicsJudgeParams physics_params_;
+  std::unique_ptr<PhysicsJudge> physics_;  ///< Built at configure() (it needs the gripper).
+  std::optional<PhysicsJudgement> last_physics_;
   HardwareContext context_;
   State state_ = State::created;
   bool in_trial_ = false;
