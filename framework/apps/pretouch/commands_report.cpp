@@ -765,6 +765,74 @@ void failedTrials(std::ostream& h, const Data& d, std::size_t scene, bool have_r
          "<code>pretouch report ... --records DIR</code> to link each trial's picture.</p>\n";
 }
 
+/// The verdict of `judge` on a trial, or null.
+const StoredVerdict* verdictOf(const StoredTrial& t, const std::string& judge) {
+  for (const auto& v : t.verdicts)
+    if (v.judge == judge) return &v;
+  return nullptr;
+}
+
+/// Where the hardware judged grasps two ways (the sim's `judge: both`): per variant, how often
+/// the geometric judge agreed with the physics judge, and the trials where they differ, with
+/// both reasons. Nothing when no trial of the scene has both verdicts.
+void judgeAgreement(std::ostream& h, const Data& d, std::size_t scene) {
+  struct Row {
+    std::size_t v;
+    int both = 0, agree = 0, geometric = 0, physics = 0;
+    std::vector<const StoredTrial*> differ;
+  };
+  std::vector<Row> rows;
+  for (std::size_t v = 0; v < d.variants.size(); ++v) {
+    Row r{v};
+    for (const auto* t : d.cells[scene][v].trials) {
+      const StoredVerdict* g = verdictOf(*t, "geometric");
+      const StoredVerdict* p = verdictOf(*t, "physics");
+      if (!g || !p) continue;
+      ++r.both;
+      r.geometric += g->success;
+      r.physics += p->success;
+      if (g->success == p->success)
+        ++r.agree;
+      else
+        r.differ.push_back(t);
+    }
+    if (r.both > 0) rows.push_back(r);
+  }
+  if (rows.empty()) return;
+  h << "<h3>Geometric judge against the physics judge</h3>\n"
+    << "<table class=\"judges\"><tr><th>variant</th><th>grasps judged both ways</th>"
+       "<th>geometric success</th><th>physics success</th><th>agreement</th></tr>\n";
+  for (const Row& r : rows)
+    h << "<tr>" << td(swatch(variantColour(r.v)) + esc(d.variants[r.v].name), "v")
+      << tdCount(r.both) << tdCount(r.geometric) << tdCount(r.physics)
+      << td(std::to_string(r.agree) + " (" + percent(static_cast<double>(r.agree) / r.both) + ")",
+            "n")
+      << "</tr>\n";
+  h << "</table>\n";
+  std::size_t differ = 0;
+  for (const Row& r : rows) differ += r.differ.size();
+  if (differ == 0) {
+    h << "<p class=\"note\">The judges agree on every grasp.</p>\n";
+    return;
+  }
+  h << "<details class=\"failed\"" << (differ <= 30 ? " open" : "") << "><summary>" << differ
+    << " grasp" << (differ == 1 ? "" : "s") << " where they differ</summary>\n"
+    << "<table class=\"failed\"><tr><th>variant</th><th>trial</th><th>seed</th><th>geometric"
+       "</th><th>physics</th><th>physics numbers</th></tr>\n";
+  for (const Row& r : rows)
+    for (const auto* t : r.differ) {
+      const StoredVerdict* g = verdictOf(*t, "geometric");
+      const StoredVerdict* p = verdictOf(*t, "physics");
+      auto verdict = [](const StoredVerdict* v) {
+        return std::string(v->success ? "success: " : "failure: ") + v->reason;
+      };
+      h << "<tr>" << td(swatch(variantColour(r.v)) + esc(t->variant), "v")
+        << td(std::to_string(t->index), "n") << td(std::to_string(t->seed), "n")
+        << td(esc(verdict(g))) << td(esc(verdict(p))) << td(esc(p->numbers)) << "</tr>\n";
+    }
+  h << "</table>\n</details>\n";
+}
+
 std::string renderHtml(const Data& d, bool have_records) {
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
@@ -796,6 +864,7 @@ std::string renderHtml(const Data& d, bool have_records) {
          "over the trials that returned a record.</figcaption></figure>\n";
     h << "<h3>Outcomes</h3>\n";
     outcomeTable(h, d, s);
+    judgeAgreement(h, d, s);
     failedTrials(h, d, s, have_records);
     h << "</section>\n";
   }
@@ -844,7 +913,7 @@ std::string trialsCsv(const Data& d) {
        "judge_success,judge_disturbed,judge_reason,frame_returns,cells_after_depth,"
        "cells_after_priors,run,elapsed_s,wall_s";
   for (const auto& st : kStages) c << "," << st.name << "_s";
-  c << ",picture\n";
+  c << ",picture,geometric_success,physics_success,physics_reason,physics_numbers\n";
   for (const auto& t : d.trials) {
     const auto p = d.pictures.find(ResultsStore::trialKey(t.variant, t.scene, t.index));
     c << csv(t.variant) << "," << csv(t.scene) << "," << t.index << "," << t.seed << ","
@@ -854,7 +923,13 @@ std::string trialsCsv(const Data& d) {
       << t.cells_after_depth << "," << t.cells_after_priors << "," << t.run << ","
       << real(t.elapsed_s) << "," << real(t.wall_s);
     for (const auto& st : kStages) c << "," << real(t.times.*st.time);
-    c << "," << (p == d.pictures.end() ? "" : csv(p->second)) << "\n";
+    c << "," << (p == d.pictures.end() ? "" : csv(p->second));
+    // Empty where the hardware judged the grasp one way only.
+    const StoredVerdict* g = verdictOf(t, "geometric");
+    const StoredVerdict* ph = verdictOf(t, "physics");
+    c << "," << (g ? std::to_string(g->success) : "") << ","
+      << (ph ? std::to_string(ph->success) : "") << "," << (ph ? csv(ph->reason) : "") << ","
+      << (ph ? csv(ph->numbers) : "") << "\n";
   }
   return c.str();
 }

@@ -314,6 +314,17 @@ std::string trialToJson(const TrialResult& r, int indent) {
   j["grasp_executed"] = r.grasp_executed;
   j["grasp"] = {
       {"success", r.grasp.success}, {"disturbed", r.grasp.disturbed}, {"reason", r.grasp.reason}};
+  // Written only when the hardware judged more than one way, so older records read the same.
+  if (!r.grasp.verdicts.empty()) {
+    json vs = json::array();
+    for (const JudgeVerdict& v : r.grasp.verdicts) {
+      json numbers = json::object();
+      for (const auto& [name, value] : v.numbers) numbers[name] = value;
+      vs.push_back(
+          {{"judge", v.judge}, {"success", v.success}, {"reason", v.reason}, {"numbers", numbers}});
+    }
+    j["grasp"]["verdicts"] = vs;
+  }
   j["disturbances"] = r.disturbances;
   j["frame_returns"] = r.frame_returns;
   j["cells_after_depth"] = r.cells_after_depth;
@@ -348,6 +359,23 @@ TrialResult trialFromJson(const std::string& text, const std::string& source) {
     t.grasp.success = r.boolean(*g, "success", "grasp", false);
     t.grasp.disturbed = r.boolean(*g, "disturbed", "grasp", false);
     t.grasp.reason = r.text(*g, "reason", "grasp", "");
+    if (const json* vs = r.optional(*g, "verdicts")) {
+      if (!vs->is_array()) r.fail("grasp.verdicts", "is not a list");
+      for (std::size_t i = 0; i < vs->size(); ++i) {
+        const std::string w = "grasp.verdicts[" + std::to_string(i) + "]";
+        const json& v = (*vs)[i];
+        JudgeVerdict out;
+        out.judge = r.text(v, "judge", w);
+        out.success = r.boolean(v, "success", w, false);
+        out.reason = r.text(v, "reason", w, "");
+        if (const json* n = r.optional(v, "numbers")) {
+          if (!n->is_object()) r.fail(w + ".numbers", "is not a map of names to numbers");
+          for (const auto& [name, value] : n->items())
+            out.numbers.emplace_back(name, r.number(*n, name.c_str(), w + ".numbers", 0.0));
+        }
+        t.grasp.verdicts.push_back(std::move(out));
+      }
+    }
   }
   t.disturbances = r.count<int>(j, "disturbances", "", 0);
   t.frame_returns = r.count<std::size_t>(j, "frame_returns", "", 0);

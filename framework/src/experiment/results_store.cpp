@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -49,6 +51,10 @@ CREATE TABLE IF NOT EXISTS probe(
   detection_y_m REAL, detection_z_m REAL, disturbed INTEGER, measurements INTEGER,
   nearest_estimate_m REAL, cells_updated INTEGER,
   PRIMARY KEY(variant, scene, trial, iteration, k));
+CREATE TABLE IF NOT EXISTS verdict(
+  variant TEXT NOT NULL, scene TEXT NOT NULL, trial INTEGER NOT NULL, judge TEXT NOT NULL,
+  position INTEGER, success INTEGER, reason TEXT, numbers TEXT,
+  PRIMARY KEY(variant, scene, trial, judge));
 )sql";
 
 namespace {
@@ -128,6 +134,31 @@ class Stmt {
   std::string path_;
   int next_ = 0;
 };
+
+/// A verdict's numbers as one text: "name=value" pairs separated by spaces, each value with
+/// enough digits to round-trip.
+std::string numbersText(const std::vector<std::pair<std::string, double>>& numbers) {
+  std::string o;
+  for (const auto& [name, value] : numbers) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", value);
+    o += (o.empty() ? "" : " ") + name + "=" + b;
+  }
+  return o;
+}
+
+/// Whether `name` ("verdict", or "src.verdict" of an attached file) is a table: a file an older
+/// pretouch wrote has no verdict table.
+bool hasTable(sqlite3* db, const std::string& name, const std::string& path) {
+  const auto dot = name.find('.');
+  const std::string schema = dot == std::string::npos ? "main" : name.substr(0, dot);
+  const std::string table = dot == std::string::npos ? name : name.substr(dot + 1);
+  const std::string sql =
+      "SELECT count(*) FROM " + schema + ".sqlite_master WHERE type = 'table' AND name = ?";
+  Stmt s(db, sql.c_str(), path);
+  s.bind(1, table);
+  return s.step() && s.integer(0) > 0;
+}
 
 }  // namespace
 
@@ -361,6 +392,13 @@ void ResultsStore::addTrial(std::int64_t run, const TrialRow& row) {
                      sum.stability_s, sum.motion_s, sum.probe_s, sum.grasp_s})
       t.add(x);
     t.run();
+    Stmt jv(db_->db, "INSERT INTO verdict VALUES(?, ?, ?, ?, ?, ?, ?, ?)", path_);
+    for (std::size_t k = 0; k < r.grasp.verdicts.size(); ++k) {
+      const JudgeVerdict& v = r.grasp.verdicts[k];
+      jv.add(row.variant).add(row.scene).add(row.index).add(v.judge).add(k);
+      jv.add(v.success).add(v.reason).add(numbersText(v.numbers));
+      jv.run();
+    }
     Stmt i(db_->db,
            "INSERT INTO iteration VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
            "?)",
@@ -566,6 +604,19 @@ std::vector<StoredTrial> ResultsStore::trials() const {
     for (int i = 0; i < 9; ++i) *stages[i] = s.real(19 + i);
     out.push_back(std::move(t));
   }
+  if (!hasTable(db_->db, "verdict", path_)) return out;
+  std::map<std::string, std::size_t> at;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    at[trialKey(out[i].variant, out[i].scene, out[i].index)] = i;
+  Stmt v(db_->db,
+         "SELECT variant, scene, trial, judge, success, reason, numbers FROM verdict "
+         "ORDER BY variant, scene, trial, position",
+         path_);
+  while (v.step()) {
+    const auto it = at.find(trialKey(v.text(0), v.text(1), static_cast<int>(v.integer(2))));
+    if (it == at.end()) continue;
+    out[it->second].verdicts.push_back({v.text(3), v.integer(4) != 0, v.text(5), v.text(6)});
+  }
   return out;
 }
 
@@ -590,6 +641,8 @@ std::vector<std::string> ResultsStore::trialFingerprints() const {
       "ORDER BY 1, 2, 3, 4",
       "iteration");
   dump("SELECT * FROM probe ORDER BY 1, 2, 3, 4, 5", "probe");
+  if (hasTable(db_->db, "verdict", path_))
+    dump("SELECT * FROM verdict ORDER BY 1, 2, 3, 5", "verdict");
   return out;
 }
 
@@ -649,6 +702,8 @@ void ResultsStore::merge(const std::vector<std::string>& inputs, const std::stri
             "INSERT INTO main.iteration SELECT * FROM src.iteration;"
             "INSERT INTO main.probe SELECT * FROM src.probe;"
             "COMMIT;");
+        if (hasTable(dst.db_->db, "src.verdict", tmp))
+          dst.db_->exec("INSERT INTO main.verdict SELECT * FROM src.verdict;");
         dst.db_->exec("DETACH DATABASE src");
       }
       dst.db_->exec("PRAGMA wal_checkpoint(TRUNCATE)");

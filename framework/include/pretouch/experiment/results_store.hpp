@@ -62,6 +62,14 @@ struct StoredScene {
 };
 
 /// A row of the `trial` table: how a trial ended and what it cost, without its iterations.
+/// One judge's verdict on a trial's grasp (table `verdict`), where the hardware judged it more
+/// than one way; `numbers` as stored ("slip_mm=0.43 tilt_deg=0.1 ...").
+struct StoredVerdict {
+  std::string judge;
+  bool success = false;
+  std::string reason, numbers;
+};
+
 struct StoredTrial {
   std::string variant, scene;
   int index = 0;
@@ -73,7 +81,8 @@ struct StoredTrial {
   std::int64_t frame_returns = 0, cells_after_depth = 0, cells_after_priors = 0;
   std::int64_t run = 0;  ///< The `run` row that stored it.
   double elapsed_s = 0, wall_s = 0;
-  StageTimes times;  ///< Seconds per stage, setup and every iteration summed.
+  StageTimes times;                     ///< Seconds per stage, setup and every iteration summed.
+  std::vector<StoredVerdict> verdicts;  ///< In the order the hardware gave them; often none.
 };
 
 /// The Wilson score interval of `successes` in `trials` at 95 % (z = 1.96); [0, 1] for none.
