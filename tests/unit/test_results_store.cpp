@@ -87,10 +87,31 @@ TEST(ResultsStore, ReadersReturnWhatWasStoredInTheExperimentsOrder) {
     w.addTrial(run, trial("alpha", "bottle", 1, TrialOutcome::grasped, 1));
     w.addTrial(run, trial("alpha", "press", 0, TrialOutcome::no_stable_grasp, 3));
     w.addTrial(run, trial("zeta", "press", 1, TrialOutcome::fault, 0));
-    w.addTrial(run, trial("zeta", "press", 0, TrialOutcome::grasped, 2));
+    TrialRow judged = trial("zeta", "press", 0, TrialOutcome::grasped, 2);
+    judged.result.grasp.verdicts = {{"geometric", false, "off the pad", {}},
+                                    {"physics", true, "lifted", {{"slip_mm", 0.5}}}};
+    w.addTrial(run, judged);
     w.endRun(run, 9.5, 4);
   }
   const ResultsStore r(db, ResultsStore::ReadOnly{});
+  {
+    // Every judge's verdict, in the order given, on the trial that had them and no other.
+    int with = 0;
+    for (const StoredTrial& t : r.trials()) {
+      if (t.verdicts.empty()) continue;
+      ++with;
+      EXPECT_EQ(t.variant, "zeta");
+      EXPECT_EQ(t.index, 0);
+      ASSERT_EQ(t.verdicts.size(), 2u);
+      EXPECT_EQ(t.verdicts[0].judge, "geometric");
+      EXPECT_FALSE(t.verdicts[0].success);
+      EXPECT_EQ(t.verdicts[1].judge, "physics");
+      EXPECT_TRUE(t.verdicts[1].success);
+      EXPECT_EQ(t.verdicts[1].reason, "lifted");
+      EXPECT_EQ(t.verdicts[1].numbers, "slip_mm=0.5");
+    }
+    EXPECT_EQ(with, 1);
+  }
   const auto runs = r.runs();
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_EQ(runs[0].info.command_line, "pretouch bench readers.yaml --jobs 3");

@@ -143,3 +143,34 @@ TEST(TrialRecord, EveryOutcomeHasAName) {
   TrialOutcome x;
   EXPECT_FALSE(parseOutcome("unknown", &x));
 }
+
+TEST(TrialRecord, EveryJudgesVerdictRoundTripsAndOlderRecordsHaveNone) {
+  TrialResult r = sampleTrial();
+  const TrialResult plain = trialFromJson(trialToJson(r), "test");
+  EXPECT_TRUE(plain.grasp.verdicts.empty());
+  EXPECT_EQ(trialToJson(r).find("verdicts"), std::string::npos);
+  r.grasp.verdicts = {
+      {"geometric", true, "both pads in contact", {}},
+      {"physics", false, "the box slipped", {{"slip_mm", 12.25}, {"tilt_deg", 0.1}}}};
+  const TrialResult back = trialFromJson(trialToJson(r), "test");
+  ASSERT_EQ(back.grasp.verdicts.size(), 2u);
+  EXPECT_EQ(back.grasp.verdicts[0].judge, "geometric");
+  EXPECT_TRUE(back.grasp.verdicts[0].success);
+  EXPECT_EQ(back.grasp.verdicts[1].reason, "the box slipped");
+  EXPECT_FALSE(back.grasp.verdicts[1].success);
+  ASSERT_EQ(back.grasp.verdicts[1].numbers.size(), 2u);
+  EXPECT_EQ(back.grasp.verdicts[1].numbers[0].first, "slip_mm");
+  EXPECT_EQ(back.grasp.verdicts[1].numbers[0].second, 12.25);
+  // A verdict with a number that is not one names where.
+  std::string text = trialToJson(r);
+  const auto at = text.find("12.25");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 5, "\"x\"");
+  try {
+    trialFromJson(text, "t.json");
+    ADD_FAILURE() << "accepted a non-number";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("grasp.verdicts[1].numbers"), std::string::npos)
+        << e.what();
+  }
+}
