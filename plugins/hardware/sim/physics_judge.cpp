@@ -35,10 +35,12 @@ constexpr double kFingerDamping_Ns_m = 100.0, kPalmDamping_Ns_m = 5.0;
 // mu, about 4 mm x 0.5 on a rubber pad) so a pinch resists turning about its axis as a patch does.
 constexpr double kPadTorsion_m = 0.002;
 // A finger still holds the object while the object presses back on it with at least this share
-// of the grip force. Where on the finger is the geometric judge's question: MuJoCo gives one
-// contact per pair of convex pieces, at the deepest point, which on a curved or concave surface
-// is wherever the finger happens to sink furthest (a fingertip's corner inside a mug's wall).
+// of the grip force.
 constexpr double kHoldingShare = 0.25;
+// The geometric judge's pad tolerance (GraspJudgeParams::pad_tolerance_m's default).
+constexpr double kPadTolerance_m = 0.002;
+// Geom groups: mj_ray looks at the objects' only.
+constexpr int kObjectGroup = 0, kHandGroup = 1, kTableGroup = 2;
 
 std::string num(double v) {
   char buf[32];
@@ -138,7 +140,8 @@ struct PhysicsJudge::Impl {
         const bool loose = om.bodies[static_cast<std::size_t>(p.body)].detaches;
         std::ostringstream& g = per_body[loose ? static_cast<std::size_t>(p.body) : 0];
         const std::string common = " density=\"" + num(p.physics.density_kg_m3) + "\" friction=\"" +
-                                   num(p.physics.friction) + " 0 0\" condim=\"3\" contype=\"" +
+                                   num(p.physics.friction) + " 0 0\" condim=\"3\" group=\"" +
+                                   std::to_string(kObjectGroup) + "\" contype=\"" +
                                    std::to_string(kObjectType) + "\" conaffinity=\"" +
                                    std::to_string(kObjectAffinity) + "\"";
         if (p.shape == ConvexPiece::Shape::hull) {
@@ -174,13 +177,14 @@ struct PhysicsJudge::Impl {
     // objects stand steadily); its friction is zero so that the object's material decides
     // (MuJoCo takes the larger coefficient of the two geoms).
     x << "<geom name=\"table\" type=\"plane\" size=\"0 0 1\" pos=\"0 0 "
-      << num(scene.table.height_m) << "\" friction=\"0 0 0\" contype=\"" << kTableType
-      << "\" conaffinity=\"" << kTableAffinity << "\"/>\n";
+      << num(scene.table.height_m) << "\" friction=\"0 0 0\" group=\"" << kTableGroup
+      << "\" contype=\"" << kTableType << "\" conaffinity=\"" << kTableAffinity << "\"/>\n";
     x << bodies.str();
     const GripperModel& g = gripper;
     const double half_max = 0.5 * g.max_opening_m;
     const std::string hand_geom = " friction=\"0 " + num(kPadTorsion_m) +
-                                  " 0\" condim=\"4\" contype=\"" + std::to_string(kHandType) +
+                                  " 0\" condim=\"4\" group=\"" + std::to_string(kHandGroup) +
+                                  "\" contype=\"" + std::to_string(kHandType) +
                                   "\" conaffinity=\"" + std::to_string(kHandAffinity) + "\"";
     auto box = [&](const Box& b, const std::string& name, double mass) {
       return "<geom name=\"" + name + "\" type=\"box\" pos=\"" + vec(b.centre()) + "\" size=\"" +
@@ -390,9 +394,49 @@ PhysicsJudgement PhysicsJudge::judge(const std::vector<Pose>& world_T_object,
     }
   }
 
-  for (int f = 0; f < 2; ++f)
+  // Where each finger holds it: the geometric judge's pad rule in the lifted state. Rays from a
+  // grid over the finger's inner face along its closing direction find the object; the pad
+  // touches it when a ray from the pad's area meets the object itself within the pad tolerance of
+  // the finger's nearest contact (MuJoCo's own contacts, one per pair of convex pieces at the
+  // deepest point, do not say which part of a finger touches a curved surface).
+  for (int f = 0; f < 2; ++f) {
+    const GripperModel& g = s.gripper;
+    const int geom = f == 0 ? s.left_geom : s.right_geom;
+    const Vec3 centre(d->geom_xpos + 3 * geom);
+    const Eigen::Matrix3d R =
+        Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->geom_xmat + 9 * geom);
+    const Vec3 inward = GripperModel::closingDirection(f == 0 ? Finger::left : Finger::right);
+    const double half_length = 0.5 * (g.finger_end_x_m - g.finger_start_x_m);
+    // The inner face lies half a thickness from the box's centre, towards the other finger.
+    const Vec3 face_offset = 0.5 * g.finger_thickness_m * inward;
+    constexpr int kNx = 13, kNz = 7;
+    constexpr double kBehind_m = 0.001;  // start inside the finger (its geoms are not looked at)
+    const mjtByte groups[mjNGROUP] = {1, 0, 0, 0, 0, 0};
+    double nearest = 1e9, nearest_pad = 1e9;
+    for (int a = 0; a < kNx; ++a)
+      for (int b = 0; b < kNz; ++b) {
+        const double lx = -half_length + 2.0 * half_length * (a + 0.5) / kNx;
+        const double lz = g.finger_height_m * ((b + 0.5) / kNz - 0.5);
+        const Vec3 origin = centre + R * (Vec3(lx, 0.0, lz) + face_offset - kBehind_m * inward);
+        const Vec3 dir = R * inward;
+        int hit = -1;
+        const double t = mj_ray(m, d, origin.data(), dir.data(), groups, 1, -1, &hit);
+        if (t < 0.0 || hit < 0) continue;
+        const int body = m->geom_bodyid[hit];
+        bool of_object = body == obj.body;
+        for (const int l : obj.loose_bodies) of_object = of_object || body == l;
+        if (!of_object) continue;
+        const double gap = t - kBehind_m;
+        nearest = std::min(nearest, gap);
+        const double pad_x = g.finger_start_x_m + half_length + lx - g.pad_centre_x_m;
+        if (body == obj.body && std::abs(pad_x) <= 0.5 * g.pad_length_m &&
+            std::abs(lz) <= 0.5 * g.pad_height_m)
+          nearest_pad = std::min(nearest_pad, gap);
+      }
     j.pad_contact[static_cast<std::size_t>(f)] =
-        j.pad_force_n[static_cast<std::size_t>(f)] >= kHoldingShare * p.grip_force_n;
+        j.pad_force_n[static_cast<std::size_t>(f)] >= kHoldingShare * p.grip_force_n &&
+        nearest <= kPadTolerance_m && nearest_pad <= nearest + kPadTolerance_m;
+  }
   auto mm = [](double v_m) {
     char b[32];
     std::snprintf(b, sizeof b, "%.1f mm", v_m * 1e3);
@@ -423,9 +467,8 @@ PhysicsJudgement PhysicsJudge::judge(const std::vector<Pose>& world_T_object,
   }
   for (int f = 0; f < 2; ++f)
     if (!j.pad_contact[static_cast<std::size_t>(f)]) {
-      j.reason = std::string("the ") + (f == 0 ? "left" : "right") +
-                 " finger no longer holds the " + obj.name + " at the end of the hold (" + numbers +
-                 ")";
+      j.reason = std::string("the ") + (f == 0 ? "left" : "right") + " pad no longer holds the " +
+                 obj.name + " at the end of the hold (" + numbers + ")";
       return j;
     }
   if (j.tilt_deg > p.tilt_limit_deg) {

@@ -87,6 +87,20 @@ TEST(PhysicsJudge, ACentredSideGraspLiftsTheBox) {
   EXPECT_NEAR(j.pad_force_n[1], 20.0, 4.0);
   EXPECT_NEAR(j.final_opening_m, 0.08, 0.003);
 
+  // High on the box, only the bottom 2.5 mm of each finger reaches it, below the pads: both
+  // judges refuse it (the geometric judge before the lift, the physics judge after it, by the
+  // same pad rule), whatever the strip of finger holds.
+  const GraspCandidate high = sideGrasp(pose, 0.129, 0.03, 0.09);
+  const GraspJudgement high_geo =
+      judgeGrasp(worldOf(s, pose), GripperModel{}, high, GraspJudgeParams{});
+  EXPECT_FALSE(high_geo.outcome.success);
+  EXPECT_NE(high_geo.outcome.reason.find("off its pad"), std::string::npos)
+      << high_geo.outcome.reason;
+  const PhysicsJudgement h = judge.judge({placed(pose)}, high);
+  print("box, high", h);
+  EXPECT_FALSE(h.success);
+  EXPECT_NE(h.reason.find("pad no longer holds"), std::string::npos) << h.reason;
+
   // Too weak a grip for the box's weight (about 0.4 kg of cardboard at 700 kg/m3, friction
   // 0.6): it slides out of the hand.
   PhysicsJudgeParams weak;
