@@ -314,6 +314,7 @@ TEST(ConvexPieces, TheMugsWallIsRingSegmentsAndItsOpeningStaysOpen) {
   EXPECT_EQ(handle, 32);  // the torus handle: one piece per arc segment
   // Every piece of the press's solid lathe reaches the axis, and the plunger's are its body.
   const ObjectModel press = loadObjectModel(sourceConfig("objects/coffee_press.yaml"));
+  EXPECT_EQ(press.pieces.size(), 7u);  // one frustum per slab between its 8 heights
   int plunger = 0;
   for (const ConvexPiece& p : press.pieces) plunger += p.body == 1;
   EXPECT_GE(plunger, 2);
