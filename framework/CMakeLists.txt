@@ -14,6 +14,7 @@ add_library(pretouch SHARED
   src/experiment/experiment.cpp
   src/experiment/results_store.cpp
   src/perception/tabletop.cpp
+  src/perception/recorded_frame.cpp
 )
 add_library(pretouch::framework ALIAS pretouch)
 target_include_directories(pretouch PUBLIC

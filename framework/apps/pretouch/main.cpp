@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
   addValidateCommand(app, exit_code);
   addRunCommand(app, exit_code);
   addPerceiveCommand(app, exit_code);
+  addPlanCommand(app, exit_code);
   addPlotCommand(app, exit_code);
   addBenchCommand(app, exit_code);
   addReportCommand(app, exit_code);

@@ -462,6 +462,10 @@ ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
   return out;
 }
 
+std::uint64_t hardwareSeedFor(std::uint64_t trial_seed) {
+  return deriveSeed(trial_seed, 0);
+}
+
 TrialResult runTrial(Engine& engine, const TrialOptions& options) {
   return TrialRunner(engine, options).run();
 }

@@ -79,6 +79,10 @@ struct TrialOptions {
 /// plugin failures (they end the trial as `fault` with the plugin's message).
 PRETOUCH_API TrialResult runTrial(Engine& engine, const TrialOptions& options);
 
+/// The seed runTrial() hands the hardware (HardwareContext::seed) for trial seed `trial_seed`:
+/// lets a command capture exactly the frames a trial with that seed would.
+PRETOUCH_API std::uint64_t hardwareSeedFor(std::uint64_t trial_seed);
+
 /// The cells of `map` the planner should see: p > 0.5, inside the workspace, above the table.
 PRETOUCH_API ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
                                             const Box& workspace);
