@@ -1,0 +1,17 @@
+# The fake PR2 (a ROS node running the simulated world) and the tests that run trials and faults
+# through the pr2 plugin against a private ROS master.
+add_executable(fake_pr2 fake_pr2.cpp)
+target_include_directories(fake_pr2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(fake_pr2 PRIVATE pretouch::framework PkgConfig::ROS1 Threads::Threads)
+add_dependencies(fake_pr2 pretouch_pr2 pretouch_sim)
+
+# Each test starts its own rosmaster on a free loopback port and stops it (CI runs no services).
+set(pr2_test_env PRETOUCH=$<TARGET_FILE:pretouch_cli> FAKE_PR2=$<TARGET_FILE:fake_pr2> SRC=${PROJECT_SOURCE_DIR})
+add_test(NAME pr2.trials_match_sim
+  COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh trials 2 3 5)
+set_tests_properties(pr2.trials_match_sim PROPERTIES LABELS "integration;ros" TIMEOUT 900 RUN_SERIAL ON)
+foreach(kind no_master silent_cloud stale_tf no_controller malformed_buffer)
+  add_test(NAME pr2.fault.${kind}
+    COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh fault ${kind})
+  set_tests_properties(pr2.fault.${kind} PROPERTIES LABELS "integration;ros" TIMEOUT 120)
+endforeach()

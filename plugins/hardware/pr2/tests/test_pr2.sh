@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Trials and faults through the pr2 plugin against a private ROS master and the fake PR2.
+#   test_pr2.sh trials SEED...    whole coffee-press trials: pr2 reaches the sim's outcome class
+#   test_pr2.sh fault KIND        one fault ends the trial as a named fault within its timeout + 1 s
+# Env: PRETOUCH (the command), FAKE_PR2, SRC.
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+source "$here/ros_env.sh"
+fail=0
+check() {
+  local what=$1; shift
+  if "$@"; then echo "ok: $what"; else echo "FAILED: $what"; fail=1; fi
+}
+cfg="$SRC/configs/default.yaml"
+# Short timeouts so that each fault shows within seconds.
+params='{move_speed_m_per_s: 0.5, master_timeout_s: 1.0, cloud_timeout_s: 1.5, tf_timeout_s: 0.3, motion_timeout_s: 2.0, reading_timeout_s: 0.5, connect_timeout_s: 2.0, gripper_timeout_s: 2.0}'
+pr2_config "$cfg" "$ros_tmp/pr2.yaml" "$params"
+
+run_pr2() {  # run_pr2 SEED OUT: one trial through the pr2 plugin; prints the elapsed seconds
+  local t0 t1
+  t0=$(date +%s.%N)
+  timeout 600 "$PRETOUCH" run "$ros_tmp/pr2.yaml" --seed "$1" --record "$2" >"$2.log" 2>&1
+  t1=$(date +%s.%N)
+  echo "$t1 - $t0" | bc
+}
+outcome_of() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["outcome"])' "$1/trial.json"; }
+reason_of() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["reason"])' "$1/trial.json"; }
+
+mode=$1; shift
+case "$mode" in
+  trials)
+    start_master || exit 1
+    for seed in "$@"; do
+      timeout 600 "$PRETOUCH" run "$cfg" --seed "$seed" --record "$ros_tmp/sim$seed" >"$ros_tmp/sim$seed.log" 2>&1
+      sim=$(outcome_of "$ros_tmp/sim$seed")
+      start_bg "$ros_tmp/fake$seed.log" "$FAKE_PR2" "$cfg" --seed "$seed"
+      fake=${bg_pids[-1]}
+      sleep 2
+      secs=$(run_pr2 "$seed" "$ros_tmp/pr2_$seed")
+      pr2=$(outcome_of "$ros_tmp/pr2_$seed")
+      kill -TERM "$fake" 2>/dev/null; wait "$fake" 2>/dev/null
+      echo "seed $seed: sim $sim ($(reason_of "$ros_tmp/sim$seed")); pr2 $pr2 ($(reason_of "$ros_tmp/pr2_$seed")), ${secs} s"
+      check "seed $seed: the pr2 trial reaches the sim's outcome class ($sim)" test "$sim" = "$pr2"
+      check "seed $seed: it probed or grasped through ROS (not a fault)" test "$pr2" != fault
+      grep -E "^(depth|iteration 1: [0-9]+ cloud)" "$ros_tmp/pr2_$seed.log" | cut -c1-150
+      grep -E "^(depth|iteration 1: [0-9]+ cloud)" "$ros_tmp/sim$seed.log" | cut -c1-150
+      tail -3 "$ros_tmp/fake$seed.log"
+    done
+    ;;
+  fault)
+    kind=$1
+    case "$kind" in
+      no_master) expect="no ROS master at $ROS_MASTER_URI"; limit=1.0 ;;
+      silent_cloud) expect="no sensor_msgs/PointCloud2 on /head_mount_kinect/depth_registered/points"; limit=1.5 ;;
+      stale_tf) expect="stale or missing tf base_link <- head_mount_kinect_rgb_optical_frame"; limit=0.3 ;;
+      no_controller) expect="the Cartesian controller (r_cart/command_pose) did not bring r_wrist_roll_link"; limit=2.0 ;;
+      malformed_buffer) expect="malformed raw buffer on raw_pressure/r_gripper_motor: seashell buffer of 100 bytes"; limit=2.5 ;;  # reading + connect timeout
+      *) echo "unknown fault $kind"; exit 2 ;;
+    esac
+    if [ "$kind" != no_master ]; then
+      start_master || exit 1
+      start_bg "$ros_tmp/fake.log" "$FAKE_PR2" "$cfg" --seed 3 --fault "$kind"
+      sleep 2
+    fi
+    secs=$(run_pr2 3 "$ros_tmp/rec")
+    out=$(outcome_of "$ros_tmp/rec")
+    why=$(reason_of "$ros_tmp/rec")
+    echo "outcome $out after $secs s: $why"
+    check "$kind ends the trial as a fault" test "$out" = fault
+    check "  naming what was missing" grep -qF -- "$expect" <<<"$why"
+    # The trial's time beyond its perception (which the record times): the fault's own wait,
+    # plus at most a second. Before a controller fault come the planning and the move's nominal
+    # duration at 0.5 m/s: two seconds more.
+    spent=$(/usr/bin/python3 - "$ros_tmp/rec/trial.json" <<'PY'
+import json, sys
+t = json.load(open(sys.argv[1]))
+print(round(t["elapsed_s"] - sum(t["setup_times"].values()), 3))
+PY
+)
+    case "$kind" in
+      no_controller) bound=$(echo "$limit + 1 + 2" | bc) ;;
+      *) bound=$(echo "$limit + 1" | bc) ;;
+    esac
+    check "  within its timeout ($limit s) plus one second: $spent s" \
+      test "$(echo "$spent <= $bound" | bc)" -eq 1
+    check "  and the command did not hang ($secs s in all)" test "$(echo "$secs < 30" | bc)" -eq 1
+    ;;
+esac
+exit $fail
