@@ -8,8 +8,11 @@ add_dependencies(fake_pr2 pretouch_pr2 pretouch_sim)
 # Each test starts its own rosmaster on a free loopback port and stops it (CI runs no services).
 set(pr2_test_env PRETOUCH=$<TARGET_FILE:pretouch_cli> FAKE_PR2=$<TARGET_FILE:fake_pr2> SRC=${PROJECT_SOURCE_DIR})
 add_test(NAME pr2.trials_match_sim
-  COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh trials 2 3 5)
+  COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh trials coffee_press 2 6 7)
 set_tests_properties(pr2.trials_match_sim PROPERTIES LABELS "integration;ros" TIMEOUT 900 RUN_SERIAL ON)
+add_test(NAME pr2.trials_match_sim_bottle
+  COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh trials juice_bottle 1 2)
+set_tests_properties(pr2.trials_match_sim_bottle PROPERTIES LABELS "integration;ros" TIMEOUT 900 RUN_SERIAL ON)
 foreach(kind no_master silent_cloud stale_tf no_controller malformed_buffer)
   add_test(NAME pr2.fault.${kind}
     COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh fault ${kind})

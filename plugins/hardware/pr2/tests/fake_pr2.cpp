@@ -38,9 +38,10 @@ std::mutex g_m;
 Pose g_wrist = Pose::Identity(), g_goal = Pose::Identity();
 bool g_has_goal = false;
 double g_gap_m = 0.08;
-// Where the wrist rested before its last move (the pregrasp, when the gripper closes).
-Pose g_rest = Pose::Identity(), g_prev_rest = Pose::Identity();
-bool g_moving = false;
+// Where the wrist's current straight-line motion began: the pregrasp, when the gripper closes
+// (the plugin streams many goals along one line, so "the last goal" would not do).
+Pose g_segment_start = Pose::Identity();
+Vec3 g_segment_dir = Vec3::Zero();
 double g_opening_before_close = 0.08;
 Engine* g_engine = nullptr;
 
@@ -153,7 +154,7 @@ int main(int argc, char** argv) {
     spinner.start();
 
     g_wrist.translation() = Vec3(0.40, -0.40, 1.05);
-    g_rest = g_prev_rest = g_wrist;
+    g_segment_start = g_wrist;
     const std::string optical = "head_mount_kinect_rgb_optical_frame";
     const std::string wrist_frame = side + "_wrist_roll_link";
     const ros::WallTime t0 = ros::WallTime::now();
@@ -177,10 +178,14 @@ int main(int argc, char** argv) {
           const Vec3 d = g_goal.translation() - g_wrist.translation();
           const double step = 0.5 * dt;
           const bool arrive = d.norm() <= step;
-          if (!arrive && !g_moving) g_prev_rest = g_rest, g_rest = g_wrist, g_moving = true;
+          if (d.norm() > 1e-6) {
+            const Vec3 dir = d.normalized();
+            // A turn of more than 10 degrees starts a new segment.
+            if (g_segment_dir.dot(dir) < std::cos(10.0 * M_PI / 180.0))
+              g_segment_start = g_wrist, g_segment_dir = dir;
+          }
           g_wrist.translation() += arrive ? d : Vec3(d.normalized() * step);
           g_wrist.linear() = g_goal.linear();
-          if (arrive) g_moving = false;
         }
         wrist = g_wrist;
         gap = g_gap_m;

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Trials and faults through the pr2 plugin against a private ROS master and the fake PR2.
-#   test_pr2.sh trials SEED...    whole coffee-press trials: pr2 reaches the sim's outcome class
+#   test_pr2.sh trials SCENE SEED...  whole trials on configs/scenes/SCENE.yaml: pr2 reaches the
+#                                     sim's outcome class
 #   test_pr2.sh fault KIND        one fault ends the trial as a named fault within its timeout + 1 s
 # Env: PRETOUCH (the command), FAKE_PR2, SRC.
 set -u
@@ -29,6 +30,11 @@ reason_of() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.arg
 mode=$1; shift
 case "$mode" in
   trials)
+    scene=$1; shift
+    sed "s|^\(    scene: \).*|\1$SRC/configs/scenes/$scene.yaml|" "$SRC/configs/default.yaml" >"$ros_tmp/sim.yaml"
+    cfg="$ros_tmp/sim.yaml"
+    pr2_config "$cfg" "$ros_tmp/pr2.yaml" "$params"
+    grep -q "scenes/$scene.yaml" "$cfg" || { echo "no scene line in default.yaml"; exit 1; }
     start_master || exit 1
     for seed in "$@"; do
       timeout 600 "$PRETOUCH" run "$cfg" --seed "$seed" --record "$ros_tmp/sim$seed" >"$ros_tmp/sim$seed.log" 2>&1
@@ -39,11 +45,11 @@ case "$mode" in
       secs=$(run_pr2 "$seed" "$ros_tmp/pr2_$seed")
       pr2=$(outcome_of "$ros_tmp/pr2_$seed")
       kill -TERM "$fake" 2>/dev/null; wait "$fake" 2>/dev/null
-      echo "seed $seed: sim $sim ($(reason_of "$ros_tmp/sim$seed")); pr2 $pr2 ($(reason_of "$ros_tmp/pr2_$seed")), ${secs} s"
-      check "seed $seed: the pr2 trial reaches the sim's outcome class ($sim)" test "$sim" = "$pr2"
-      check "seed $seed: it probed or grasped through ROS (not a fault)" test "$pr2" != fault
-      grep -E "^(depth|iteration 1: [0-9]+ cloud)" "$ros_tmp/pr2_$seed.log" | cut -c1-150
-      grep -E "^(depth|iteration 1: [0-9]+ cloud)" "$ros_tmp/sim$seed.log" | cut -c1-150
+      echo "$scene seed $seed: sim $sim ($(reason_of "$ros_tmp/sim$seed")); pr2 $pr2 ($(reason_of "$ros_tmp/pr2_$seed")), ${secs} s"
+      check "$scene seed $seed: the pr2 trial reaches the sim's outcome class ($sim)" test "$sim" = "$pr2"
+      check "$scene seed $seed: it probed or grasped through ROS (not a fault)" test "$pr2" != fault
+      echo "  pr2: $(grep -cE "probe toward" "$ros_tmp/pr2_$seed.log") probes; sim: $(grep -cE "probe toward" "$ros_tmp/sim$seed.log") probes"
+      grep -E "probe toward" "$ros_tmp/pr2_$seed.log" | cut -c1-200
       tail -3 "$ros_tmp/fake$seed.log"
     done
     ;;
