@@ -73,11 +73,10 @@ void onGripper(const pr2_controllers_msgs::Pr2GripperCommandConstPtr& msg) {
   std::lock_guard<std::mutex> lock(g_m);
   const double target = std::max(0.0, std::min(0.09, msg->position));
   if (target < g_gap_m - 1e-3 && target < 0.005) {
-    // Closing: the simulator judges the grasp the wrist just made from where it rested.
+    // Closing: the simulator judges the grasp the wrist just made from where its last straight line began.
     GraspCandidate g;
     g.world_T_tool = g_wrist;
-    g.world_T_pregrasp =
-        (g_rest.translation() - g_wrist.translation()).norm() > 0.01 ? g_rest : g_prev_rest;
+    g.world_T_pregrasp = g_segment_start;
     g.approach_dir = g_wrist.linear().col(0);
     g.closing_axis = g_wrist.linear().col(1);
     g.opening_m = g_gap_m;
