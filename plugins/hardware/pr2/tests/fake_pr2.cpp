@@ -44,6 +44,7 @@ Pose g_segment_start = Pose::Identity();
 Vec3 g_segment_dir = Vec3::Zero();
 double g_opening_before_close = 0.08;
 Engine* g_engine = nullptr;
+bool g_closed = false;  ///< Closed since the last opening command (judged once).
 
 geometry_msgs::TransformStamped toTf(const Pose& p, const std::string& parent,
                                      const std::string& child, ros::Time stamp) {
@@ -72,7 +73,10 @@ void onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
 void onGripper(const pr2_controllers_msgs::Pr2GripperCommandConstPtr& msg) {
   std::lock_guard<std::mutex> lock(g_m);
   const double target = std::max(0.0, std::min(0.09, msg->position));
-  if (target < g_gap_m - 1e-3 && target < 0.005) {
+  if (target >= 0.005) g_closed = false;
+  if (target < 0.005 && !g_closed) {
+    g_closed = true;
+    // The controller hears the command again every cycle: only the first close is judged.
     // Closing: the simulator judges the grasp the wrist just made from where its last straight line began.
     GraspCandidate g;
     g.world_T_tool = g_wrist;
@@ -87,7 +91,7 @@ void onGripper(const pr2_controllers_msgs::Pr2GripperCommandConstPtr& msg) {
                  out.success ? "held" : "not held", out.reason.c_str());
     g_opening_before_close = g_gap_m;
     g_gap_m = out.success ? 0.02 : 0.0;
-  } else if (std::abs(target - g_gap_m) > 1e-4) {
+  } else if (target >= 0.005 && std::abs(target - g_gap_m) > 1e-4) {
     g_gap_m = target;
   }
 }
