@@ -3,6 +3,9 @@
 // PRETOUCH_PLUGIN_PATH at their own (`--gtest_filter='*my_plugin*'` runs only theirs).
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdlib>
+
 #include <cctype>
 #include <cmath>
 
@@ -305,6 +308,33 @@ TEST_P(HardwareContract, CallsOutOfOrderAreRefused) {
   EXPECT_EQ(h->activate(), HardwareStatus::not_ready);  // before configure
   EXPECT_EQ(h->beginTrial(1), HardwareStatus::not_ready);
   EXPECT_THROW(h->captureDepth(), Error);
+}
+
+// A robot may be absent: activate() then faults with a reason, promptly. With
+// PRETOUCH_CONTRACT_REQUIRE_ACTIVE set (a robot or its fake is up) it must come up, start a trial,
+// go down and come up again.
+TEST_P(HardwareContract, ActivatesOrFaultsWithAReason) {
+  auto h = make<Hardware>(PluginKind::hardware, GetParam());
+  HardwareContext ctx;
+  ctx.seed = 1;
+  ASSERT_EQ(h->configure(ctx), HardwareStatus::ok) << h->lastError();
+  const bool require = std::getenv("PRETOUCH_CONTRACT_REQUIRE_ACTIVE") != nullptr;
+  for (int round = 0; round < 2; ++round) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const HardwareStatus s = h->activate();
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(secs, 10.0) << "activate() took " << secs << " s";
+    if (s != HardwareStatus::ok) {
+      EXPECT_FALSE(require) << "activate(): " << toString(s) << ": " << h->lastError();
+      EXPECT_EQ(s, HardwareStatus::fault);
+      EXPECT_FALSE(h->lastError().empty()) << "a fault names its reason";
+      return;
+    }
+    EXPECT_EQ(h->beginTrial(1), HardwareStatus::ok) << h->lastError();
+    h->deactivate();
+    EXPECT_EQ(h->beginTrial(1), HardwareStatus::not_ready) << "beginTrial() after deactivate()";
+  }
 }
 INSTANTIATE_TEST_SUITE_P(Plugins, HardwareContract,
                          ::testing::ValuesIn(namesOf(PluginKind::hardware)), safeName);

@@ -13,6 +13,10 @@ set_tests_properties(pr2.trials_match_sim PROPERTIES LABELS "integration;ros" TI
 add_test(NAME pr2.trials_match_sim_bottle
   COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh trials juice_bottle 1 2)
 set_tests_properties(pr2.trials_match_sim_bottle PROPERTIES LABELS "integration;ros" TIMEOUT 900 RUN_SERIAL ON)
+add_test(NAME pr2.contract
+  COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} CONTRACT=$<TARGET_FILE:test_contract>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh contract)
+set_tests_properties(pr2.contract PROPERTIES LABELS "contract;ros" TIMEOUT 120)
 foreach(kind no_master silent_cloud stale_tf no_controller malformed_buffer)
   add_test(NAME pr2.fault.${kind}
     COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh fault ${kind})

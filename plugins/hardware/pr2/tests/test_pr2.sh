@@ -3,6 +3,7 @@
 #   test_pr2.sh trials SCENE SEED...  whole trials on configs/scenes/SCENE.yaml: pr2 reaches the
 #                                     sim's outcome class
 #   test_pr2.sh fault KIND        one fault ends the trial as a named fault within its timeout + 1 s
+#   test_pr2.sh contract          the plugin contract harness (CONTRACT) on pr2, the fake PR2 up
 # Env: PRETOUCH (the command), FAKE_PR2, SRC.
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
@@ -29,6 +30,14 @@ reason_of() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.arg
 
 mode=$1; shift
 case "$mode" in
+  contract)
+    start_master || exit 1
+    start_bg "$ros_tmp/fake.log" "$FAKE_PR2" "$cfg" --seed 1
+    sleep 2
+    PRETOUCH_CONTRACT_REQUIRE_ACTIVE=1 "$CONTRACT" --gtest_filter='*pr2*' 2>&1 | tee "$ros_tmp/contract.log"
+    check "the contract harness passes on pr2" test "${PIPESTATUS[0]}" -eq 0
+    check "  and ran at least one pr2 test" grep -qE "\[  PASSED  \] [1-9][0-9]* test" "$ros_tmp/contract.log"
+    ;;
   trials)
     scene=$1; shift
     sed "s|^\(    scene: \).*|\1$SRC/configs/scenes/$scene.yaml|" "$SRC/configs/default.yaml" >"$ros_tmp/sim.yaml"
