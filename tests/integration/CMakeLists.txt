@@ -13,9 +13,13 @@ gtest_discover_tests(test_trial DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PRO
 
 # docs/config-reference.md is generated; this fails when a plugin's parameters changed without
 # regenerating it (build/bin/pretouch plugins --markdown > docs/config-reference.md).
+set(docs_without "")
+if(NOT PRETOUCH_HAVE_ROS)
+  set(docs_without "pr2")
+endif()
 add_test(NAME docs.config_reference_is_current
   COMMAND ${CMAKE_COMMAND} -E env PRETOUCH=$<TARGET_FILE:pretouch_cli> REF=${PROJECT_SOURCE_DIR}/docs/config-reference.md
-          bash -c "\"$PRETOUCH\" plugins --markdown 2>/dev/null | diff -u \"$REF\" - && echo 'config reference is current'")
+          "WITHOUT=${docs_without}" bash ${CMAKE_CURRENT_SOURCE_DIR}/check_config_reference.sh)
 set_tests_properties(docs.config_reference_is_current PROPERTIES LABELS "integration")
 
 # The oracle-map test: the planner on each object's true surface, judged by the simulator's judge

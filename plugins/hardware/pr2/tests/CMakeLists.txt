@@ -22,3 +22,5 @@ foreach(kind no_master silent_cloud stale_tf no_controller malformed_buffer)
     COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh fault ${kind})
   set_tests_properties(pr2.fault.${kind} PROPERTIES LABELS "integration;ros" TIMEOUT 120)
 endforeach()
+
+pretouch_add_plugin_test(test_pr2_frame SOURCES test_pr2_frame.cpp LIBRARIES pretouch_pr2_core)

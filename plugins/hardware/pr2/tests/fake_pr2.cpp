@@ -77,7 +77,8 @@ void onGripper(const pr2_controllers_msgs::Pr2GripperCommandConstPtr& msg) {
   if (target < 0.005 && !g_closed) {
     g_closed = true;
     // The controller hears the command again every cycle: only the first close is judged.
-    // Closing: the simulator judges the grasp the wrist just made from where its last straight line began.
+    // Closing: the simulator judges the grasp the wrist just made from where its last straight line
+    // began.
     GraspCandidate g;
     g.world_T_tool = g_wrist;
     g.world_T_pregrasp = g_segment_start;
