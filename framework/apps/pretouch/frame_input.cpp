@@ -1,6 +1,8 @@
 // The depth frame of `perceive` and `plan`, and the perception they share.
 #include "frame_input.hpp"
 
+#include "bag_frame.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -87,6 +89,17 @@ void FrameInput::add(CLI::App& cmd) {
   auto* pose = cmd.add_option(
       "--camera-pose", camera_pose,
       "Camera-frame cloud: world_T_camera as x,y,z,qx,qy,qz,qw, or a file with a 4x4 matrix");
+  auto* bag_opt = cmd.add_option(
+      "--bag", bag, "A ROS 1 bag: a PointCloud2 in the camera's optical frame, placed by its tf");
+  cmd.add_option("--topic", topic, "With --bag: the cloud's topic")->capture_default_str();
+  cmd.add_option("--index", index, "With --bag: which cloud on the topic, 0 the first")
+      ->capture_default_str();
+  cmd.add_option("--base-frame", base_frame, "With --bag: the world frame in the bag's tf")
+      ->capture_default_str();
+  auto* live_opt = cmd.add_flag(
+      "--live", live, "Capture from the config's hardware (e.g. the pr2 plugin on a robot)");
+  bag_opt->excludes(cloud_opt)->excludes(scene_opt);
+  live_opt->excludes(cloud_opt)->excludes(scene_opt)->excludes(bag_opt);
   cmd.add_option("--workspace", workspace,
                  "Override the config's workspace box: XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX in metres");
   scene_opt->excludes(cloud_opt);
@@ -96,8 +109,9 @@ void FrameInput::add(CLI::App& cmd) {
 }
 
 std::string FrameInput::missing() const {
-  if (scene.empty() && cloud.empty())
-    return "give --scene SCENE, or --cloud FRAME.pcd with --sensor-origin X,Y,Z (world frame) or "
+  if (scene.empty() && cloud.empty() && bag.empty() && !live)
+    return "give --scene SCENE, --live, --bag FILE.bag [--topic T], or --cloud FRAME.pcd with "
+           "--sensor-origin X,Y,Z (world frame) or "
            "--camera-pose x,y,z,qx,qy,qz,qw (camera frame)";
   if (!cloud.empty() && sensor_origin.empty() && camera_pose.empty())
     return "--cloud needs --sensor-origin X,Y,Z (a world-frame cloud) or --camera-pose "
@@ -121,7 +135,7 @@ FramePipeline loadFramePipeline(const FrameInput& in) {
   if (!out.config.depth_sensor.enabled())
     throw Error(out.config_path +
                 ": names no depth_sensor; perceive needs one (e.g. depth_sensor: {name: kinect})");
-  if (!in.scene.empty() && !out.config.hardware.enabled())
+  if ((!in.scene.empty() || in.live) && !out.config.hardware.enabled())
     throw Error(out.config_path +
                 ": names no hardware; --scene needs a simulator (e.g. hardware: {name: sim})");
   return out;
@@ -134,7 +148,7 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
   Perceived p{DepthFrame{}, OccupancyMap(config.map), {}, {}, 0, 0, 0, 0, 0, 0, 0, {}};
   auto t = clock::now();
   std::vector<DepthFrame> frames;
-  if (!in.scene.empty()) {
+  if (!in.scene.empty() || in.live) {
     Hardware& hw = engine.hardware.get();
     HardwareContext ctx;
     ctx.depth = &engine.depth_sensor.get();
@@ -154,6 +168,8 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
       h.deactivate();
       return 0;
     });
+  } else if (!in.bag.empty()) {
+    frames.push_back(loadBagFrame(in.bag, in.topic, in.index, in.base_frame));
   } else if (!in.camera_pose.empty()) {
     frames.push_back(loadCameraFramePcd(in.cloud, parseCameraPose(in.camera_pose)));
   } else {

@@ -20,6 +20,9 @@ namespace pretouch::cli {
 struct FrameInput {
   PluginOptions plugins;
   std::string config, scene, cloud, sensor_origin, camera_pose, workspace;
+  std::string bag, topic = "/head_mount_kinect/depth_registered/points", base_frame = "base_link";
+  int index = 0;
+  bool live = false;  ///< Capture from the config's hardware (a robot, or the sim as configured).
   /// Registers the options on `cmd`.
   void add(CLI::App& cmd);
   /// "" when the options name one frame, else what to give.

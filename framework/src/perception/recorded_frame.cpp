@@ -7,6 +7,8 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+
+#include <Eigen/Dense>
 #include <vector>
 
 #include "pretouch/core/error.hpp"
@@ -110,6 +112,42 @@ DepthFrame loadCameraFramePcd(const std::string& path, const Pose& world_T_camer
   DepthFrame frame = loadDepthFramePcd(path, Vec3::Zero());
   frame.world_T_camera = world_T_camera * frame.world_T_camera;
   return frame;
+}
+
+DepthFrame depthFrameFromOrganised(std::vector<Vec3f> points, int width, int height,
+                                   const Pose& world_T_camera, double stamp_s) {
+  if (width <= 0 || height <= 1 || points.size() != std::size_t(width) * std::size_t(height))
+    throw Error("the cloud is not organised (height " + std::to_string(height) +
+                "); the depth model needs the camera's pixel grid");
+  // Least squares per image axis: [x/z 1] [f c]^T = u.
+  Eigen::Matrix2d au = Eigen::Matrix2d::Zero(), av = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d bu = Eigen::Vector2d::Zero(), bv = Eigen::Vector2d::Zero();
+  std::size_t n = 0;
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      const Vec3f& p = points[std::size_t(v) * width + u];
+      if (!p.allFinite() || !(p.z() > 0)) continue;
+      const Eigen::Vector2d ru(p.x() / p.z(), 1.0), rv(p.y() / p.z(), 1.0);
+      au += ru * ru.transpose(), bu += ru * u;
+      av += rv * rv.transpose(), bv += rv * v;
+      ++n;
+    }
+  if (n < 100)
+    throw Error("the cloud holds " + std::to_string(n) +
+                " returns, too few to fit the camera's intrinsics");
+  const Eigen::Vector2d ku = au.ldlt().solve(bu), kv = av.ldlt().solve(bv);
+  DepthFrame f;
+  f.intrinsics.width_px = width;
+  f.intrinsics.height_px = height;
+  f.intrinsics.fx_px = ku(0), f.intrinsics.cx_px = ku(1);
+  f.intrinsics.fy_px = kv(0), f.intrinsics.cy_px = kv(1);
+  f.world_T_camera = world_T_camera;
+  f.stamp_s = stamp_s;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (auto& p : points)
+    if (!p.allFinite() || !(p.z() > 0)) p = Vec3f::Constant(nan);
+  f.points_camera = std::move(points);
+  return f;
 }
 
 std::string describeFrameAgainstWorkspace(const DepthFrame& frame, const Box& workspace,

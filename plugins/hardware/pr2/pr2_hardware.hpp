@@ -71,11 +71,4 @@ class Pr2Hardware final : public Hardware {
   bool configured_ = false;
 };
 
-/// An organised cloud in the camera's optical frame as a DepthFrame: pinhole intrinsics fitted to
-/// the pixels' viewing directions (least squares on u = fx x/z + cx, v = fy y/z + cy), NaN where
-/// no return. Throws pretouch::Error when the cloud is not organised or holds fewer than 100
-/// returns to fit on.
-DepthFrame depthFrameFromOrganised(std::vector<Vec3f> points_camera, int width_px, int height_px,
-                                   const Pose& world_T_camera, double stamp_s);
-
 }  // namespace pretouch::pr2

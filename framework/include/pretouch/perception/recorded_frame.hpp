@@ -5,6 +5,7 @@
 // which reads world-frame clouds; this header includes no PCL and no ROS.
 
 #include <string>
+#include <vector>
 
 #include "pretouch/core/depth_frame.hpp"
 #include "pretouch/core/export.hpp"
@@ -27,6 +28,14 @@ PRETOUCH_API Pose parseCameraPose(const std::string& text);
 /// as for a world-frame file; the camera pose is then composed on top. Throws pretouch::Error as
 /// loadDepthFramePcd() does.
 PRETOUCH_API DepthFrame loadCameraFramePcd(const std::string& path, const Pose& world_T_camera);
+
+/// An organised cloud in the camera's optical frame (a driver's PointCloud2) as a DepthFrame:
+/// pinhole intrinsics fitted to the pixels' viewing directions (least squares on u = fx x/z + cx,
+/// v = fy y/z + cy), NaN where no return. Throws pretouch::Error when the cloud is not organised
+/// or holds fewer than 100 returns to fit on.
+PRETOUCH_API DepthFrame depthFrameFromOrganised(std::vector<Vec3f> points_camera, int width_px,
+                                                int height_px, const Pose& world_T_camera,
+                                                double stamp_s);
 
 /// Where the returns of `frame` lie against `workspace`, for a user whose frame gave nothing:
 /// "N points with a return, M inside the workspace; they lie in x [..] y [..] z [..] m; the

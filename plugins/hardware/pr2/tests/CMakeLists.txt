@@ -13,6 +13,9 @@ set_tests_properties(pr2.trials_match_sim PROPERTIES LABELS "integration;ros" TI
 add_test(NAME pr2.trials_match_sim_bottle
   COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh trials juice_bottle 1 2)
 set_tests_properties(pr2.trials_match_sim_bottle PROPERTIES LABELS "integration;ros" TIMEOUT 900 RUN_SERIAL ON)
+add_test(NAME pr2.bag_gives_the_live_map
+  COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh bag)
+set_tests_properties(pr2.bag_gives_the_live_map PROPERTIES LABELS "integration;ros" TIMEOUT 180)
 add_test(NAME pr2.contract
   COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} CONTRACT=$<TARGET_FILE:test_contract>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh contract)

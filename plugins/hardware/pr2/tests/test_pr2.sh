@@ -3,6 +3,8 @@
 #   test_pr2.sh trials SCENE SEED...  whole trials on configs/scenes/SCENE.yaml: pr2 reaches the
 #                                     sim's outcome class
 #   test_pr2.sh fault KIND        one fault ends the trial as a named fault within its timeout + 1 s
+#   test_pr2.sh bag               a bag recorded from the fake PR2, read back by perceive --bag,
+#                                 gives the live frame's map
 #   test_pr2.sh contract          the plugin contract harness (CONTRACT) on pr2, the fake PR2 up
 # Env: PRETOUCH (the command), FAKE_PR2, SRC.
 set -u
@@ -30,6 +32,41 @@ reason_of() { /usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.arg
 
 mode=$1; shift
 case "$mode" in
+  bag)
+    start_master || exit 1
+    start_bg "$ros_tmp/fake.log" "$FAKE_PR2" "$cfg" --seed 1
+    sleep 2
+    topic=/head_mount_kinect/depth_registered/points
+    # About ten clouds (3.7 MB each) and their tf.
+    timeout 60 /usr/bin/rosbag record -q -O "$ros_tmp/frames.bag" --duration=1.2 "$topic" /tf \
+      >"$ros_tmp/record.log" 2>&1
+    check "rosbag record wrote a bag from the fake PR2" test -s "$ros_tmp/frames.bag"
+    "$PRETOUCH" perceive --config "$ros_tmp/pr2.yaml" --live --map-out "$ros_tmp/live.bt" >"$ros_tmp/live.txt" 2>&1
+    check "perceive --live through the pr2 plugin" test $? -eq 0
+    for i in 0 1; do
+      "$PRETOUCH" perceive --bag "$ros_tmp/frames.bag" --topic "$topic" --index $i \
+        --map-out "$ros_tmp/bag$i.bt" >"$ros_tmp/bag$i.txt" 2>&1
+      check "perceive --bag --index $i" test $? -eq 0
+    done
+    cat "$ros_tmp/live.txt" "$ros_tmp/bag0.txt"
+    # The fake publishes the trial's two frames in turn: the live capture is one of them.
+    check "the bag's frame gives the live frame's map, byte for byte" \
+      bash -c "cmp -s '$ros_tmp/live.bt' '$ros_tmp/bag0.bt' || cmp -s '$ros_tmp/live.bt' '$ros_tmp/bag1.bt'"
+    check "  (and its two frames differ: the comparison can fail)" \
+      bash -c "! cmp -s '$ros_tmp/bag0.bt' '$ros_tmp/bag1.bt'"
+    "$PRETOUCH" perceive --bag "$ros_tmp/frames.bag" --topic /nope >/dev/null 2>"$ros_tmp/e1.txt"
+    check "a topic the bag lacks exits 1 listing the bag's topics" \
+      bash -c "test $? -eq 1 && grep -q 'no message on /nope; the bag holds:' '$ros_tmp/e1.txt' && grep -q 'sensor_msgs/PointCloud2' '$ros_tmp/e1.txt'"
+    "$PRETOUCH" perceive --bag "$ros_tmp/frames.bag" --index 1000 >/dev/null 2>"$ros_tmp/e2.txt"
+    check "an index past the last cloud exits 1 saying how many there are" \
+      bash -c "test $? -eq 1 && grep -qE '[0-9]+ clouds on /head_mount_kinect/depth_registered/points; --index 1000' '$ros_tmp/e2.txt'"
+    "$PRETOUCH" perceive --bag "$ros_tmp/record.log" >/dev/null 2>"$ros_tmp/e3.txt"
+    check "a file that is not a bag exits 1" bash -c "test $? -eq 1 && grep -q 'not a ROS 1 bag' '$ros_tmp/e3.txt'"
+    head -c 3000000 "$ros_tmp/frames.bag" >"$ros_tmp/cut.bag"
+    "$PRETOUCH" perceive --bag "$ros_tmp/cut.bag" >/dev/null 2>"$ros_tmp/e4.txt"
+    check "a truncated bag exits 1 saying so" bash -c "test $? -eq 1 && grep -qE 'truncated|no message' '$ros_tmp/e4.txt'"
+    cat "$ros_tmp/e1.txt" "$ros_tmp/e2.txt" "$ros_tmp/e4.txt"
+    ;;
   contract)
     start_master || exit 1
     start_bg "$ros_tmp/fake.log" "$FAKE_PR2" "$cfg" --seed 1

@@ -1,10 +1,10 @@
-// The cloud-to-frame conversion of the pr2 plugin, without ROS running.
+// The cloud-to-frame conversion the pr2 plugin and `perceive --bag` use, without ROS running.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "pr2_hardware.hpp"
 #include "pretouch/core/error.hpp"
+#include "pretouch/perception/recorded_frame.hpp"
 
 using namespace pretouch;
 
@@ -30,7 +30,7 @@ TEST(Pr2Frame, FitsTheIntrinsicsAndKeepsTheMissingReturns) {
   Pose pose = Pose::Identity();
   pose.translation() = Vec3(0.08, 0, 1.4);
   const DepthFrame f =
-      pr2::depthFrameFromOrganised(planeFrame(52.5, 53.0, 31.5, 23.5), 64, 48, pose, 12.5);
+      depthFrameFromOrganised(planeFrame(52.5, 53.0, 31.5, 23.5), 64, 48, pose, 12.5);
   EXPECT_NEAR(f.intrinsics.fx_px, 52.5, 1e-3);
   EXPECT_NEAR(f.intrinsics.fy_px, 53.0, 1e-3);
   EXPECT_NEAR(f.intrinsics.cx_px, 31.5, 1e-3);
@@ -46,8 +46,8 @@ TEST(Pr2Frame, FitsTheIntrinsicsAndKeepsTheMissingReturns) {
 
 TEST(Pr2Frame, RefusesUnorganisedOrEmptyClouds) {
   auto pts = planeFrame(52.5, 52.5, 31.5, 23.5);
-  EXPECT_THROW(pr2::depthFrameFromOrganised(pts, 64 * 48, 1, Pose::Identity(), 0), Error);
-  EXPECT_THROW(pr2::depthFrameFromOrganised(pts, 60, 48, Pose::Identity(), 0), Error);
+  EXPECT_THROW(depthFrameFromOrganised(pts, 64 * 48, 1, Pose::Identity(), 0), Error);
+  EXPECT_THROW(depthFrameFromOrganised(pts, 60, 48, Pose::Identity(), 0), Error);
   std::vector<Vec3f> none(64 * 48, Vec3f::Constant(std::nanf("")));
-  EXPECT_THROW(pr2::depthFrameFromOrganised(none, 64, 48, Pose::Identity(), 0), Error);
+  EXPECT_THROW(depthFrameFromOrganised(none, 64, 48, Pose::Identity(), 0), Error);
 }
