@@ -1,5 +1,5 @@
 # Three objects side by side on the PR2's table, for `pretouch plan` on a frame with several
-# objects (tests/recorded). Fixed poses (no sampling), 0.2 m apart so the segmentation keeps
+# objects (tests/recorded). Fixed poses (no sampling), about 0.2 m apart so the segmentation keeps
 # them as three clusters.
 name: three_objects
 seed: 3
@@ -16,4 +16,4 @@ objects:
   - model: ../../configs/objects/press_jug.yaml
     pose: {x_m: 0.68, y_m: 0.0, yaw_rad: 0.5}
   - model: ../../configs/objects/box.yaml
-    pose: {x_m: 0.68, y_m: -0.22, yaw_rad: 0.0}
+    pose: {x_m: 0.70, y_m: -0.20, yaw_rad: 1.0}
