@@ -777,13 +777,14 @@ const StoredVerdict* verdictOf(const StoredTrial& t, const std::string& judge) {
 /// both reasons. Nothing when no trial of the scene has both verdicts.
 void judgeAgreement(std::ostream& h, const Data& d, std::size_t scene) {
   struct Row {
-    std::size_t v;
+    std::size_t v = 0;
     int both = 0, agree = 0, geometric = 0, physics = 0;
     std::vector<const StoredTrial*> differ;
   };
   std::vector<Row> rows;
   for (std::size_t v = 0; v < d.variants.size(); ++v) {
-    Row r{v};
+    Row r;
+    r.v = v;
     for (const auto* t : d.cells[scene][v].trials) {
       const StoredVerdict* g = verdictOf(*t, "geometric");
       const StoredVerdict* p = verdictOf(*t, "physics");

@@ -9,10 +9,10 @@ add_dependencies(fake_pr2 pretouch_pr2 pretouch_sim)
 set(pr2_test_env PRETOUCH=$<TARGET_FILE:pretouch_cli> FAKE_PR2=$<TARGET_FILE:fake_pr2> SRC=${PROJECT_SOURCE_DIR})
 add_test(NAME pr2.trials_match_sim
   COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh trials coffee_press 2 6 7)
-set_tests_properties(pr2.trials_match_sim PROPERTIES LABELS "integration;ros" TIMEOUT 900 RUN_SERIAL ON)
+set_tests_properties(pr2.trials_match_sim PROPERTIES LABELS "integration;ros;ros_trials" TIMEOUT 900 RUN_SERIAL ON)
 add_test(NAME pr2.trials_match_sim_bottle
   COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh trials juice_bottle 1 2)
-set_tests_properties(pr2.trials_match_sim_bottle PROPERTIES LABELS "integration;ros" TIMEOUT 900 RUN_SERIAL ON)
+set_tests_properties(pr2.trials_match_sim_bottle PROPERTIES LABELS "integration;ros;ros_trials" TIMEOUT 900 RUN_SERIAL ON)
 add_test(NAME pr2.bag_gives_the_live_map
   COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh bag)
 set_tests_properties(pr2.bag_gives_the_live_map PROPERTIES LABELS "integration;ros" TIMEOUT 180)
