@@ -4,12 +4,14 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -50,7 +52,15 @@ void checkBinaryStlCorners(const std::string& path) {
 void checkPlyHeader(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) return;  // not PLY: CGAL decides
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const bool named_ply = ext == ".ply";
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) {
+    // A .ply file must say so on its first line (CGAL reads on past stray bytes before it).
+    if (named_ply)
+      throw Error(path + ":1: a PLY file begins with the line 'ply' (truncated or not PLY)");
+    return;  // not PLY: CGAL decides
+  }
   bool element = false;
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     std::istringstream words(line);
@@ -64,9 +74,27 @@ void checkPlyHeader(const std::string& path) {
         throw Error(path + ":" + std::to_string(line_no) +
                     ": a PLY 'element' needs a name and a count of at least 0");
       element = true;
-    } else if (word == "property" && !element) {
-      throw Error(path + ":" + std::to_string(line_no) +
-                  ": a PLY 'property' before any 'element' (the header is malformed)");
+    } else if (word == "property") {
+      if (!element)
+        throw Error(path + ":" + std::to_string(line_no) +
+                    ": a PLY 'property' before any 'element' (the header is malformed)");
+      // CGAL reads a property of a type it does not know through a null buffer: refuse it.
+      static const std::set<std::string> kTypes = {
+          "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
+          "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+      std::string type;
+      words >> type;
+      std::vector<std::string> types{type};
+      if (type == "list") {
+        std::string count_type, item_type;
+        words >> count_type >> item_type;
+        types = {count_type, item_type};
+      }
+      for (const std::string& t : types)
+        if (!kTypes.count(t))
+          throw Error(path + ":" + std::to_string(line_no) + ": PLY property type '" + t +
+                      "' is not one of PLY's (char, uchar, short, ushort, int, uint, float, "
+                      "double and their sized names)");
     }
   }
   throw Error(path + ": the PLY header has no end_header line (truncated or malformed)");
