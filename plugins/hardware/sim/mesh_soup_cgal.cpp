@@ -61,12 +61,19 @@ void checkPlyHeader(const std::string& path) {
       throw Error(path + ":1: a PLY file begins with the line 'ply' (truncated or not PLY)");
     return;  // not PLY: CGAL decides
   }
-  bool element = false;
+  bool element = false, in_vertex = false;
+  std::set<std::string> vertex_coords;  // x, y, z declared as floating point on `vertex`
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     std::istringstream words(line);
     std::string word;
     words >> word;
-    if (word == "end_header") return;
+    if (word == "end_header") {
+      // CGAL takes a vertex's x, y and z as float or double without checking them.
+      if (vertex_coords.size() != 3)
+        throw Error(path + ":" + std::to_string(line_no) +
+                    ": the PLY 'vertex' element needs float or double properties x, y and z");
+      return;
+    }
     if (word == "element") {
       std::string name;
       long long count = -1;
@@ -74,6 +81,7 @@ void checkPlyHeader(const std::string& path) {
         throw Error(path + ":" + std::to_string(line_no) +
                     ": a PLY 'element' needs a name and a count of at least 0");
       element = true;
+      in_vertex = name == "vertex";
     } else if (word == "property") {
       if (!element)
         throw Error(path + ":" + std::to_string(line_no) +
@@ -90,6 +98,12 @@ void checkPlyHeader(const std::string& path) {
         words >> count_type >> item_type;
         types = {count_type, item_type};
       }
+      std::string name;
+      words >> name;
+      const bool real =
+          type == "float" || type == "double" || type == "float32" || type == "float64";
+      if (in_vertex && real && (name == "x" || name == "y" || name == "z"))
+        vertex_coords.insert(name);
       for (const std::string& t : types)
         if (!kTypes.count(t))
           throw Error(path + ":" + std::to_string(line_no) + ": PLY property type '" + t +
