@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,5 +53,9 @@ std::string checkWritableDir(const std::string& dir);
 
 /// Prints every diagnostic of a ConfigError, one per line, to stderr.
 void printDiagnostics(const ConfigError& e);
+
+/// `work()`'s exit code; a ConfigError printed as diagnostics (kExitBadConfig), any other error
+/// as "pretouch COMMAND: what" (kExitFailure).
+int exitCodeOf(const char* command, const std::function<int()>& work);
 
 }  // namespace pretouch::cli

@@ -84,15 +84,7 @@ void addPerceiveCommand(CLI::App& app, int& exit_code) {
   cmd->callback([o, &exit_code] {
     if (const std::string why = o->in.missing(); !why.empty())
       throw CLI::ValidationError("perceive", why);
-    try {
-      exit_code = run(*o);
-    } catch (const ConfigError& e) {
-      printDiagnostics(e);
-      exit_code = kExitBadConfig;
-    } catch (const std::exception& e) {
-      std::cerr << "pretouch perceive: " << e.what() << "\n";
-      exit_code = kExitFailure;
-    }
+    exit_code = exitCodeOf("perceive", [&] { return run(*o); });
   });
 }
 

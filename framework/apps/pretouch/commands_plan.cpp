@@ -313,15 +313,7 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
         return;
       }
     }
-    try {
-      exit_code = run(*o);
-    } catch (const ConfigError& e) {
-      printDiagnostics(e);
-      exit_code = kExitBadConfig;
-    } catch (const std::exception& e) {
-      std::cerr << "pretouch plan: " << e.what() << "\n";
-      exit_code = kExitFailure;
-    }
+    exit_code = exitCodeOf("plan", [&] { return run(*o); });
   });
 }
 

@@ -23,6 +23,18 @@ void printDiagnostics(const ConfigError& e) {
   for (const auto& d : e.diagnostics()) std::cerr << d.format() << "\n";
 }
 
+int exitCodeOf(const char* command, const std::function<int()>& work) {
+  try {
+    return work();
+  } catch (const ConfigError& e) {
+    printDiagnostics(e);
+    return kExitBadConfig;
+  } catch (const std::exception& e) {
+    std::cerr << "pretouch " << command << ": " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
 }  // namespace pretouch::cli
 
 int main(int argc, char** argv) {
