@@ -197,5 +197,17 @@ failsat "an object over the table's edge" "the object's poses reach off the tabl
 check "an object leaving the workspace is warned of" \
   grep -qF "warning: $SRC/configs/scenes/box.yaml: objects[0] ('box') can lie outside the config's workspace" "$tmp/ws.out"
 
+# `plan --judge`: every weighed candidate with the simulator's verdict, and a count of them.
+"$PRETOUCH" plan --config "$SRC/configs/presets/surface_grasp.yaml" \
+  --scene "$SRC/configs/scenes/mug.yaml" --seed 3 --top 4 --judge >"$tmp/judge.out" 2>&1
+check "plan --judge exits 0 (got $?)" test $? -eq 0
+check "plan --judge gives each of 4 candidates a verdict" \
+  test "$(grep -cE '^ +sim judge: (success|fails: |disturbed: )' "$tmp/judge.out")" -eq 4
+check "plan --judge counts them" grep -qE "^sim judge: +[0-4] of 4 candidates weighed" "$tmp/judge.out"
+"$PRETOUCH" plan --cloud "$tmp/frame.pcd" --sensor-origin 0,0,1.4 \
+  --judge >"$tmp/judge2.out" 2>&1
+check "plan --judge without --scene exits 2 (got $?)" test $? -eq 2
+check "plan --judge without --scene says why" grep -q "needs --scene" "$tmp/judge2.out"
+
 cat "$tmp/err.txt"
 exit $fail

@@ -24,7 +24,8 @@ struct Options {
   std::string record;
   int top = 0;  ///< Candidates weighed; 0: loop.max_candidates.
   bool per_object = false;
-  std::string seed;  ///< Trial seed for --scene; empty: the config's.
+  bool judge = false;  ///< With --scene: execute each weighed candidate in the simulated world.
+  std::string seed;    ///< Trial seed for --scene; empty: the config's.
 };
 
 /// Which segmented object a world point belongs to: the object whose returns lie nearest in the
@@ -94,6 +95,7 @@ struct Weighed {
   std::vector<ProbeRecord> probes;  ///< The weak contacts' probes, planned or refused (skipped).
   int runnable = 0;
   std::string verdict;
+  std::string judged;  ///< --judge: the simulator's verdict on executing it.
 };
 
 int run(const Options& o) {
@@ -154,8 +156,16 @@ int run(const Options& o) {
       std::min(cands.size(), static_cast<std::size_t>(o.top > 0 ? o.top : c.loop.max_candidates));
   const ProbePlanner probes(c.loop, c.gripper, p.map.resolution(), p.seg.table.normal);
   auto weak = [&](double s) { return s < c.loop.stability_threshold - 1e-6; };
+  if (o.judge)
+    // The same trial seed sets the world up as it was captured.
+    engine.hardware.call([&](Hardware& h) {
+      if (h.activate() != HardwareStatus::ok || h.beginTrial(seed) != HardwareStatus::ok)
+        throw PluginError(engine.hardware.name(), "--judge: " + h.lastError());
+      return 0;
+    });
   std::vector<Weighed> rows;
   int chosen = -1;
+  int judged_total = 0, judged_success = 0;
   for (std::size_t k = 0; k < top; ++k) {
     Weighed w;
     w.g = cands[k];
@@ -209,6 +219,17 @@ int run(const Options& o) {
       }
       w.verdict = (w.runnable > 0 ? "would probe " : "weak, unprobeable: ") + what;
     }
+    if (o.judge) {
+      // The sim judges a grasp without changing its world: each candidate sees the same scene.
+      const GraspOutcome out =
+          engine.hardware.call([&](Hardware& h) { return h.executeGrasp(w.g); });
+      w.judged = (out.success     ? "success"
+                  : out.disturbed ? "disturbed: "
+                                  : "fails: ") +
+                 (out.success ? std::string() : out.reason);
+      ++judged_total;
+      if (out.success) ++judged_success;
+    }
     const bool takes =
         w.reachable && (w.verdict.rfind("stable", 0) == 0 ||
                         w.verdict.rfind("weak, no pretouch", 0) == 0 || w.runnable > 0);
@@ -228,7 +249,19 @@ int run(const Options& o) {
     std::printf("%s%3zu %-7s %-16s %8.3f %7.2f %7.2f  %s\n",
                 static_cast<int>(k) == chosen ? "*" : " ", k + 1, obj.c_str(), w.g.family.c_str(),
                 w.g.score, w.st[Finger::left].s, w.st[Finger::right].s, w.verdict.c_str());
+    if (o.judge) std::printf("%31s sim judge: %s\n", "", w.judged.c_str());
   }
+  if (o.judge)
+    std::printf(
+        "sim judge:        %d of %d candidates weighed would grasp the object%s\n", judged_success,
+        judged_total,
+        chosen >= 0
+            ? (", the one taken " +
+               std::string(rows[static_cast<std::size_t>(chosen)].judged.rfind("success", 0) == 0
+                               ? "would"
+                               : "would not"))
+                  .c_str()
+            : "");
   std::string summary;
   if (chosen >= 0)
     summary = "the first iteration takes candidate #" + std::to_string(chosen + 1) + ": " +
@@ -301,11 +334,18 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--per-object", o->per_object,
                 "Plan on each segmented object's cells on its own (default: the whole cloud, as a "
                 "trial does)");
+  cmd->add_flag("--judge", o->judge,
+                "With --scene: also execute each weighed candidate in the simulated world and "
+                "print the simulator's verdict (the world is not changed by it)");
   cmd->add_option("--record", o->record,
                   "Write trial.json, the map and cloud of iteration 1 and trial.svg here");
   cmd->callback([o, &exit_code] {
     if (const std::string why = o->in.missing(); !why.empty())
       throw CLI::ValidationError("plan", why);
+    if (o->judge && o->in.scene.empty())
+      throw CLI::ValidationError("plan",
+                                 "--judge needs --scene: only the simulated world can "
+                                 "judge a grasp without executing it");
     if (!o->record.empty()) {
       if (const std::string why = checkWritableDir(o->record); !why.empty()) {
         std::cerr << "pretouch plan: --record '" << o->record << "': " << why << "\n";

@@ -32,6 +32,10 @@ struct FingerContact {
   Vec3 normal = Vec3::Zero();
   int object = -1;
   int body = -1;  ///< Of the contact point.
+  /// Where on the finger the first touch was, in the finger's x (along the approach) and z, and
+  /// how much nearer it was than the pad's (a finger touching off its pad says where).
+  double first_x_m = 0.0, first_z_m = 0.0, pad_gap_m = 0.0;
+  bool face_hit = false;  ///< A ray from the inner face met the object within reach.
   /// Every body of `object` the pad touches within the pad tolerance (what the pad would carry).
   std::vector<int> pad_bodies;
 };
@@ -73,6 +77,7 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
       const SimWorld::BodyHit bh = world.castRayToBody(origin, dir, reach);
       const RayHit& h = bh.ray;
       if (!h.hit || h.object_id < 0) continue;
+      if (h.distance_m < nearest) c.first_x_m = x, c.first_z_m = z, c.face_hit = true;
       nearest = std::min(nearest, h.distance_m);
       const bool on_pad = std::abs(x - g.pad_centre_x_m) <= 0.5 * g.pad_length_m &&
                           std::abs(z) <= 0.5 * g.pad_height_m;
@@ -87,12 +92,34 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
       }
     }
   c.pad = std::isfinite(nearest_pad) && nearest_pad <= nearest + p.pad_tolerance_m;
+  c.pad_gap_m = std::isfinite(nearest_pad) ? nearest_pad - nearest : -1.0;
   // The pad carries what it touches by the same rule that puts it in contact at all.
   for (const PadHit& h : pad_hits)
     if (h.object == c.object && h.distance_m <= nearest + p.pad_tolerance_m &&
         std::find(c.pad_bodies.begin(), c.pad_bodies.end(), h.body) == c.pad_bodies.end())
       c.pad_bodies.push_back(h.body);
   return c;
+}
+
+/// " (toward its tip, 4.0 mm beyond the pad; the pad 2.5 mm short of the surface)": where the first
+/// touch of a finger that touched off its pad was.
+std::string offPadWhere(const GripperModel& g, const FingerContact& c) {
+  // The finger's box met the object but nothing lies ahead of its inner face: its edge or tip
+  // struck it.
+  if (!c.face_hit) return " (with an edge of the finger, not its inner face)";
+  const double x = c.first_x_m - g.pad_centre_x_m, z = c.first_z_m;
+  const double beyond_x = std::abs(x) - 0.5 * g.pad_length_m,
+               beyond_z = std::abs(z) - 0.5 * g.pad_height_m;
+  std::string where;
+  if (beyond_x >= beyond_z)
+    where = std::string(x > 0 ? "toward its tip, " : "toward its root, ") + mm(beyond_x) +
+            (x > 0 ? " beyond" : " behind") + " the pad";
+  else
+    where = std::string(z > 0 ? "above" : "below") + " its pad by " + mm(beyond_z);
+  const std::string gap = c.pad_gap_m >= 0
+                              ? "; the pad " + mm(c.pad_gap_m) + " short of the surface"
+                              : "; the pad over nothing";
+  return " (" + where + gap + ")";
 }
 
 }  // namespace
@@ -169,7 +196,8 @@ GraspJudgement judgeGrasp(const SimWorld& world, const GripperModel& g, const Gr
       return j;
     }
     if (!c[f].pad) {
-      out.reason = std::string("the ") + name + " finger touched the object off its pad";
+      out.reason = std::string("the ") + name + " finger touched the object off its pad" +
+                   offPadWhere(g, c[f]);
       return j;
     }
     if (j.normal_angle_rad[f] > cone) {

@@ -164,6 +164,14 @@ TEST(GraspJudge, GraspOnAirFails) {
   EXPECT_FALSE(graze.outcome.success);
   EXPECT_FALSE(graze.outcome.disturbed) << graze.outcome.reason;
   EXPECT_NE(graze.outcome.reason.find("off its pad"), std::string::npos) << graze.outcome.reason;
+  // ...and says where: with the finger's lower edge, below every ray of its inner face.
+  EXPECT_NE(graze.outcome.reason.find("with an edge of the finger"), std::string::npos)
+      << graze.outcome.reason;
+  // Too shallow: the box's face lies only under the fingertips, past the pads.
+  const GraspJudgement tip = judgeGrasp(
+      w, GripperModel{}, sideGrasp(Vec3(0.6, 0.0, 0.80), 0.08, 0.210), GraspJudgeParams{});
+  EXPECT_FALSE(tip.outcome.success) << tip.outcome.reason;
+  EXPECT_NE(tip.outcome.reason.find("toward its tip"), std::string::npos) << tip.outcome.reason;
 }
 
 TEST(GraspJudge, ApproachThroughTheObjectIsADisturbance) {

@@ -167,6 +167,10 @@ ParamSchema SurfacePlannerOptions::schema() {
       realParam("sensed_min_p", d.sensed_min_p, "", 0.5, 1.0,
                 "Cells with p at least this are sensed: the pad rule and the friction cone are "
                 "checked on them; a finger meeting only hypothesised cells is left to the probes"),
+      realParam("offpad_min_p", d.offpad_min_p, "", 0.5, 1.0,
+                "Cells with p at least this count in the pad rule: a finger meeting one off its "
+                "pad before the pad meets the surface is refused (lower: hypothesised cells "
+                "too)"),
       realParam("mu", d.mu, "", 0.01, 5.0,
                 "Pad friction coefficient; contacts need their normal within atan(mu) of the "
                 "closing axis"),
@@ -210,6 +214,10 @@ ParamSchema SurfacePlannerOptions::schema() {
       realParam("weight_certainty", d.weight_certainty, "", 0.0, 100.0,
                 "Weight of the weaker contact's occupancy (mean p of the cells its pad meets, "
                 "0 at p = 0.5, 1 at p = 1): contacts the camera saw before hypothesised ones"),
+      realParam("weight_centring", d.weight_centring, "", 0.0, 100.0,
+                "Weight of a side grasp's grasp point lying over the middle of the cells it holds "
+                "along the approach (1 there, 0 at their front or back end): a round object is "
+                "widest there, and a hypothesis's front is its least certain part"),
       realParam("outline_min_p", d.outline_min_p, "", 0.0, 1.0,
                 "Cells with p at least this give the outline's axes (two Kinect hits: 0.845)"),
       realParam("min_thickness_m", d.min_thickness_m, "m", 0.0, 0.1,
@@ -230,6 +238,7 @@ SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
   SurfacePlannerOptions o;
   o.collision_min_p = p.real("collision_min_p");
   o.sensed_min_p = p.real("sensed_min_p");
+  o.offpad_min_p = p.real("offpad_min_p");
   o.mu = p.real("mu");
   o.friction_margin_deg = p.real("friction_margin_deg");
   o.pad_tolerance_m = p.real("pad_tolerance_m");
@@ -248,6 +257,7 @@ SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
   o.weight_clearance = p.real("weight_clearance");
   o.weight_height = p.real("weight_height");
   o.weight_certainty = p.real("weight_certainty");
+  o.weight_centring = p.real("weight_centring");
   o.outline_min_p = p.real("outline_min_p");
   o.min_thickness_m = p.real("min_thickness_m");
   o.min_cluster_points = static_cast<std::size_t>(p.integer("min_cluster_points"));
@@ -375,7 +385,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       struct Lead {
         int i;
         double lead;
-        bool pad, sensed;
+        bool pad, sensed, counts;
       };
       std::vector<Lead> leads;
       oc.forEach(p.v - 0.5 * p.opening, p.v + 0.5 * p.opening, p.w - 0.5 * fh - h.z(),
@@ -398,8 +408,8 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
                    }
                    const bool pad = std::abs(ur - g.pad_centre_x_m) <= 0.5 * g.pad_length_m &&
                                     std::abs(x.z() - p.w) <= 0.5 * g.pad_height_m;
-                   leads.push_back({i, sign * vs, pad,
-                                    cloud.points[static_cast<std::size_t>(i)].p >= o.sensed_min_p});
+                   const double pi = cloud.points[static_cast<std::size_t>(i)].p;
+                   leads.push_back({i, sign * vs, pad, pi >= o.sensed_min_p, pi >= o.offpad_min_p});
                  });
       if (leads.empty()) return t;
       t.touched = true;
@@ -410,7 +420,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       // metric and the probes (its normal is unknown until then).
       double first_sensed = -kInf, first_pad_sensed = -kInf, first_pad_any = -kInf;
       for (const Lead& l : leads) {
-        if (l.sensed) first_sensed = std::max(first_sensed, l.lead);
+        if (l.sensed || l.counts) first_sensed = std::max(first_sensed, l.lead);
         if (l.pad) first_pad_any = std::max(first_pad_any, l.lead);
         if (l.pad && l.sensed) first_pad_sensed = std::max(first_pad_sensed, l.lead);
       }
@@ -520,6 +530,14 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
             for (const Span& r : iv)
               if (r.a >= a0 - 1e-9 && r.b <= b0 + 1e-9)
                 u_lo = std::min(u_lo, r.u), u_hi = std::max(u_hi, r.u);
+            // Everything the band holds between the fingers, however far back it reaches: its
+            // middle along the approach is where a round object is widest.
+            double all_lo = kInf, all_hi = -kInf;
+            for (int b : band) {
+              const Vec3& x = oc.q(b);
+              if (x.y() >= a0 && x.y() <= b0)
+                all_lo = std::min(all_lo, x.x()), all_hi = std::max(all_hi, x.x());
+            }
             const double opening =
                 std::clamp(width + 2.0 * o.finger_clearance_m, g.min_opening_m, g.max_opening_m);
             ++st.segments;
@@ -578,12 +596,19 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               // 1 at p = 1. A contact on the occlusion prior's smear far behind a face, where
               // the object may well not reach, ranks below one on cells the camera saw.
               const double q_cert = std::clamp((std::min(L.p, Rt.p) - 0.5) / 0.5, 0.0, 1.0);
+              const double half_depth = 0.5 * (all_hi - all_lo) + 0.5 * res;
+              const double q_centre =
+                  top ? 1.0
+                      : 1.0 - std::clamp(std::abs(u - 0.5 * (all_lo + all_hi)) / half_depth, 0.0,
+                                         1.0);
               const double wsum = o.weight_friction + o.weight_coverage + o.weight_pad_margin +
-                                  o.weight_clearance + o.weight_height + o.weight_certainty;
+                                  o.weight_clearance + o.weight_height + o.weight_certainty +
+                                  o.weight_centring;
               const double score =
                   wsum > 0 ? (o.weight_friction * q_fric + o.weight_coverage * q_cov +
                               o.weight_pad_margin * q_margin + o.weight_clearance * q_clear +
-                              o.weight_height * q_height + o.weight_certainty * q_cert) /
+                              o.weight_height * q_height + o.weight_certainty * q_cert +
+                              o.weight_centring * q_centre) /
                                  wsum
                            : 0.0;
               ++st.valid;

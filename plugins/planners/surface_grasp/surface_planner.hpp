@@ -17,6 +17,11 @@ struct SurfacePlannerOptions {
   /// A finger that meets only hypothesised cells has a contact for the stability metric to
   /// weigh and the loop to probe (0.69: one Kinect hit gives 0.7).
   double sensed_min_p = 0.69;
+  /// Cells with p >= this count when a finger must meet the surface with its pad first: a finger
+  /// that would meet such a cell off its pad before its pad meets anything is refused. At
+  /// sensed_min_p only sensed cells count; lower, the hypothesis behind a seen face counts too
+  /// (a round object's unseen back half is where a finger's tip may strike it).
+  double offpad_min_p = 0.69;
   double mu = 0.5;                   ///< Pad friction coefficient; cone half angle atan(mu).
   double friction_margin_deg = 5.0;  ///< Contacts must lie this far inside the cone.
   /// A finger's first touch may be at most this much nearer than its pad's (the judge's rule).
@@ -35,9 +40,10 @@ struct SurfacePlannerOptions {
   /// Weights of the geometric quality terms: friction (antipodal within the cone), pad coverage,
   /// pad margin (first touch on the pad), clearance (room beside the fingers), height (contacts
   /// near the object's middle height rather than its top or bottom), certainty (how sure the map
-  /// is of the weaker contact's cells).
+  /// is of the weaker contact's cells), centring (a side grasp's grasp point over the middle of
+  /// what it holds along the approach, where a round object is widest).
   double weight_friction = 1.0, weight_coverage = 1.0, weight_pad_margin = 1.0,
-         weight_clearance = 0.5, weight_height = 0.5, weight_certainty = 3.0;
+         weight_clearance = 0.5, weight_height = 0.5, weight_certainty = 3.0, weight_centring = 2.0;
   double outline_min_p = 0.8;  ///< Cells with p >= this give the outline's axes.
   double min_thickness_m = 0.003;
   std::size_t min_cluster_points = 10;

@@ -171,3 +171,36 @@ TEST(SurfaceGrasp, AContactOnTheHypothesisIsPlannedForTheProbesAndRanksBelowASen
   EXPECT_DOUBLE_EQ(p_hyp, 0.55) << "the +x contact stands on the hypothesis";
   EXPECT_LT(hypothesised, sensed);
 }
+
+TEST(SurfaceGrasp, SideGraspsOnARoundObjectAreCentredOverItsWidestPart) {
+  // A closed 70 mm cylinder shell: along any approach it is widest over its axis, where the pads
+  // must be; a grasp point in front of it meets the object with the fingertips first. The
+  // centring term moves the side grasps there; without it they sit where the palm first stops.
+  const GripperModel g;
+  const Vec3 c(0.7, 0.0, kTable);
+  const auto cloud = cellsWhere(
+      [&](const Vec3& x) {
+        const double r = std::hypot(x.x() - c.x(), x.y() - c.y()), z = x.z() - kTable;
+        return z >= 0 && z <= 0.1 && r <= 0.035 && (r >= 0.031 || z >= 0.096);
+      },
+      c + Vec3(-0.037, -0.037, 0.0), c + Vec3(0.037, 0.037, 0.1));
+  auto meanOffset = [&](double weight) {
+    SurfacePlannerOptions o;
+    o.weight_centring = weight;
+    const auto cands = SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable));
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& k : cands) {
+      if (k.family != "side") continue;
+      const Vec3 tool = k.world_T_tool * Vec3(g.tool_point_x_m, 0.0, 0.0);
+      sum += std::abs((tool - c).dot(k.approach_dir));
+      ++n;
+    }
+    EXPECT_GT(n, 0);
+    return n > 0 ? sum / n : 1.0;
+  };
+  const double centred = meanOffset(SurfacePlannerOptions{}.weight_centring), plain = meanOffset(0);
+  EXPECT_GT(SurfacePlannerOptions{}.weight_centring, 0.0);
+  EXPECT_LT(centred, 0.008) << "grasp point over the axis, within the judge's window";
+  EXPECT_LE(centred, plain);
+}
