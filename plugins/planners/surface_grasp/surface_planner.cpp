@@ -215,9 +215,9 @@ ParamSchema SurfacePlannerOptions::schema() {
                 "Weight of the weaker contact's occupancy (mean p of the cells its pad meets, "
                 "0 at p = 0.5, 1 at p = 1): contacts the camera saw before hypothesised ones"),
       realParam("weight_centring", d.weight_centring, "", 0.0, 100.0,
-                "Weight of a side grasp's grasp point lying over the middle of the cells it holds "
-                "along the approach (1 there, 0 at their front or back end): a round object is "
-                "widest there, and a hypothesis's front is its least certain part"),
+                "Weight of centring: a side grasp's grasp point over the middle of the cells it "
+                "holds along the approach (a round object is widest there), a top or rim grasp's "
+                "over the middle of the cloud across its closing axis (cells weighted by p - 0.5)"),
       realParam("outline_min_p", d.outline_min_p, "", 0.0, 1.0,
                 "Cells with p at least this give the outline's axes (two Kinect hits: 0.845)"),
       realParam("min_thickness_m", d.min_thickness_m, "m", 0.0, 0.1,
@@ -470,6 +470,17 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       return t;
     };
 
+    // The cloud across the closing axis of a top grasp: its extent, and its middle weighted by
+    // how sure the map is of each cell (a hypothesis smeared behind a seen face counts little).
+    double w_lo = kInf, w_hi = -kInf, w_sum = 0.0, w_weight = 0.0;
+    for (std::size_t i = 0; i < oc.size(); ++i) {
+      const double wi = oc.q(static_cast<int>(i)).z();
+      const double sure = std::max(1e-3, cloud.points[i].p - 0.5);
+      w_lo = std::min(w_lo, wi), w_hi = std::max(w_hi, wi);
+      w_sum += sure * wi, w_weight += sure;
+    }
+    const double w_mid = w_sum / w_weight, w_half = std::max(res, 0.5 * (w_hi - w_lo));
+
     // Lateral positions (w): heights for side grasps, offsets across the closing axis for top
     // grasps.
     std::vector<double> ws;
@@ -479,11 +490,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       const double w_min = o.table_clearance_m - low + 1e-4;
       for (double w = w_min; w <= z_top - 0.25 * fh; w += o.side_height_step_m) ws.push_back(w);
     } else {
-      double lo = kInf, hi = -kInf;
-      for (std::size_t i = 0; i < oc.size(); ++i)
-        lo = std::min(lo, oc.q(static_cast<int>(i)).z()),
-        hi = std::max(hi, oc.q(static_cast<int>(i)).z());
-      for (double w = lo; w <= hi + 1e-9; w += o.top_lateral_step_m) ws.push_back(w);
+      for (double w = w_lo; w <= w_hi + 1e-9; w += o.top_lateral_step_m) ws.push_back(w);
     }
 
     for (const double w : ws) {
@@ -597,8 +604,10 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               // the object may well not reach, ranks below one on cells the camera saw.
               const double q_cert = std::clamp((std::min(L.p, Rt.p) - 0.5) / 0.5, 0.0, 1.0);
               const double half_depth = 0.5 * (all_hi - all_lo) + 0.5 * res;
+              // Centring: a side grasp's grasp point over the middle of what it holds along the
+              // approach, a top or rim grasp over the middle of the cloud across its closing axis.
               const double q_centre =
-                  top ? 1.0
+                  top ? 1.0 - std::clamp(std::abs(w - w_mid) / w_half, 0.0, 1.0)
                       : 1.0 - std::clamp(std::abs(u - 0.5 * (all_lo + all_hi)) / half_depth, 0.0,
                                          1.0);
               const double wsum = o.weight_friction + o.weight_coverage + o.weight_pad_margin +

@@ -41,7 +41,9 @@ struct SurfacePlannerOptions {
   /// pad margin (first touch on the pad), clearance (room beside the fingers), height (contacts
   /// near the object's middle height rather than its top or bottom), certainty (how sure the map
   /// is of the weaker contact's cells), centring (a side grasp's grasp point over the middle of
-  /// what it holds along the approach, where a round object is widest).
+  /// what it holds along the approach, where a round object is widest; a top or rim grasp over
+  /// the middle of the cloud across its closing axis, each cell weighted by p - 0.5, so that
+  /// the occlusion prior's smear behind a seen face draws it little).
   double weight_friction = 1.0, weight_coverage = 1.0, weight_pad_margin = 1.0,
          weight_clearance = 0.5, weight_height = 0.5, weight_certainty = 3.0, weight_centring = 2.0;
   double outline_min_p = 0.8;  ///< Cells with p >= this give the outline's axes.
