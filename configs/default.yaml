@@ -1,5 +1,6 @@
-# The paper's configuration (Jiang & Smith, Section VII). Presets include this file and override
-# what they change; `pretouch validate FILE` checks any of them.
+# The paper's configuration (Jiang & Smith, Section VII) with one change, the grasp planner (the
+# paper's is presets/weighted_pca.yaml). Presets include this file and override what they change;
+# `pretouch validate FILE` checks any of them.
 seed: 1
 
 map:
@@ -24,8 +25,11 @@ depth_sensor:
   name: kinect           # Kinect v1: 640 x 480, fx = fy = 525; Nguyen-Izadi-Lovell noise; no returns from glass
 
 
+# Side, top and rim grasps checked with the contact model the simulator's judge uses; the paper's
+# weighted PCA cluster box is presets/weighted_pca.yaml (docs/architecture.md, "Grasp planners",
+# says why this one is the default).
 planner:
-  name: weighted_pca
+  name: surface_grasp
 
 stability:
   name: knn_mean

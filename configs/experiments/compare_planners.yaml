@@ -1,5 +1,5 @@
-# The planners on every shipped scene, paired by seed: the paper's weighted PCA planner with the
-# priors and the seashell probes (the default), the surface grasp planner and the CGAL convex-hull
+# The planners on every shipped scene, paired by seed: the surface grasp planner with the priors
+# and the seashell probes (the default), the paper's weighted PCA planner and the CGAL convex-hull
 # planner with the same, and the "traditional"
 # baseline: an unweighted cluster box on what the camera saw, without priors or probes.
 #   pretouch bench configs/experiments/compare_planners.yaml --trials 50
@@ -16,8 +16,8 @@ scenes:
 variants:
   - name: default
     config: ../default.yaml
-  - name: surface_grasp
-    config: ../presets/surface_grasp.yaml
+  - name: weighted_pca
+    config: ../presets/weighted_pca.yaml
   - name: cgal_hull
     config: ../presets/cgal_hull.yaml
   - name: pca_baseline

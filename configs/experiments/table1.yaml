@@ -1,5 +1,6 @@
 # The paper's Table I (Jiang & Smith, Section VII): the default configuration on the coffee press
-# and the juice bottle, with the published row beside each measured one.
+# and the juice bottle, and the same with the paper's own planner (weighted PCA), with the
+# published row beside each measured one.
 #   pretouch bench configs/experiments/table1.yaml [--trials 50] [--jobs 2]
 name: table1
 seed: 1
@@ -13,3 +14,5 @@ scenes:
 variants:
   - name: pretouch
     config: ../default.yaml
+  - name: paper_planner
+    config: ../presets/weighted_pca.yaml

@@ -83,12 +83,13 @@ if [ -n "${PRETOUCH_CONTRACT:-}" ]; then
     { cat "$work/contract.txt"; fail "the contract harness ran fewer than 3 checks on it"; }
 fi
 
-# Two iterations keep it short. Seed 11: the best grasp closes on the glass jug, so each probes.
+# Two iterations keep it short. Seed 11 with the paper's planner: the best grasp closes on the
+# glass jug, so each probes.
 trial() {  # trial NAME [--set ...]: runs a recorded trial with the example config
   local name=$1
   shift
   "$pretouch" run "$config" --plugin-dir "$example/plugins" --seed 11 --record "$work/$name" \
-    --set loop.max_iterations=2 "$@" > "$work/$name.log" ||
+    --set planner=weighted_pca --set loop.max_iterations=2 "$@" > "$work/$name.log" ||
     { cat "$work/$name.log"; fail "pretouch run ($name) failed"; }
   [ -f "$work/$name/trial.json" ] || fail "no trial.json in $work/$name"
   local probes

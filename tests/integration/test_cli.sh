@@ -45,7 +45,7 @@ check "a bad --set is named as the option, not as a file" \
 
 # `plot`: a recorded trial drawn as DIR/trial.svg.
 rec="$tmp/rec"
-"$PRETOUCH" run "$SRC/configs/default.yaml" --seed 11 --set loop.max_iterations=2 --record "$rec" >"$tmp/run.txt" 2>&1
+"$PRETOUCH" run "$SRC/configs/default.yaml" --seed 11 --set planner=weighted_pca --set loop.max_iterations=2 --record "$rec" >"$tmp/run.txt" 2>&1
 check "a recorded trial runs" test $? -eq 0
 "$PRETOUCH" plot "$rec" >"$tmp/plot.txt" 2>&1
 check "plot of a record exits 0" test $? -eq 0

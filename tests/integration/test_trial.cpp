@@ -25,6 +25,9 @@ TrialRun runScene(const std::string& scene, std::uint64_t seed,
   ConfigNode tree = loadYamlFile(kSource + "/configs/default.yaml");
   setByPath(tree, "hardware.params.scene", "\"" + kSource + "/configs/scenes/" + scene + "\"",
             "test", kSource);
+  // The loop's tests are pinned to the paper's planner, whose plans on these seeds they read
+  // (seed 11 probes the glass, then plans on the knob); a test may set another.
+  setByPath(tree, "planner", "{name: weighted_pca}", "test", kSource);
   for (const auto& s : sets) {
     const auto eq = s.find('=');
     setByPath(tree, s.substr(0, eq), s.substr(eq + 1), "test", kSource);

@@ -77,7 +77,10 @@ case "$mode" in
     ;;
   trials)
     scene=$1; shift
-    sed "s|^\(    scene: \).*|\1$SRC/configs/scenes/$scene.yaml|" "$SRC/configs/default.yaml" >"$ros_tmp/sim.yaml"
+    # The seeds below were chosen with the paper's planner (weighted_pca); the trials keep it.
+    sed "s|^\(    scene: \).*|\1$SRC/configs/scenes/$scene.yaml|; s|^  name: surface_grasp$|  name: weighted_pca|" \
+      "$SRC/configs/default.yaml" >"$ros_tmp/sim.yaml"
+    grep -q "^  name: weighted_pca$" "$ros_tmp/sim.yaml" || { echo "no planner line in default.yaml"; exit 1; }
     cfg="$ros_tmp/sim.yaml"
     pr2_config "$cfg" "$ros_tmp/pr2.yaml" "$params"
     grep -q "scenes/$scene.yaml" "$cfg" || { echo "no scene line in default.yaml"; exit 1; }
