@@ -251,17 +251,15 @@ int run(const Options& o) {
                 w.g.score, w.st[Finger::left].s, w.st[Finger::right].s, w.verdict.c_str());
     if (o.judge) std::printf("%31s sim judge: %s\n", "", w.judged.c_str());
   }
-  if (o.judge)
-    std::printf(
-        "sim judge:        %d of %d candidates weighed would grasp the object%s\n", judged_success,
-        judged_total,
-        chosen >= 0
-            ? (", the one taken " +
-               std::string(rows[static_cast<std::size_t>(chosen)].judged.rfind("success", 0) == 0
-                               ? "would"
-                               : "would not"))
-                  .c_str()
-            : "");
+  if (o.judge) {
+    std::string taken;
+    if (chosen >= 0)
+      taken = rows[static_cast<std::size_t>(chosen)].judged.rfind("success", 0) == 0
+                  ? ", the one taken would"
+                  : ", the one taken would not";
+    std::printf("sim judge:        %d of %d candidates weighed would grasp the object%s\n",
+                judged_success, judged_total, taken.c_str());
+  }
   std::string summary;
   if (chosen >= 0)
     summary = "the first iteration takes candidate #" + std::to_string(chosen + 1) + ": " +

@@ -167,10 +167,6 @@ ParamSchema SurfacePlannerOptions::schema() {
       realParam("sensed_min_p", d.sensed_min_p, "", 0.5, 1.0,
                 "Cells with p at least this are sensed: the pad rule and the friction cone are "
                 "checked on them; a finger meeting only hypothesised cells is left to the probes"),
-      realParam("offpad_min_p", d.offpad_min_p, "", 0.5, 1.0,
-                "Cells with p at least this count in the pad rule: a finger meeting one off its "
-                "pad before the pad meets the surface is refused (lower: hypothesised cells "
-                "too)"),
       realParam("mu", d.mu, "", 0.01, 5.0,
                 "Pad friction coefficient; contacts need their normal within atan(mu) of the "
                 "closing axis"),
@@ -238,7 +234,6 @@ SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
   SurfacePlannerOptions o;
   o.collision_min_p = p.real("collision_min_p");
   o.sensed_min_p = p.real("sensed_min_p");
-  o.offpad_min_p = p.real("offpad_min_p");
   o.mu = p.real("mu");
   o.friction_margin_deg = p.real("friction_margin_deg");
   o.pad_tolerance_m = p.real("pad_tolerance_m");
@@ -385,7 +380,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       struct Lead {
         int i;
         double lead;
-        bool pad, sensed, counts;
+        bool pad, sensed;
       };
       std::vector<Lead> leads;
       oc.forEach(p.v - 0.5 * p.opening, p.v + 0.5 * p.opening, p.w - 0.5 * fh - h.z(),
@@ -408,8 +403,8 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
                    }
                    const bool pad = std::abs(ur - g.pad_centre_x_m) <= 0.5 * g.pad_length_m &&
                                     std::abs(x.z() - p.w) <= 0.5 * g.pad_height_m;
-                   const double pi = cloud.points[static_cast<std::size_t>(i)].p;
-                   leads.push_back({i, sign * vs, pad, pi >= o.sensed_min_p, pi >= o.offpad_min_p});
+                   leads.push_back({i, sign * vs, pad,
+                                    cloud.points[static_cast<std::size_t>(i)].p >= o.sensed_min_p});
                  });
       if (leads.empty()) return t;
       t.touched = true;
@@ -420,7 +415,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       // metric and the probes (its normal is unknown until then).
       double first_sensed = -kInf, first_pad_sensed = -kInf, first_pad_any = -kInf;
       for (const Lead& l : leads) {
-        if (l.sensed || l.counts) first_sensed = std::max(first_sensed, l.lead);
+        if (l.sensed) first_sensed = std::max(first_sensed, l.lead);
         if (l.pad) first_pad_any = std::max(first_pad_any, l.lead);
         if (l.pad && l.sensed) first_pad_sensed = std::max(first_pad_sensed, l.lead);
       }

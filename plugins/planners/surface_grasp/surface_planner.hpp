@@ -17,11 +17,6 @@ struct SurfacePlannerOptions {
   /// A finger that meets only hypothesised cells has a contact for the stability metric to
   /// weigh and the loop to probe (0.69: one Kinect hit gives 0.7).
   double sensed_min_p = 0.69;
-  /// Cells with p >= this count when a finger must meet the surface with its pad first: a finger
-  /// that would meet such a cell off its pad before its pad meets anything is refused. At
-  /// sensed_min_p only sensed cells count; lower, the hypothesis behind a seen face counts too
-  /// (a round object's unseen back half is where a finger's tip may strike it).
-  double offpad_min_p = 0.69;
   double mu = 0.5;                   ///< Pad friction coefficient; cone half angle atan(mu).
   double friction_margin_deg = 5.0;  ///< Contacts must lie this far inside the cone.
   /// A finger's first touch may be at most this much nearer than its pad's (the judge's rule).
