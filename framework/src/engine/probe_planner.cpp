@@ -244,14 +244,15 @@ ProbePlan ProbePlanner::clear(ProbePlan plan, MotionChecker& m, const Pose& home
   ProbabilisticCloud off_axis;
   off_axis.resolution_m = cloud.resolution_m;
   const Pose sensor_T_world = plan.motion.world_T_sensor_start.inverse();
+  const double face_min_p = std::max(sensed_only.saved(), loop_.probe_face_min_p);
   for (const auto& pt : cloud.points) {
-    if (pt.p < sensed_only.saved()) continue;
+    if (pt.p < face_min_p) continue;
     const Vec3 v = sensor_T_world * pt.position_m;
     if (std::hypot(v.x(), v.y()) > 0.75 * resolution_m_) off_axis.points.push_back(pt);
   }
   free_m = std::min(free_m, sweepClearance(off_axis, plan.world_T_tool,
                                            gripper_.fingerBox(plan.motion.finger, opening), dir,
-                                           sensed_only.saved()));
+                                           face_min_p));
   if (free_m < 0.5 * start_dist) {
     freeTo(plan.motion.travel_m);
     plan.ok = false;

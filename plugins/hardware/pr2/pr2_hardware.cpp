@@ -421,23 +421,36 @@ DepthFrame Pr2Hardware::captureDepth() {
   if (!ros_) throw Error("pr2 hardware: captureDepth() before activate()");
   Ros& r = *ros_;
   sensor_msgs::PointCloud2ConstPtr msg;
-  {
-    // A cloud that arrives after the call: the camera's view of the scene as it is now.
-    std::unique_lock<std::mutex> lock(r.m);
-    const std::uint64_t seen = r.cloud_count;
-    if (!r.cv.wait_for(lock, std::chrono::duration<double>(p_.cloud_timeout_s),
-                       [&] { return r.cloud_count > seen; }))
-      faultOut("no sensor_msgs/PointCloud2 on " + p_.cloud_topic + " within " +
-               fmt("%.1f s", p_.cloud_timeout_s) + " (silent topic)");
-    msg = r.cloud;
-  }
   geometry_msgs::TransformStamped t;
-  try {
-    t = r.tf->lookupTransform(p_.base_frame, msg->header.frame_id, msg->header.stamp,
-                              ros::Duration(p_.tf_timeout_s));
-  } catch (const tf2::TransformException& e) {
-    faultOut("stale or missing tf " + p_.base_frame + " <- " + msg->header.frame_id +
-             " at the cloud's stamp " + fmt("%.3f", msg->header.stamp.toSec()) + ": " + e.what());
+  // A cloud that arrives after the call: the camera's view of the scene as it is now. Just after
+  // start-up a cloud can be older than the first transform the tf listener heard (it subscribed
+  // to /tf after the cloud's transform went out): that cloud is dropped for the next one, as
+  // long as the cloud timeout allows.
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(p_.cloud_timeout_s));
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(r.m);
+      const std::uint64_t seen = r.cloud_count;
+      if (!r.cv.wait_until(lock, deadline, [&] { return r.cloud_count > seen; }))
+        faultOut("no sensor_msgs/PointCloud2 on " + p_.cloud_topic + " within " +
+                 fmt("%.1f s", p_.cloud_timeout_s) + " (silent topic)");
+      msg = r.cloud;
+    }
+    try {
+      t = r.tf->lookupTransform(p_.base_frame, msg->header.frame_id, msg->header.stamp,
+                                ros::Duration(p_.tf_timeout_s));
+      break;
+    } catch (const tf2::ExtrapolationException& e) {
+      const bool before_tf = std::string(e.what()).find("into the past") != std::string::npos;
+      if (before_tf && std::chrono::steady_clock::now() < deadline) continue;
+      faultOut("stale or missing tf " + p_.base_frame + " <- " + msg->header.frame_id +
+               " at the cloud's stamp " + fmt("%.3f", msg->header.stamp.toSec()) + ": " + e.what());
+    } catch (const tf2::TransformException& e) {
+      faultOut("stale or missing tf " + p_.base_frame + " <- " + msg->header.frame_id +
+               " at the cloud's stamp " + fmt("%.3f", msg->header.stamp.toSec()) + ": " + e.what());
+    }
   }
   bool has[3] = {false, false, false};
   for (const auto& f : msg->fields)

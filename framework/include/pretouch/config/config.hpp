@@ -37,6 +37,10 @@ struct LoopConfig {
   /// While a probe travels, only cells above this block it: sensed ones (one Kinect hit gives
   /// 0.7), not the priors' hypotheses (at most p0 < 0.7), which the probe is there to test.
   double probe_obstacle_min_p = 0.69;
+  /// Hypothesised cells at or above this, off the sensor's axis under the probing fingertip's
+  /// face, stop its travel (the sensor would not announce them); below it the face passes
+  /// through (a faint hypothesis, high on a transparency column or far behind a seen face).
+  double probe_face_min_p = 0.5;
   /// Where a probe aims: "first_touch" (where the closing finger would first meet the cloud along
   /// its whole length: on a rounded object the tangent point, met face on), "contact" (the cell
   /// the planner expects the pad to meet first) or "knn_centroid" (the paper's: the centroid of

@@ -197,6 +197,9 @@ int main(int argc, char** argv) {
       if (t >= next_tf) {
         next_tf = t + 0.01;
         tf.sendTransform(toTf(wrist, "base_link", wrist_frame, tf_stamp));
+        // The head camera's frame with the arm's, as robot_state_publisher sends both.
+        tf.sendTransform(toTf(frames[frame_index % frames.size()].world_T_camera, "base_link",
+                              optical, tf_stamp));
         sensor_msgs::JointState js;
         js.header.stamp = now;
         js.name = {side + "_gripper_joint"};

@@ -43,17 +43,19 @@ case "$mode" in
     check "rosbag record wrote a bag from the fake PR2" test -s "$ros_tmp/frames.bag"
     "$PRETOUCH" perceive --config "$ros_tmp/pr2.yaml" --live --map-out "$ros_tmp/live.bt" >"$ros_tmp/live.txt" 2>&1
     check "perceive --live through the pr2 plugin" test $? -eq 0
-    for i in 0 1; do
+    # From the second cloud on: rosbag record may subscribe to /tf after the first cloud's
+    # transform went out, and perceive --bag then refuses that cloud (no tf at its stamp).
+    for i in 1 2; do
       "$PRETOUCH" perceive --bag "$ros_tmp/frames.bag" --topic "$topic" --index $i \
         --map-out "$ros_tmp/bag$i.bt" >"$ros_tmp/bag$i.txt" 2>&1
       check "perceive --bag --index $i" test $? -eq 0
     done
-    cat "$ros_tmp/live.txt" "$ros_tmp/bag0.txt"
+    cat "$ros_tmp/live.txt" "$ros_tmp/bag1.txt"
     # The fake publishes the trial's two frames in turn: the live capture is one of them.
     check "the bag's frame gives the live frame's map, byte for byte" \
-      bash -c "cmp -s '$ros_tmp/live.bt' '$ros_tmp/bag0.bt' || cmp -s '$ros_tmp/live.bt' '$ros_tmp/bag1.bt'"
+      bash -c "cmp -s '$ros_tmp/live.bt' '$ros_tmp/bag1.bt' || cmp -s '$ros_tmp/live.bt' '$ros_tmp/bag2.bt'"
     check "  (and its two frames differ: the comparison can fail)" \
-      bash -c "! cmp -s '$ros_tmp/bag0.bt' '$ros_tmp/bag1.bt'"
+      bash -c "! cmp -s '$ros_tmp/bag1.bt' '$ros_tmp/bag2.bt'"
     "$PRETOUCH" perceive --bag "$ros_tmp/frames.bag" --topic /nope >/dev/null 2>"$ros_tmp/e1.txt"
     check "a topic the bag lacks exits 1 listing the bag's topics" \
       bash -c "test $? -eq 1 && grep -q 'no message on /nope; the bag holds:' '$ros_tmp/e1.txt' && grep -q 'sensor_msgs/PointCloud2' '$ros_tmp/e1.txt'"
