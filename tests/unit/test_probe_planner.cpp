@@ -222,6 +222,7 @@ TEST_F(ProbePlannerTest, TheProbingFaceEntersAHypothesisOnlyWhereItsSensorLooks)
   const ProbePlan through = planner.clear(plan, m, Pose::Identity(), on_axis);
   ASSERT_TRUE(through.ok) << through.why_not;
   EXPECT_DOUBLE_EQ(through.motion.travel_m, plan.motion.travel_m);
+  EXPECT_EQ(through.limited_by, "") << "nothing shortens the travel";
   // The same cell 10 mm to the side, still under the fingertip's face (sensor y runs along the
   // finger's 23 mm height): met unannounced, so the travel ends half a cell before it.
   ProbabilisticCloud beside = on_axis;
@@ -229,4 +230,12 @@ TEST_F(ProbePlannerTest, TheProbingFaceEntersAHypothesisOnlyWhereItsSensorLooks)
   const ProbePlan cut = planner.clear(plan, m, Pose::Identity(), beside);
   ASSERT_TRUE(cut.ok) << cut.why_not;
   EXPECT_NEAR(cut.motion.travel_m, 0.03 - 0.5 * kCell, 1e-6);
+  EXPECT_EQ(cut.limited_by, "a hypothesised cell off the sensor's axis");
+  // A faint hypothesis (below loop.probe_face_min_p) does not stop the face.
+  LoopConfig faint_loop = loop;
+  faint_loop.probe_face_min_p = 0.65;
+  const ProbePlanner faint(faint_loop, gripper, kCell, Vec3::UnitZ());
+  const ProbePlan past = faint.clear(plan, m, Pose::Identity(), beside);
+  ASSERT_TRUE(past.ok) << past.why_not;
+  EXPECT_DOUBLE_EQ(past.motion.travel_m, plan.motion.travel_m);
 }

@@ -226,17 +226,25 @@ ProbePlan ProbePlanner::clear(ProbePlan plan, MotionChecker& m, const Pose& home
       free_m = std::min(free_m, lo + loop_.probe_sensed_allowance_m);
     else
       free_m = lo;
+    plan.limited_by = "a sensed cell";
   }
+  auto limit = [&](double d, const char* by) {
+    if (d < free_m) free_m = d, plan.limited_by = by;
+  };
   // Only the probing fingertip carries the sensor: the palm and the other finger must not reach
   // even a hypothesised cell (it may be glass), or they would touch unannounced. Half a cell more
   // than the cells' own extent: a cell's p says little about where in the cell the surface is.
   const Finger other = plan.motion.finger == Finger::left ? Finger::right : Finger::left;
   const Vec3 margin = Vec3::Constant(0.5 * resolution_m_);
-  for (Box part : {gripper_.palm, gripper_.fingerBox(other, opening)}) {
-    part.min_m -= margin, part.max_m += margin;
-    free_m =
-        std::min(free_m, sweepClearance(cloud, plan.world_T_tool, part, dir, sensed_only.saved()));
-  }
+  limit(sweepClearance(cloud, plan.world_T_tool,
+                       Box{gripper_.palm.min_m - margin, gripper_.palm.max_m + margin}, dir,
+                       sensed_only.saved()),
+        "the palm at a hypothesised cell");
+  const Box other_box = gripper_.fingerBox(other, opening);
+  limit(sweepClearance(cloud, plan.world_T_tool,
+                       Box{other_box.min_m - margin, other_box.max_m + margin}, dir,
+                       sensed_only.saved()),
+        "the other finger at a hypothesised cell");
   // The probing fingertip itself enters a hypothesised cell only where its sensor looks: on the
   // sensor's axis the sensor reports a surface there within its range before the face reaches
   // it, but a cell elsewhere under the face (glass beside the line of travel, a rim under the
@@ -250,9 +258,9 @@ ProbePlan ProbePlanner::clear(ProbePlan plan, MotionChecker& m, const Pose& home
     const Vec3 v = sensor_T_world * pt.position_m;
     if (std::hypot(v.x(), v.y()) > 0.75 * resolution_m_) off_axis.points.push_back(pt);
   }
-  free_m = std::min(free_m, sweepClearance(off_axis, plan.world_T_tool,
-                                           gripper_.fingerBox(plan.motion.finger, opening), dir,
-                                           face_min_p));
+  limit(sweepClearance(off_axis, plan.world_T_tool, gripper_.fingerBox(plan.motion.finger, opening),
+                       dir, face_min_p),
+        "a hypothesised cell off the sensor's axis");
   if (free_m < 0.5 * start_dist) {
     freeTo(plan.motion.travel_m);
     plan.ok = false;

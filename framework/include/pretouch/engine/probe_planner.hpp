@@ -19,6 +19,9 @@ struct ProbePlan {
   Pose world_T_tool = Pose::Identity();  ///< The gripper at the probe's start.
   std::string why_not;                   ///< When !ok: why the probe cannot run.
   bool repeat = false;                   ///< !ok because a probe already ran there.
+  /// What ends the travel short of backoff + overshoot ("" when nothing does): a sensed cell,
+  /// the palm or the other finger at a hypothesised cell, or one off the sensor's axis.
+  std::string limited_by;
 };
 
 /// How the closed fingertips' end faces, moving from a sensor pose along the sensor's z, would
