@@ -125,13 +125,16 @@ case "$mode" in
     echo "outcome $out after $secs s: $why"
     check "$kind ends the trial as a fault" test "$out" = fault
     check "  naming what was missing" grep -qF -- "$expect" <<<"$why"
-    # The trial's time beyond its perception (which the record times): the fault's own wait,
-    # plus at most a second. Before a controller fault come the planning and the move's nominal
-    # duration at 0.5 m/s: two seconds more.
+    # The trial's time beyond its perception and its planning (which the record times, and which
+    # the sanitizers slow several times over): the fault's own wait, plus at most a second.
+    # Before a controller fault comes the move's nominal duration at 0.5 m/s: two seconds more.
     spent=$(/usr/bin/python3 - "$ros_tmp/rec/trial.json" <<'PY'
 import json, sys
 t = json.load(open(sys.argv[1]))
-print(round(t["elapsed_s"] - sum(t["setup_times"].values()), 3))
+computed = sum(t["setup_times"].values())
+for it in t.get("iterations", []):
+    computed += sum(it.get("times", {}).get(k, 0.0) for k in ("plan_s", "stability_s", "motion_s"))
+print(round(t["elapsed_s"] - computed, 3))
 PY
 )
     case "$kind" in
