@@ -15,7 +15,12 @@ check() {
   local what=$1; shift
   if "$@"; then echo "ok: $what"; else echo "FAILED: $what"; fail=1; fi
 }
-cfg="$SRC/configs/default.yaml"
+# The paper's planner (about 2 ms a plan): the fault cases time the plugin's waits, and a fault
+# mid-iteration leaves that iteration's planning out of the record they subtract.
+sed "s|^  name: surface_grasp$|  name: weighted_pca|" "$SRC/configs/default.yaml" >"$ros_tmp/default.yaml"
+grep -q "^  name: weighted_pca$" "$ros_tmp/default.yaml" || { echo "no planner line in default.yaml"; exit 1; }
+sed -i "s|^\(    scene: \)\(scenes/.*\)|\1$SRC/configs/\2|" "$ros_tmp/default.yaml"
+cfg="$ros_tmp/default.yaml"
 # Short timeouts so that each fault shows within seconds.
 params='{move_speed_m_per_s: 0.5, master_timeout_s: 1.0, cloud_timeout_s: 1.5, tf_timeout_s: 0.3, motion_timeout_s: 2.0, reading_timeout_s: 0.5, connect_timeout_s: 2.0, gripper_timeout_s: 2.0}'
 pr2_config "$cfg" "$ros_tmp/pr2.yaml" "$params"
