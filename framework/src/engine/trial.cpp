@@ -426,12 +426,20 @@ class TrialRunner {
     it.cloud_mass = cloud.mass();
     // The record keeps the cloud the planner saw (probes rebuild `cloud` as they go).
     const ProbabilisticCloud planned_on = o_.record_dir.empty() ? ProbabilisticCloud{} : cloud;
-    const GraspCandidates cands = planCandidates(cloud, it);
+    GraspCandidates cands;
     PassOver pass;
     Verdict v = Verdict::unreachable;
-    for (std::size_t k = 0; k < std::min(cands.size(), maxCandidates()); ++k) {
-      v = tryCandidate(k, cands[k], cloud, it, pass);
-      if (v == Verdict::ended || v == Verdict::probed) break;
+    try {
+      cands = planCandidates(cloud, it);
+      for (std::size_t k = 0; k < std::min(cands.size(), maxCandidates()); ++k) {
+        v = tryCandidate(k, cands[k], cloud, it, pass);
+        if (v == Verdict::ended || v == Verdict::probed) break;
+      }
+    } catch (...) {
+      // A fault in the middle of an iteration (a plugin that throws, hardware that fails) keeps
+      // what the iteration did so far in the record: its candidates, probes and times.
+      r_.iterations.push_back(it);
+      throw;
     }
     log(
         fmt("iteration %d: %zu cloud points (mass %.0f), %zu candidates, %zu rejected; plan %.1f "

@@ -142,6 +142,11 @@ for it in t.get("iterations", []):
 print(round(t["elapsed_s"] - computed, 3))
 PY
 )
+    if [ "$kind" = no_controller ]; then
+      # The fault comes in the middle of the first iteration: the record keeps that iteration.
+      iterations=$(/usr/bin/python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))["iterations"]))' "$ros_tmp/rec/trial.json")
+      check "  the record keeps the iteration the fault interrupted ($iterations)" test "$iterations" -ge 1
+    fi
     case "$kind" in
       no_controller) bound=$(echo "$limit + 1 + 2" | bc) ;;
       *) bound=$(echo "$limit + 1" | bc) ;;
