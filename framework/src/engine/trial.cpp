@@ -361,9 +361,11 @@ class TrialRunner {
               "pad would first meet the cloud",
               tag.c_str(), toString(f), st[f].s, c_.loop.stability_threshold, st[f].support_points,
               toString(f));
-      if (!plan.limited_by.empty())
-        rec.why += fmt("; travel limited to %.1f mm by %s", 1e3 * plan.motion.travel_m,
-                       plan.limited_by.c_str());
+      const std::string limited = plan.limited_by.empty()
+                                      ? std::string()
+                                      : fmt("travel limited to %.1f mm by %s",
+                                            1e3 * plan.motion.travel_m, plan.limited_by.c_str());
+      if (!limited.empty()) rec.why += "; " + limited;
       ++r_.probes;
       any_run = true;
       probed_.push_back(plan.motion);
@@ -372,11 +374,7 @@ class TrialRunner {
               "%d estimates, %zu cells updated",
               it.index, tag.c_str(), toString(f), st[f].s, c_.loop.stability_threshold,
               mm(plan.motion.target_m).c_str(), detectionText(rec).c_str(),
-              1e3 * rec.result.travelled_m,
-              plan.limited_by.empty() ? ""
-                                      : fmt(" (travel limited to %.1f mm by %s)",
-                                            1e3 * plan.motion.travel_m, plan.limited_by.c_str())
-                                            .c_str(),
+              1e3 * rec.result.travelled_m, limited.empty() ? "" : (" (" + limited + ")").c_str(),
               rec.measurements, rec.cells_updated));
       probes.push_back(rec);
       if (rec.result.disturbed) {

@@ -442,12 +442,10 @@ DepthFrame Pr2Hardware::captureDepth() {
       t = r.tf->lookupTransform(p_.base_frame, msg->header.frame_id, msg->header.stamp,
                                 ros::Duration(p_.tf_timeout_s));
       break;
-    } catch (const tf2::ExtrapolationException& e) {
-      const bool before_tf = std::string(e.what()).find("into the past") != std::string::npos;
-      if (before_tf && std::chrono::steady_clock::now() < deadline) continue;
-      faultOut("stale or missing tf " + p_.base_frame + " <- " + msg->header.frame_id +
-               " at the cloud's stamp " + fmt("%.3f", msg->header.stamp.toSec()) + ": " + e.what());
     } catch (const tf2::TransformException& e) {
+      const bool before_tf = dynamic_cast<const tf2::ExtrapolationException*>(&e) &&
+                             std::string(e.what()).find("into the past") != std::string::npos;
+      if (before_tf && std::chrono::steady_clock::now() < deadline) continue;
       faultOut("stale or missing tf " + p_.base_frame + " <- " + msg->header.frame_id +
                " at the cloud's stamp " + fmt("%.3f", msg->header.stamp.toSec()) + ": " + e.what());
     }

@@ -15,8 +15,9 @@ check() {
   local what=$1; shift
   if "$@"; then echo "ok: $what"; else echo "FAILED: $what"; fail=1; fi
 }
-# The paper's planner (about 2 ms a plan): the fault cases time the plugin's waits, and a fault
-# mid-iteration leaves that iteration's planning out of the record they subtract.
+# The paper's planner (about 2 ms a plan, where surface_grasp under the sanitizers takes
+# seconds): the fault cases time the plugin's own waits, and the trial seeds below were chosen
+# with it.
 sed "s|^  name: surface_grasp$|  name: weighted_pca|" "$SRC/configs/default.yaml" >"$ros_tmp/default.yaml"
 grep -q "^  name: weighted_pca$" "$ros_tmp/default.yaml" || { echo "no planner line in default.yaml"; exit 1; }
 sed -i "s|^\(    scene: \)\(scenes/.*\)|\1$SRC/configs/\2|" "$ros_tmp/default.yaml"
@@ -84,10 +85,7 @@ case "$mode" in
     ;;
   trials)
     scene=$1; shift
-    # The seeds below were chosen with the paper's planner (weighted_pca); the trials keep it.
-    sed "s|^\(    scene: \).*|\1$SRC/configs/scenes/$scene.yaml|; s|^  name: surface_grasp$|  name: weighted_pca|" \
-      "$SRC/configs/default.yaml" >"$ros_tmp/sim.yaml"
-    grep -q "^  name: weighted_pca$" "$ros_tmp/sim.yaml" || { echo "no planner line in default.yaml"; exit 1; }
+    sed "s|^\(    scene: \).*|\1$SRC/configs/scenes/$scene.yaml|" "$ros_tmp/default.yaml" >"$ros_tmp/sim.yaml"
     cfg="$ros_tmp/sim.yaml"
     pr2_config "$cfg" "$ros_tmp/pr2.yaml" "$params"
     grep -q "scenes/$scene.yaml" "$cfg" || { echo "no scene line in default.yaml"; exit 1; }
