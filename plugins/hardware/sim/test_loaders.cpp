@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
@@ -218,8 +219,71 @@ TEST(MalformedMeshes, NonFiniteAbsurdAndDegenerateGeometryIsRefusedNamingTheElem
       << e;
   e = err("no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
   EXPECT_NE(e.find("no_end.ply: the PLY header has no end_header line"), std::string::npos) << e;
+  // CGAL reads x, y and z of every vertex element as floating point (found by fuzz_mesh: a
+  // first 'vertex' element with an int32 y, a second one with floats).
+  const std::string ply = "ply\nformat ascii 1.0\n";
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  e = err("int_y.ply", ply + "element vertex 1\nproperty float x\nproperty int32 y\n" +
+                           "property float z\nend_header\n");
+  EXPECT_NE(e.find("int_y.ply:5: the PLY 'vertex' element needs float or double"),
+            std::string::npos)
+      << e;
+  e = err("twice.ply", ply + "element vertex 1\n" + xyz + "element vertex 1\n" + xyz);
+  EXPECT_NE(e.find("twice.ply:7: a second PLY element named 'vertex'"), std::string::npos) << e;
+  e = err("twice_x.ply", ply + "element vertex 1\nproperty int x\n" + xyz);
+  EXPECT_NE(e.find("twice_x.ply:5: a second PLY property named 'x' on element 'vertex'"),
+            std::string::npos)
+      << e;
   // The same facet with finite corners loads.
   EXPECT_NO_THROW(importMesh(dir.write("ok.stl", binaryStl({0, 0, 0, 0.1f, 0, 0, 0, 0.1f, 0})), o));
+}
+
+TEST(MalformedMeshes, CountsBeyondTheFileAreRefusedBeforeAnythingIsAllocated) {
+  TempDir dir;
+  MeshImportOptions o;
+  o.origin = "as_is";
+  auto err = [&](const std::string& name, const std::string& text) {
+    const std::string path = dir.write(name, text);
+    return errorOf([&] { importMesh(path, o); });
+  };
+  // A face claiming 10^16 corners (found by fuzz_mesh), an OFF header claiming 10^8 vertices (2.4
+  // GB of points).
+  std::string e = err("corners.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n9999999999999999 0 1 2\n");
+  EXPECT_NE(e.find("corners.off' gives a count of"), std::string::npos) << e;
+  EXPECT_NE(e.find("the file is corrupt"), std::string::npos) << e;
+  e = err("vertices.off", "OFF\n100000000 1 0\n0 0 0\n");
+  EXPECT_NE(e.find("vertices.off' gives a count of 100000000 "), std::string::npos) << e;
+  // A PLY list counted by a signed int: -1 would be sized as 2^64 - 1.
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n";
+  e = err("minus.ply", head + "-1 0 1 2\n");
+  EXPECT_NE(e.find("minus.ply': a PLY list in row 1 of element 2 has a count of -1"),
+            std::string::npos)
+      << e;
+  // The same list with an honest count loads.
+  EXPECT_EQ(importMesh(dir.write("int_list.ply", head + "3 0 1 2\n"), o).size(), 1u);
+  // And so does a binary one, big-endian, whose list the walk has to read to reach the end.
+  std::string bin =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list int int vertex_indices\nend_header\n";
+  auto be32 = [&](std::uint32_t u) {
+    for (int s = 24; s >= 0; s -= 8) bin.push_back(static_cast<char>((u >> s) & 0xff));
+  };
+  const float xyz[9] = {0, 0, 0, 0.1f, 0, 0, 0, 0.1f, 0};
+  for (float f : xyz) {
+    std::uint32_t u;
+    std::memcpy(&u, &f, 4);
+    be32(u);
+  }
+  for (std::uint32_t i : {3u, 0u, 1u, 2u}) be32(i);
+  EXPECT_EQ(importMesh(dir.write("int_list_be.ply", bin), o).size(), 1u);
+  bin.resize(bin.size() - 16);
+  be32(0xffffffffu);  // -1
+  e = err("minus_be.ply", bin);
+  EXPECT_NE(e.find("has a count of -1"), std::string::npos) << e;
 }
 
 TEST(ShippedConfigs, ScenesLoadWithAHeadCameraLookingAtTheTable) {
