@@ -13,7 +13,10 @@
 namespace pretouch::sim {
 
 struct BoxCollider::Impl {
-  std::vector<std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>> surfaces;
+  // Made once: a CollisionObject computes its geometry's bounds over every vertex when it is
+  // made, which cost more than the query itself when it was made per query (bench_box_collider).
+  // Fixed at the identity, they are only read by a query, so concurrent queries are safe.
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> surfaces;
 };
 
 BoxCollider::BoxCollider() : impl_(std::make_unique<Impl>()) {}
@@ -33,8 +36,8 @@ int BoxCollider::addSurface(const std::vector<Vec3>& vertices,
   model->beginModel(static_cast<int>(t.size()), static_cast<int>(v.size()));
   model->addSubModel(v, t);
   model->endModel();
-  model->computeLocalAABB();
-  impl_->surfaces.push_back(std::move(model));
+  impl_->surfaces.push_back(
+      std::make_unique<fcl::CollisionObjectd>(std::move(model), fcl::Transform3d::Identity()));
   return static_cast<int>(impl_->surfaces.size() - 1);
 }
 
@@ -46,11 +49,9 @@ int BoxCollider::firstHit(const Pose& world_T_box, const Box& box) const {
   const fcl::CollisionObjectd box_obj(shape, centre);
   const fcl::CollisionRequestd request;
   for (std::size_t i = 0; i < impl_->surfaces.size(); ++i) {
-    // Objects are made per call: FCL's collision objects cache their world bounds, the shared
-    // hierarchies are only read.
-    const fcl::CollisionObjectd mesh_obj(impl_->surfaces[i], fcl::Transform3d::Identity());
     fcl::CollisionResultd result;
-    if (fcl::collide(&mesh_obj, &box_obj, request, result) > 0) return static_cast<int>(i);
+    if (fcl::collide(impl_->surfaces[i].get(), &box_obj, request, result) > 0)
+      return static_cast<int>(i);
   }
   return -1;
 }

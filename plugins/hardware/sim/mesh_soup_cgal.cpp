@@ -150,8 +150,13 @@ void checkPlyHeader(const std::string& path) {
     std::string word;
     words >> word;
     if (word == "end_header") {
+      const auto vertices = [](const PlyElement& e) {
+        return e.name == "vertex" || e.name == "vertices";
+      };
+      if (std::none_of(elements.begin(), elements.end(), vertices))
+        throw Error(at + "the PLY header declares no 'vertex' element");
       for (const PlyElement& e : elements) {
-        if (e.name != "vertex" && e.name != "vertices") continue;
+        if (!vertices(e)) continue;
         for (const char* axis : {"x", "y", "z"}) {
           const auto p = std::find_if(e.properties.begin(), e.properties.end(),
                                       [&](const PlyProperty& q) { return q.name == axis; });
@@ -171,6 +176,12 @@ void checkPlyHeader(const std::string& path) {
       e.line = line_no;
       if (!(words >> e.name >> e.count) || e.count < 0)
         throw Error(at + "a PLY 'element' needs a name and a count of at least 0");
+      // Every row of an element takes at least a byte, and CGAL steps through every row.
+      std::error_code ec;
+      const auto bytes = std::filesystem::file_size(path, ec);
+      if (static_cast<std::uintmax_t>(e.count) > bytes)
+        throw Error(at + "PLY element '" + e.name + "' counts " + std::to_string(e.count) +
+                    " rows in a file of " + std::to_string(bytes) + " bytes: the file is corrupt");
       for (const PlyElement& before : elements)
         if (before.name == e.name)
           throw Error(at + "a second PLY element named '" + e.name + "' (the header is malformed)");

@@ -228,6 +228,17 @@ TEST(MalformedMeshes, NonFiniteAbsurdAndDegenerateGeometryIsRefusedNamingTheElem
   EXPECT_NE(e.find("int_y.ply:5: the PLY 'vertex' element needs float or double"),
             std::string::npos)
       << e;
+  // An element of 10^11 rows in a file of a few hundred bytes (found by fuzz_mesh: CGAL stepped
+  // through every row of an element that declared no properties), and no vertex element at all.
+  e = err("rows.ply", ply + "element vertex 99999999999\n" + xyz + "end_header\n0 0 0\n");
+  EXPECT_NE(e.find("rows.ply:3: PLY element 'vertex' counts 99999999999 rows in a file of"),
+            std::string::npos)
+      << e;
+  e = err("no_vertex.ply", ply + "element face 1\nproperty list uchar int vertex_indices\n" +
+                               "end_header\n3 0 1 2\n");
+  EXPECT_NE(e.find("no_vertex.ply:5: the PLY header declares no 'vertex' element"),
+            std::string::npos)
+      << e;
   e = err("twice.ply", ply + "element vertex 1\n" + xyz + "element vertex 1\n" + xyz);
   EXPECT_NE(e.find("twice.ply:7: a second PLY element named 'vertex'"), std::string::npos) << e;
   e = err("twice_x.ply", ply + "element vertex 1\nproperty int x\n" + xyz);
