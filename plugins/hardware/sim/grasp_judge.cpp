@@ -9,6 +9,9 @@ namespace pretouch::sim {
 
 namespace {
 
+// Ray distances within this of the nearest are the same first touch.
+constexpr double kTouchTie_m = 1e-4;
+
 std::string mm(double m) {
   std::ostringstream s;
   s.precision(1);
@@ -67,6 +70,10 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
     int object, body;
   };
   std::vector<PadHit> pad_hits;
+  struct FaceHit {
+    double distance_m, x_m, z_m;
+  };
+  std::vector<FaceHit> face_hits;
   for (int i = 0; i < kNx; ++i)
     for (int k = 0; k < kNz; ++k) {
       const double x =
@@ -77,7 +84,7 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
       const SimWorld::BodyHit bh = world.castRayToBody(origin, dir, reach);
       const RayHit& h = bh.ray;
       if (!h.hit || h.object_id < 0) continue;
-      if (h.distance_m < nearest) c.first_x_m = x, c.first_z_m = z, c.face_hit = true;
+      face_hits.push_back({h.distance_m, x, z});
       nearest = std::min(nearest, h.distance_m);
       const bool on_pad = std::abs(x - g.pad_centre_x_m) <= 0.5 * g.pad_length_m &&
                           std::abs(z) <= 0.5 * g.pad_height_m;
@@ -91,6 +98,17 @@ FingerContact closeFinger(const SimWorld& world, const GripperModel& g, const Po
         c.body = bh.body;
       }
     }
+  // Where the first touch was: a face parallel to the finger along one of its axes touches it
+  // along a line (ties to rounding), and of that line the part nearest the pad says how far off
+  // the pad the finger met the object.
+  double least_off = std::numeric_limits<double>::infinity();
+  for (const FaceHit& h : face_hits) {
+    if (h.distance_m > nearest + kTouchTie_m) continue;
+    const double off = std::max(std::abs(h.x_m - g.pad_centre_x_m) - 0.5 * g.pad_length_m,
+                                std::abs(h.z_m) - 0.5 * g.pad_height_m);
+    if (off < least_off) least_off = off, c.first_x_m = h.x_m, c.first_z_m = h.z_m;
+    c.face_hit = true;
+  }
   c.pad = std::isfinite(nearest_pad) && nearest_pad <= nearest + p.pad_tolerance_m;
   c.pad_gap_m = std::isfinite(nearest_pad) ? nearest_pad - nearest : -1.0;
   // The pad carries what it touches by the same rule that puts it in contact at all.
@@ -115,7 +133,7 @@ std::string offPadWhere(const GripperModel& g, const FingerContact& c) {
     where = std::string(x > 0 ? "toward its tip, " : "toward its root, ") + mm(beyond_x) +
             (x > 0 ? " beyond" : " behind") + " the pad";
   else
-    where = std::string(z > 0 ? "above" : "below") + " its pad by " + mm(beyond_z);
+    where = "at its side, " + mm(beyond_z) + " beside the pad";
   const std::string gap = c.pad_gap_m >= 0
                               ? "; the pad " + mm(c.pad_gap_m) + " short of the surface"
                               : "; the pad over nothing";

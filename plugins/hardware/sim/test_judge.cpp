@@ -172,6 +172,22 @@ TEST(GraspJudge, GraspOnAirFails) {
       w, GripperModel{}, sideGrasp(Vec3(0.6, 0.0, 0.80), 0.08, 0.210), GraspJudgeParams{});
   EXPECT_FALSE(tip.outcome.success) << tip.outcome.reason;
   EXPECT_NE(tip.outcome.reason.find("toward its tip"), std::string::npos) << tip.outcome.reason;
+  // Rolled 35 degrees about the approach: the box's face meets the finger along its side edge,
+  // the whole length of the finger at once, and the pad's edge is 3.3 mm x tan 35 deg = 2.3 mm
+  // further away, beyond the 2 mm pad tolerance. The judge names the side, not the tip or root
+  // (which the touching line reaches as well).
+  const SimWorld tall = boxWorld(Vec3(0.06, 0.06, 0.20));  // the rolled palm clears the table
+  GraspCandidate rolled = sideGrasp(Vec3(0.6, 0.0, 0.86), 0.09);
+  rolled.world_T_tool.linear() =
+      rolled.world_T_tool.linear() * Eigen::AngleAxisd(35.0 * M_PI / 180.0, Vec3::UnitX());
+  rolled.world_T_pregrasp.linear() = rolled.world_T_tool.linear();
+  rolled.closing_axis = rolled.world_T_tool.linear() * Vec3::UnitY();
+  const GraspJudgement side = judgeGrasp(tall, GripperModel{}, rolled, GraspJudgeParams{});
+  EXPECT_FALSE(side.outcome.success) << side.outcome.reason;
+  EXPECT_NE(side.outcome.reason.find("off its pad (at its side, "), std::string::npos)
+      << side.outcome.reason;
+  EXPECT_NE(side.outcome.reason.find("the pad 2.3 mm short of the surface"), std::string::npos)
+      << side.outcome.reason;
 }
 
 TEST(GraspJudge, ApproachThroughTheObjectIsADisturbance) {
