@@ -11,6 +11,7 @@
 #include <limits>
 #include <sstream>
 #include <unordered_map>
+#include <vector>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PCLPointCloud2.h>
@@ -516,6 +517,63 @@ DepthFrame projectIntoVirtualCamera(const std::vector<Vec3>& pts, const Vec3& or
 
 namespace {
 
+/// PCL's header reader sizes the cloud's data from POINTS (or WIDTH x HEIGHT) and the point
+/// size before reading any of it: a header claiming 4 billion points in a 300-byte file is an
+/// allocation that fails or swallows the machine. The header is read here first and the claim
+/// checked against the file's length: a point of ASCII takes at least two bytes per value, of
+/// binary its size, and LZF (binary_compressed) expands at most 88 times (a back-reference of 264
+/// bytes in three).
+void checkPcdSize(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::error_code ec;
+  const double bytes = static_cast<double>(std::filesystem::file_size(path, ec));
+  double points = 0, width = 0, height = 1;
+  std::vector<double> sizes, counts;
+  std::size_t fields = 0;
+  std::string line, data;
+  for (int line_no = 1; std::getline(in, line) && line_no < 64; ++line_no) {
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key) || key[0] == '#') continue;
+    std::vector<double> numbers;
+    std::string w;
+    std::size_t n_words = 0;
+    while (words >> w) {
+      ++n_words;
+      char* end = nullptr;
+      const double v = std::strtod(w.c_str(), &end);
+      if (end == w.c_str() + w.size()) numbers.push_back(v);
+    }
+    if (key == "FIELDS") fields = n_words;
+    if (key == "SIZE") sizes = numbers;
+    if (key == "COUNT") counts = numbers;
+    if (key == "WIDTH" && !numbers.empty()) width = numbers[0];
+    if (key == "HEIGHT" && !numbers.empty()) height = numbers[0];
+    if (key == "POINTS" && !numbers.empty()) points = numbers[0];
+    if (key == "DATA") {
+      std::istringstream(line) >> key >> data;
+      break;
+    }
+  }
+  double step = 0, values = 0;
+  for (std::size_t f = 0; f < fields; ++f) {
+    const double count = f < counts.size() ? std::max(1.0, counts[f]) : 1.0;
+    values += count;
+    step += count * (f < sizes.size() ? std::max(1.0, sizes[f]) : 1.0);
+  }
+  const double claimed = std::max(points, width * height);
+  const double need = data == "ascii"               ? claimed * 2.0 * std::max(1.0, values)
+                      : data == "binary_compressed" ? claimed * step / 88.0
+                                                    : claimed * step;
+  if (need > bytes) {
+    std::ostringstream what;
+    what << path << ": the header claims " << claimed << " points of " << step
+         << " bytes, more than a file of " << static_cast<long>(bytes)
+         << " bytes can hold (truncated, or POINTS/WIDTH/HEIGHT are wrong)";
+    throw Error(what.str());
+  }
+}
+
 /// Checks DATA ascii line by line (PCL's reader turns a word into 0 or stops early, silently):
 /// each line holds `values` numbers.
 void checkAsciiData(const std::string& path, std::size_t values) {
@@ -618,6 +676,7 @@ DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_
   unsigned int data_idx = 0;
   // PCL's reader can also throw (a std::out_of_range on some malformed headers).
   int header_status = -1;
+  checkPcdSize(path);
   try {
     header_status =
         reader.readHeader(path, header, origin4, orientation, version, data_type, data_idx);

@@ -144,7 +144,20 @@ TEST(TabletopPcd, BadFilesGiveClearErrors) {
       << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
          "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n0 0 1\n";
   expectError(behind, "centred on the sensor origin");
+  // A header claiming 4 billion points in a file of 200 bytes (found by fuzz_pcd: PCL's header
+  // reader allocated for them before reading any), in each of the three encodings.
+  std::vector<std::string> claims;
+  for (const char* data : {"ascii", "binary", "binary_compressed"}) {
+    claims.push_back(tempPath(std::string("claims_") + data + ".pcd"));
+    std::ofstream(claims.back())
+        << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4278190080\n"
+           "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4278190080\nDATA "
+        << data << "\n0 0 1\n";
+    expectError(claims.back(),
+                "the header claims 4.27819e+09 points of 12 bytes, more than a file");
+  }
   for (const auto& p : {garbage, nofields, allnan, behind}) std::filesystem::remove(p);
+  for (const auto& p : claims) std::filesystem::remove(p);
 }
 
 namespace {
