@@ -719,6 +719,15 @@ DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_
                       "; x, y and z must be floating point (TYPE F, SIZE 4 or 8)");
         offset[a] = f.offset;
         wide[a] = f.datatype == pcl::PCLPointField::FLOAT64;
+        // The bytes the field spans (up to the next field or the point's end) must hold its
+        // type: a header whose SIZE disagrees with its TYPE (or has no TYPE) lays out less.
+        std::uint32_t end = blob.point_step;
+        for (const auto& other : blob.fields)
+          if (other.offset > f.offset) end = std::min(end, other.offset);
+        if (f.offset + (wide[a] ? 8u : 4u) > end)
+          throw Error(path + ": field '" + f.name + "' spans " + std::to_string(end - f.offset) +
+                      " byte(s) of each point, too few for its TYPE " + typeName(f.datatype) +
+                      "; check that its SIZE and TYPE agree (F 4 or F 8)");
       }
   report->points_in_file = n;
   std::vector<Vec3> pts(n);

@@ -156,7 +156,17 @@ TEST(TabletopPcd, BadFilesGiveClearErrors) {
     expectError(claims.back(),
                 "the header claims 4.27819e+09 points of 12 bytes, more than a file");
   }
-  for (const auto& p : {garbage, nofields, allnan, behind}) std::filesystem::remove(p);
+  // SIZE 8 1 1 and no TYPE line (found by fuzz_pcd: y and z were read as floats, 4 bytes each,
+  // past the end of each 10-byte point).
+  const std::string sizes = tempPath("sizes.pcd");
+  {
+    std::ofstream out(sizes, std::ios::binary);
+    out << "VERSION 0.7\nFIELDS x y z\nSIZE 8 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+           "POINTS 2\nDATA binary\n";
+    out << std::string(20, '\0');
+  }
+  expectError(sizes, "field 'y' spans 1 byte(s) of each point, too few for its TYPE");
+  for (const auto& p : {garbage, nofields, allnan, behind, sizes}) std::filesystem::remove(p);
   for (const auto& p : claims) std::filesystem::remove(p);
 }
 
