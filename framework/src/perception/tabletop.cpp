@@ -547,9 +547,11 @@ void checkPcdSize(const std::string& path) {
     if (key == "FIELDS") fields = n_words;
     if (key == "SIZE") sizes = numbers;
     if (key == "COUNT") counts = numbers;
-    if (key == "WIDTH" && !numbers.empty()) width = numbers[0];
-    if (key == "HEIGHT" && !numbers.empty()) height = numbers[0];
-    if (key == "POINTS" && !numbers.empty()) points = numbers[0];
+    // A header may repeat a line, and PCL's reader takes different repeats for different
+    // purposes (its width from the first POINTS when WIDTH is missing): the largest counts.
+    if (key == "WIDTH" && !numbers.empty()) width = std::max(width, numbers[0]);
+    if (key == "HEIGHT" && !numbers.empty()) height = std::max(height, numbers[0]);
+    if (key == "POINTS" && !numbers.empty()) points = std::max(points, numbers[0]);
     if (key == "DATA") {
       std::istringstream(line) >> key >> data;
       break;

@@ -156,6 +156,12 @@ TEST(TabletopPcd, BadFilesGiveClearErrors) {
     expectError(claims.back(),
                 "the header claims 4.27819e+09 points of 12 bytes, more than a file");
   }
+  // The same claim made by the first of two POINTS lines and no WIDTH (PCL takes its width from
+  // the first, its point count from the last).
+  claims.push_back(tempPath("claims_twice.pcd"));
+  std::ofstream(claims.back()) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                                  "POINTS 4278190080\nPOINTS 1\nDATA ascii\n0 0 1\n";
+  expectError(claims.back(), "the header claims 4.27819e+09 points");
   // SIZE 8 1 1 and no TYPE line (found by fuzz_pcd: y and z were read as floats, 4 bytes each,
   // past the end of each 10-byte point).
   const std::string sizes = tempPath("sizes.pcd");
