@@ -541,10 +541,11 @@ void checkPcdSize(const std::string& path) {
     while (words >> w) {
       ++n_words;
       char* end = nullptr;
+      // As PCL reads them (a stream extraction): the number a word begins with.
       const double v = std::strtod(w.c_str(), &end);
-      if (end == w.c_str() + w.size()) numbers.push_back(v);
+      if (end != w.c_str()) numbers.push_back(v);
     }
-    if (key == "FIELDS") fields = n_words;
+    if (key == "FIELDS") fields = std::max(fields, n_words);
     if (key == "SIZE") sizes = numbers;
     if (key == "COUNT") counts = numbers;
     // A header may repeat a line, and PCL's reader takes different repeats for different
