@@ -517,55 +517,86 @@ DepthFrame projectIntoVirtualCamera(const std::vector<Vec3>& pts, const Vec3& or
 
 namespace {
 
-/// PCL's header reader sizes the cloud's data from POINTS (or WIDTH x HEIGHT) and the point
-/// size before reading any of it: a header claiming 4 billion points in a 300-byte file is an
-/// allocation that fails or swallows the machine. The header is read here first and the claim
-/// checked against the file's length: a point of ASCII takes at least two bytes per value, of
-/// binary its size, and LZF (binary_compressed) expands at most 88 times (a back-reference of 264
-/// bytes in three).
-void checkPcdSize(const std::string& path) {
+/// The header, checked line by line before PCL reads it. PCL's header reader matches keywords by
+/// prefix, takes numbers from the start of words, lets a repeated line override (or not) and
+/// sizes the cloud's data from what it parsed before reading any of it: a header claiming 4
+/// billion points in a 300-byte file is an allocation that fails or swallows the machine. So a
+/// header is accepted only as the PCD format writes it (each keyword once, in the format's
+/// order, with its own number of well-formed values), and what it claims is checked against the
+/// file's length: a point of ASCII takes at least two bytes per value, of binary its size, and
+/// LZF (binary_compressed) expands at most 88 times (a back-reference of 264 bytes in three).
+void checkPcdHeader(const std::string& path) {
+  static const char* const kKeys[] = {"VERSION", "FIELDS", "SIZE",      "TYPE",   "COUNT",
+                                      "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
   std::ifstream in(path, std::ios::binary);
   std::error_code ec;
   const double bytes = static_cast<double>(std::filesystem::file_size(path, ec));
-  double points = 0, width = 0, height = 1;
-  std::vector<double> sizes, counts;
-  std::size_t fields = 0;
-  std::string line, data;
-  for (int line_no = 1; std::getline(in, line) && line_no < 64; ++line_no) {
+  std::vector<std::vector<std::string>> values(std::size(kKeys));
+  std::vector<bool> seen(std::size(kKeys), false);
+  int last = -1;
+  std::string line;
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    const std::string at = path + ":" + std::to_string(line_no) + ": ";
     std::istringstream words(line);
     std::string key;
     if (!(words >> key) || key[0] == '#') continue;
-    std::vector<double> numbers;
-    std::string w;
-    std::size_t n_words = 0;
-    while (words >> w) {
-      ++n_words;
-      char* end = nullptr;
-      // As PCL reads them (a stream extraction): the number a word begins with.
-      const double v = std::strtod(w.c_str(), &end);
-      if (end != w.c_str()) numbers.push_back(v);
-    }
-    if (key == "FIELDS") fields = std::max(fields, n_words);
-    if (key == "SIZE") sizes = numbers;
-    if (key == "COUNT") counts = numbers;
-    // A header may repeat a line, and PCL's reader takes different repeats for different
-    // purposes (its width from the first POINTS when WIDTH is missing): the largest counts.
-    if (key == "WIDTH" && !numbers.empty()) width = std::max(width, numbers[0]);
-    if (key == "HEIGHT" && !numbers.empty()) height = std::max(height, numbers[0]);
-    if (key == "POINTS" && !numbers.empty()) points = std::max(points, numbers[0]);
-    if (key == "DATA") {
-      std::istringstream(line) >> key >> data;
-      break;
-    }
+    int k = 0;
+    while (k < static_cast<int>(std::size(kKeys)) && key != kKeys[k]) ++k;
+    if (k == static_cast<int>(std::size(kKeys)))
+      throw Error(at + "'" + key.substr(0, 40) +
+                  "' is not a PCD header line (VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, "
+                  "VIEWPOINT, POINTS, DATA, in that order)");
+    if (seen[k]) throw Error(at + "a second " + key + " line in the header");
+    if (k < last)
+      throw Error(at + key + " after " + kKeys[last] + ": the header's lines are out of order");
+    seen[k] = true, last = k;
+    for (std::string w; words >> w;) values[k].push_back(w);
+    if (key == "DATA") break;
   }
-  double step = 0, values = 0;
-  for (std::size_t f = 0; f < fields; ++f) {
-    const double count = f < counts.size() ? std::max(1.0, counts[f]) : 1.0;
-    values += count;
-    step += count * (f < sizes.size() ? std::max(1.0, sizes[f]) : 1.0);
+  const int kFields = 1, kSize = 2, kType = 3, kCount = 4, kWidth = 5, kHeight = 6, kView = 7,
+            kPoints = 8, kData = 9;
+  const std::string at = path + ": the PCD header ";
+  if (!seen[kData]) throw Error(at + "has no DATA line (truncated, or not a PCD file)");
+  if (!seen[kFields] || values[kFields].empty()) throw Error(at + "names no FIELDS");
+  const std::size_t n_fields = values[kFields].size();
+  // Whole-word numbers only: an integer in [lo, hi], or any real.
+  auto integer = [&](const std::string& w, const char* key, double lo, double hi) {
+    char* end = nullptr;
+    const double v = std::strtod(w.c_str(), &end);
+    if (end != w.c_str() + w.size() || v != std::floor(v) || v < lo || v > hi)
+      throw Error(at + key + " value '" + w.substr(0, 40) + "' is not an integer from " +
+                  std::to_string(static_cast<long long>(lo)) + " to " +
+                  std::to_string(static_cast<long long>(hi)));
+    return v;
+  };
+  for (const int k : {kSize, kType, kCount})
+    if (seen[k] && values[k].size() != n_fields)
+      throw Error(at + kKeys[k] + " has " + std::to_string(values[k].size()) + " values for " +
+                  std::to_string(n_fields) + " FIELDS");
+  double step = 0, per_point = 0;
+  for (std::size_t f = 0; f < n_fields; ++f) {
+    const double size = seen[kSize] ? integer(values[kSize][f], "SIZE", 1, 8) : 4;
+    const double count = seen[kCount] ? integer(values[kCount][f], "COUNT", 1, 1e6) : 1;
+    if (seen[kType] && values[kType][f] != "F" && values[kType][f] != "I" &&
+        values[kType][f] != "U")
+      throw Error(at + "TYPE value '" + values[kType][f].substr(0, 40) + "' is not F, I or U");
+    step += size * count, per_point += count;
   }
+  for (const int k : {kWidth, kHeight, kPoints})
+    if (seen[k] && values[k].size() != 1)
+      throw Error(at + kKeys[k] + " needs one value, has " + std::to_string(values[k].size()));
+  if (seen[kView] && values[kView].size() != 7)
+    throw Error(at + "VIEWPOINT needs 7 values (x y z qw qx qy qz), has " +
+                std::to_string(values[kView].size()));
+  const double width = seen[kWidth] ? integer(values[kWidth][0], "WIDTH", 0, 4294967295.0) : 0;
+  const double height = seen[kHeight] ? integer(values[kHeight][0], "HEIGHT", 0, 4294967295.0) : 1;
+  const double points = seen[kPoints] ? integer(values[kPoints][0], "POINTS", 0, 4294967295.0) : 0;
+  const std::string data = values[kData].empty() ? "" : values[kData][0];
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    throw Error(at + "DATA is '" + data.substr(0, 40) +
+                "'; PCD data is ascii, binary or binary_compressed");
   const double claimed = std::max(points, width * height);
-  const double need = data == "ascii"               ? claimed * 2.0 * std::max(1.0, values)
+  const double need = data == "ascii"               ? claimed * 2.0 * per_point
                       : data == "binary_compressed" ? claimed * step / 88.0
                                                     : claimed * step;
   if (need > bytes) {
@@ -679,7 +710,7 @@ DepthFrame loadDepthFramePcd(const std::string& path, const Vec3& sensor_origin_
   unsigned int data_idx = 0;
   // PCL's reader can also throw (a std::out_of_range on some malformed headers).
   int header_status = -1;
-  checkPcdSize(path);
+  checkPcdHeader(path);
   try {
     header_status =
         reader.readHeader(path, header, origin4, orientation, version, data_type, data_idx);

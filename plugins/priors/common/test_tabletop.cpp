@@ -128,7 +128,7 @@ TEST(TabletopPcd, BadFilesGiveClearErrors) {
   expectError(tempPath("missing.pcd"), "no such file");
   const std::string garbage = tempPath("garbage.pcd");
   std::ofstream(garbage) << "this is not a point cloud\n";
-  expectError(garbage, "not a readable PCD");
+  expectError(garbage, "garbage.pcd:1: 'this' is not a PCD header line");
   const std::string nofields = tempPath("nofields.pcd");
   std::ofstream(nofields)
       << "VERSION 0.7\nFIELDS a b c\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
@@ -156,12 +156,19 @@ TEST(TabletopPcd, BadFilesGiveClearErrors) {
     expectError(claims.back(),
                 "the header claims 4.27819e+09 points of 12 bytes, more than a file");
   }
-  // The same claim made by the first of two POINTS lines and no WIDTH (PCL takes its width from
-  // the first, its point count from the last).
-  claims.push_back(tempPath("claims_twice.pcd"));
-  std::ofstream(claims.back()) << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-                                  "POINTS 4278190080\nPOINTS 1\nDATA ascii\n0 0 1\n";
-  expectError(claims.back(), "the header claims 4.27819e+09 points");
+  // Headers PCL's reader reads its own way (found by fuzz_pcd, each allocating for billions of
+  // points): two POINTS lines (PCL took its width from the first), a keyword run into its value
+  // (PCL matches keywords by prefix), a count with a tail (PCL reads the digits it begins with).
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  const std::pair<const char*, const char*> quirks[] = {
+      {"POINTS 4278190080\nPOINTS 1\n", ":7: a second POINTS line in the header"},
+      {"POINTS0.75 4278190080\n", ":6: 'POINTS0.75' is not a PCD header line"},
+      {"WIDTH 1\nPOINTS 4278190080x\n", "POINTS value '4278190080x' is not an integer"}};
+  for (const auto& [lines, needle] : quirks) {
+    claims.push_back(tempPath("quirk" + std::to_string(claims.size()) + ".pcd"));
+    std::ofstream(claims.back()) << head << lines << "DATA ascii\n0 0 1\n";
+    expectError(claims.back(), needle);
+  }
   // SIZE 8 1 1 and no TYPE line (found by fuzz_pcd: y and z were read as floats, 4 bytes each,
   // past the end of each 10-byte point).
   const std::string sizes = tempPath("sizes.pcd");
