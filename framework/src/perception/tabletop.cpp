@@ -606,6 +606,27 @@ void checkPcdHeader(const std::string& path) {
          << " bytes can hold (truncated, or POINTS/WIDTH/HEIGHT are wrong)";
     throw Error(what.str());
   }
+  if (data == "binary_compressed") {
+    // The block's own sizes (two little-endian uint32 after the header), which PCL allocates
+    // for before comparing them with the header's points.
+    unsigned char sizes[8];
+    if (!in.read(reinterpret_cast<char*>(sizes), 8))
+      throw Error(path + ": the binary_compressed data ends before its sizes (truncated)");
+    auto le32 = [&](int o) {
+      return double(sizes[o] | (sizes[o + 1] << 8) | (sizes[o + 2] << 16) |
+                    (std::uint32_t(sizes[o + 3]) << 24));
+    };
+    const double packed = le32(0), unpacked = le32(4);
+    const double left = bytes - static_cast<double>(in.tellg());
+    if (packed > left || unpacked != claimed * step) {
+      std::ostringstream what;
+      what << path << ": the binary_compressed block says " << packed << " bytes packed (" << left
+           << " left in the file) unpacking to " << unpacked << "; the header's " << claimed
+           << " points of " << step << " bytes take " << claimed * step
+           << " (corrupt or truncated)";
+      throw Error(what.str());
+    }
+  }
 }
 
 /// Checks DATA ascii line by line (PCL's reader turns a word into 0 or stops early, silently):

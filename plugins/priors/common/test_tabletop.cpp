@@ -164,6 +164,16 @@ TEST(TabletopPcd, BadFilesGiveClearErrors) {
       {"POINTS 4278190080\nPOINTS 1\n", ":7: a second POINTS line in the header"},
       {"POINTS0.75 4278190080\n", ":6: 'POINTS0.75' is not a PCD header line"},
       {"WIDTH 1\nPOINTS 4278190080x\n", "POINTS value '4278190080x' is not an integer"}};
+  // A binary_compressed block that says it unpacks to 1.4 GB (PCL allocated it, twice).
+  claims.push_back(tempPath("unpacks.pcd"));
+  {
+    std::ofstream out(claims.back(), std::ios::binary);
+    out << head << "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n";
+    const unsigned char sizes[8] = {4, 0, 0, 0, 0x6c, 0x6f, 0x45, 0x52};
+    out.write(reinterpret_cast<const char*>(sizes), 8);
+    out << "abcd";
+  }
+  expectError(claims.back(), "the binary_compressed block says 4 bytes packed");
   for (const auto& [lines, needle] : quirks) {
     claims.push_back(tempPath("quirk" + std::to_string(claims.size()) + ".pcd"));
     std::ofstream(claims.back()) << head << lines << "DATA ascii\n0 0 1\n";
