@@ -559,7 +559,7 @@ void checkPcdHeader(const std::string& path) {
   if (!seen[kData]) throw Error(at + "has no DATA line (truncated, or not a PCD file)");
   if (!seen[kFields] || values[kFields].empty()) throw Error(at + "names no FIELDS");
   const std::size_t n_fields = values[kFields].size();
-  // Whole-word numbers only: an integer in [lo, hi], or any real.
+  // Whole-word numbers only, each an integer in [lo, hi].
   auto integer = [&](const std::string& w, const char* key, double lo, double hi) {
     char* end = nullptr;
     const double v = std::strtod(w.c_str(), &end);
