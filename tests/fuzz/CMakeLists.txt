@@ -16,3 +16,6 @@ target_link_libraries(fuzz_mesh PRIVATE pretouch_sim_core)
 pretouch_add_fuzzer(fuzz_scene fuzz_scene.cpp)
 target_link_libraries(fuzz_scene PRIVATE pretouch_sim_core)
 target_compile_definitions(fuzz_scene PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The pretouch sensors' raw-buffer decoders (seashell, e-field).
+pretouch_add_fuzzer(fuzz_raw_buffer fuzz_raw_buffer.cpp)
+target_link_libraries(fuzz_raw_buffer PRIVATE pretouch_seashell_core pretouch_efield_core)
