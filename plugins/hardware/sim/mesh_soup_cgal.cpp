@@ -94,10 +94,9 @@ bool readPlyBinary(std::istream& in, const std::string& t, bool big, double& val
   return true;
 }
 
-void checkPlyListCounts(const std::string& path, std::istream& in, const std::string& format,
-                        const std::vector<PlyElement>& elements) {
-  std::error_code ec;
-  const double bytes = double(std::filesystem::file_size(path, ec));
+void checkPlyListCounts(const std::string& path, std::uintmax_t file_bytes, std::istream& in,
+                        const std::string& format, const std::vector<PlyElement>& elements) {
+  const double bytes = static_cast<double>(file_bytes);
   const bool ascii = format == "ascii", big = format == "binary_big_endian";
   for (std::size_t e = 0; e < elements.size(); ++e)
     for (long long row = 0; !elements[e].properties.empty() && row < elements[e].count; ++row)
@@ -136,6 +135,8 @@ void checkPlyHeader(const std::string& path) {
       throw Error(path + ":1: a PLY file begins with the line 'ply' (truncated or not PLY)");
     return;  // not PLY: CGAL decides
   }
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
   static const std::set<std::string> kTypes = {
       "char", "uchar", "short", "ushort", "int",   "uint",   "float",   "double",
       "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
@@ -166,7 +167,7 @@ void checkPlyHeader(const std::string& path) {
                         "' element needs float or double properties x, y and z");
         }
       }
-      if (lists_unbounded) checkPlyListCounts(path, in, format, elements);
+      if (lists_unbounded) checkPlyListCounts(path, bytes, in, format, elements);
       return;
     }
     if (word == "format") {
@@ -177,8 +178,6 @@ void checkPlyHeader(const std::string& path) {
       if (!(words >> e.name >> e.count) || e.count < 0)
         throw Error(at + "a PLY 'element' needs a name and a count of at least 0");
       // Every row of an element takes at least a byte, and CGAL steps through every row.
-      std::error_code ec;
-      const auto bytes = std::filesystem::file_size(path, ec);
       if (static_cast<std::uintmax_t>(e.count) > bytes)
         throw Error(at + "PLY element '" + e.name + "' counts " + std::to_string(e.count) +
                     " rows in a file of " + std::to_string(bytes) + " bytes: the file is corrupt");
