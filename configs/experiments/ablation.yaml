@@ -1,6 +1,7 @@
 # What each part of the pipeline contributes, on the scenes with glass: each prior off, no probes,
 # the stability threshold s_t and the metric's k, and the electric-field sensor instead of the
-# seashell one. Every variant is the default config with one change.
+# seashell one, and the planner counting as sensed only cells a sensor saw. Every variant is the
+# default config with one change.
 #   pretouch bench configs/experiments/ablation.yaml --trials 50
 name: ablation
 seed: 1
@@ -33,3 +34,6 @@ variants:
   - name: efield
     config: ../default.yaml
     set: [pretouch_sensor.name=efield]
+  - name: sensed_provenance
+    config: ../default.yaml
+    set: [planner.params.sensed_cells=provenance]

@@ -7,6 +7,7 @@
 #include <octomap/OcTree.h>
 
 #include "pretouch/core/error.hpp"
+#include "pretouch/engine/trial.hpp"
 #include "pretouch/map/occupancy_map.hpp"
 #include "test_helpers.hpp"
 
@@ -160,4 +161,28 @@ TEST(OccupancyMap, ProbabilitiesWriteTheSameTreeAsOctomapsUpdateNode) {
     ASSERT_FLOAT_EQ(a->getLogOdds(), b->getLogOdds()) << "depth " << a.getDepth();
   }
   EXPECT_TRUE(a == ours.end_tree() && b == reference.end_tree());
+}
+
+TEST(ObjectCloud, SaysWhichCellsASensorSawWhenGivenThem) {
+  OccupancyMap m;
+  const CellKey seen = keyAt(m, Vec3(0.70, 0.0, 0.85)), inferred = keyAt(m, Vec3(0.72, 0.0, 0.85));
+  m.applyScan({}, CellKeySet{seen});
+  const CellKeySet sensed = occupiedCells(m);
+  ASSERT_EQ(sensed.size(), 1u);
+  EXPECT_EQ(sensed.count(seen), 1u);
+  // A prior then raises a cell beyond the seen one's p: still not seen.
+  m.applyPrior({{inferred, 0.9}}, PriorRule::set);
+  const TablePlane table = TablePlane::horizontal(0.75);
+  const Box everywhere{Vec3::Zero(), Vec3::Zero()};  // min == max: no crop
+  const ProbabilisticCloud with = objectCloud(m, table, everywhere, &sensed);
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_TRUE(with.provenance);
+  for (const auto& p : with.points) {
+    CellKey k;
+    ASSERT_TRUE(m.keyOf(p.position_m, &k));
+    EXPECT_EQ(p.sensed, k == seen) << "p = " << p.p;
+  }
+  const ProbabilisticCloud without = objectCloud(m, table, everywhere);
+  EXPECT_FALSE(without.provenance);
+  for (const auto& p : without.points) EXPECT_FALSE(p.sensed);
 }

@@ -200,6 +200,43 @@ TEST_F(ProbePlannerTest, OffersTheFingersStackedAlongTheNormalFirstThenSideBySid
                   .world_T_tool.isApprox(ways[0].world_T_tool, 1e-12));
 }
 
+TEST_F(ProbePlannerTest, ChoosesTheFirstWayTheCheckerClearsUnlessTheSpotWasProbed) {
+  CorridorChecker m;  // the checker sees nothing in the way
+  const std::vector<ProbePlan> ways = planner.aimings(g, Finger::left, FingerStability{}, cloud);
+  const ProbePlan chosen =
+      planner.choose(g, Finger::left, FingerStability{}, cloud, {}, &m, Pose::Identity());
+  ASSERT_TRUE(chosen.ok) << chosen.why_not;
+  EXPECT_TRUE(chosen.world_T_tool.isApprox(ways[0].world_T_tool, 1e-12));
+  // A believed cell where the first way's other finger passes, 15 mm ahead of its face: that way
+  // is blocked (less than half the backoff), so the next one is taken.
+  ProbabilisticCloud c = cloud;
+  const Box other = gripper.fingerBox(Finger::right, ways[0].motion.opening_m);
+  c.points.push_back({ways[0].world_T_tool * Vec3(other.max_m.x(),
+                                                  0.5 * (other.min_m.y() + other.max_m.y()), 0.0) +
+                          0.015 * ways[0].motion.direction,
+                      0.6});
+  ASSERT_FALSE(planner.clear(ways[0], m, Pose::Identity(), c).ok);
+  const ProbePlan next =
+      planner.choose(g, Finger::left, FingerStability{}, c, {}, &m, Pose::Identity());
+  ASSERT_TRUE(next.ok) << next.why_not;
+  EXPECT_FALSE(next.world_T_tool.isApprox(ways[0].world_T_tool, 1e-9));
+  // Without a motion checker the first way is taken as aimed.
+  EXPECT_TRUE(
+      planner.choose(g, Finger::left, FingerStability{}, c, {}, nullptr, Pose::Identity())
+          .world_T_tool.isApprox(
+              planner.aimings(g, Finger::left, FingerStability{}, c)[0].world_T_tool, 1e-12));
+  // Where a probe already ran, every way is a repeat; no path to any start: the first reason.
+  const ProbePlan again = planner.choose(g, Finger::left, FingerStability{}, cloud, {chosen.motion},
+                                         &m, Pose::Identity());
+  EXPECT_FALSE(again.ok);
+  EXPECT_TRUE(again.repeat);
+  m.path_found = false;
+  const ProbePlan none =
+      planner.choose(g, Finger::left, FingerStability{}, cloud, {}, &m, Pose::Identity());
+  EXPECT_FALSE(none.ok);
+  EXPECT_NE(none.why_not.find("no free path to the probe start"), std::string::npos);
+}
+
 TEST_F(ProbePlannerTest, TheAimSlidesOntoTheLeadingCellsAlongBothAxesOfTheFace) {
   // A thin upright rod 6 mm to the side of and 5 mm below the grasp's contact: each way of
   // holding the gripper centres its sensor on the rod, whichever axis of the fingertip's face

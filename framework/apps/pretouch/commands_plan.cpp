@@ -124,7 +124,7 @@ int run(const Options& o) {
 
   using clock = std::chrono::steady_clock;
   auto t = clock::now();
-  const ProbabilisticCloud cloud = objectCloud(p.map, p.seg.table, c.workspace);
+  const ProbabilisticCloud cloud = objectCloud(p.map, p.seg.table, c.workspace, &p.sensed);
   GraspCandidates cands;
   if (o.per_object && objects.size() > 1) {
     std::vector<ProbabilisticCloud> parts(objects.size());

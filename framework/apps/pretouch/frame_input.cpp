@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "pretouch/engine/trial.hpp"
 #include "pretouch/perception/recorded_frame.hpp"
 #include "pretouch/perception/tabletop.hpp"
 
@@ -145,7 +146,7 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
                         std::uint64_t trial_seed, std::uint64_t hardware_seed) {
   const Config& config = engine.config();
   using clock = std::chrono::steady_clock;
-  Perceived p{DepthFrame{}, OccupancyMap(config.map), {}, {}, 0, 0, 0, 0, 0, 0, 0, {}};
+  Perceived p{DepthFrame{}, OccupancyMap(config.map), {}, {}, {}, 0, 0, 0, 0, 0, 0, 0, {}};
   auto t = clock::now();
   std::vector<DepthFrame> frames;
   if (!in.scene.empty() || in.live) {
@@ -188,6 +189,7 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
   }
   p.ms_integrate = msSince(t);
   p.occupied_after_depth = p.map.cellsAbove(0.5 + 1e-9);
+  p.sensed = occupiedCells(p.map);
 
   std::size_t inside = 0;
   const std::string where = describeFrameAgainstWorkspace(p.frame, config.workspace, &inside);

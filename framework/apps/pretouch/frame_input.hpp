@@ -41,7 +41,8 @@ FramePipeline loadFramePipeline(const FrameInput& in);
 struct Perceived {
   DepthFrame frame;
   OccupancyMap map;
-  ScanStats scan;  ///< Of the last integration.
+  CellKeySet sensed;  ///< The cells the depth model left occupied, before the priors.
+  ScanStats scan;     ///< Of the last integration.
   TabletopSegmentation seg;
   int integrations = 0;
   std::size_t occupied_after_depth = 0, occupied_after_priors = 0, prior_cells = 0;

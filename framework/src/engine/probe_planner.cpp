@@ -178,6 +178,25 @@ ProbePlan ProbePlanner::aimWith(Finger f, const Vec3& dir, const Vec3& target, c
   return plan;
 }
 
+ProbePlan ProbePlanner::choose(const GraspCandidate& g, Finger f, const FingerStability& fs,
+                               const ProbabilisticCloud& cloud,
+                               const std::vector<ProbeMotion>& done, MotionChecker* motion,
+                               const Pose& home) const {
+  ProbePlan first;
+  for (ProbePlan plan : aimings(g, f, fs, cloud)) {
+    plan = unlessRepeated(plan, done);
+    if (plan.repeat) return plan;  // every way aims at the same place
+    if (plan.ok && motion) plan = clear(plan, *motion, home, cloud);
+    // The first way that clears, not the one that travels furthest: every way stops half a cell
+    // short of what its unsensed parts would meet, and one that travels further does so past
+    // cells the others stopped at (on the glass scenes over 50 seeds that touched the object in
+    // 8 to 12 trials of 50 instead of 2).
+    if (plan.ok) return plan;
+    if (first.why_not.empty()) first = plan;
+  }
+  return first;
+}
+
 ProbePlan ProbePlanner::unlessRepeated(ProbePlan plan, const std::vector<ProbeMotion>& done) const {
   if (!plan.ok) return plan;
   const double same_m = 1.5 * resolution_m_;

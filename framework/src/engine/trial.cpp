@@ -122,6 +122,7 @@ class TrialRunner {
     }
     r_.frame_returns = frame.validCount();
     r_.cells_after_depth = map_.cellsAbove(0.5 + 1e-9);
+    sensed_ = occupiedCells(map_);
 
     auto t = Clock::now();
     if (o_.segmenter) {
@@ -197,6 +198,13 @@ class TrialRunner {
           rec.nearest_estimate_m = m.distance_m;
         rec.cells_updated +=
             e_.pretouch_sensor.call([&](PretouchSensor& s) { return s.integrate(m, map_); });
+        if (m.detected) {
+          // The surface the sensor found, where its model puts it: seen, not inferred.
+          CellKey k;
+          const Vec3 at = m.world_T_sensor.translation() +
+                          m.distance_m * m.world_T_sensor.linear().col(2).normalized();
+          if (at.allFinite() && map_.keyOf(at, &k)) sensed_.insert(k);
+        }
         return m.detected;
       });
     });
@@ -309,25 +317,17 @@ class TrialRunner {
     return probeWeakContacts(tag, g, st, cloud, it, pass);
   }
 
-  /// The first way of holding the gripper for a probe of finger `f`'s contact that is new and
-  /// clear; otherwise the best one's reason why not.
+  /// The probe of finger `f`'s contact the probe planner chooses: new and clear.
   ProbePlan planProbe(const ProbePlanner& planner, const GraspCandidate& g, Finger f,
                       const FingerStability& fs, const ProbabilisticCloud& cloud,
                       IterationRecord& it) {
-    ProbePlan first;
-    for (ProbePlan plan : planner.aimings(g, f, fs, cloud)) {
-      plan = planner.unlessRepeated(plan, probed_);
-      if (plan.repeat) return plan;  // every way aims at the same place
-      if (plan.ok && e_.motion) {
-        const auto t = Clock::now();
-        plan = e_.motion.call(
-            [&](MotionChecker& m) { return planner.clear(plan, m, homeFor(g), cloud); });
-        it.times.motion_s += since(t);
-      }
-      if (plan.ok) return plan;
-      if (first.why_not.empty()) first = plan;
-    }
-    return first;
+    const auto t = Clock::now();
+    ProbePlan plan = e_.motion ? e_.motion.call([&](MotionChecker& m) {
+      return planner.choose(g, f, fs, cloud, probed_, &m, homeFor(g));
+    })
+                               : planner.choose(g, f, fs, cloud, probed_, nullptr, homeFor(g));
+    it.times.motion_s += since(t);
+    return plan;
   }
 
   /// Step: probe the candidate's weak contacts, the weakest first. After each probe the cloud is
@@ -383,7 +383,7 @@ class TrialRunner {
         return Verdict::ended;
       }
       // The map changed where the probe went: what the other finger stands on may have too.
-      cloud = objectCloud(map_, seg_.table, c_.workspace);
+      cloud = objectCloud(map_, seg_.table, c_.workspace, &sensed_);
       st = stabilityOf(g, cloud, it);
     }
     if (!any_run) {
@@ -419,7 +419,7 @@ class TrialRunner {
   void iterate(int index) {
     IterationRecord it;
     it.index = index;
-    ProbabilisticCloud cloud = objectCloud(map_, seg_.table, c_.workspace);
+    ProbabilisticCloud cloud = objectCloud(map_, seg_.table, c_.workspace, &sensed_);
     it.cloud_points = cloud.size();
     it.cloud_mass = cloud.mass();
     // The record keeps the cloud the planner saw (probes rebuild `cloud` as they go).
@@ -472,15 +472,27 @@ class TrialRunner {
   TabletopSegmentation seg_;
   TrialResult r_;
   std::vector<ProbeMotion> probed_;  ///< Every probe run so far.
+  /// The cells a sensor saw occupied: the depth camera's before the priors, and each probe's
+  /// detected surface.
+  CellKeySet sensed_;
   bool done_ = false;
 };
 
 }  // namespace
 
+CellKeySet occupiedCells(const OccupancyMap& map) {
+  CellKeySet keys;
+  CellKey k;
+  for (const auto& p : map.probabilisticCloud(0.5 + 1e-9).points)
+    if (map.keyOf(p.position_m, &k)) keys.insert(k);
+  return keys;
+}
+
 ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
-                               const Box& workspace) {
+                               const Box& workspace, const CellKeySet* sensed) {
   ProbabilisticCloud all = map.probabilisticCloud(0.5 + 1e-9), out;
   out.resolution_m = all.resolution_m;
+  out.provenance = sensed != nullptr;
   const bool crop = !(workspace.min_m == workspace.max_m);
   // Cells whose centre lies within about a cell of the table belong to the table itself.
   const double min_height = 1.5 * map.resolution();
@@ -488,6 +500,8 @@ ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
     if (crop && !workspace.contains(p.position_m)) continue;
     if (table.height(p.position_m) < min_height) continue;
     out.points.push_back(p);
+    CellKey k;
+    if (sensed && map.keyOf(p.position_m, &k)) out.points.back().sensed = sensed->count(k) > 0;
   }
   return out;
 }

@@ -167,6 +167,11 @@ ParamSchema SurfacePlannerOptions::schema() {
       realParam("sensed_min_p", d.sensed_min_p, "", 0.5, 1.0,
                 "Cells with p at least this are sensed: the pad rule and the friction cone are "
                 "checked on them; a finger meeting only hypothesised cells is left to the probes"),
+      stringParam("sensed_cells", d.sensed_needs_provenance ? "provenance" : "p",
+                  {"p", "provenance"},
+                  "What makes a cell sensed: p at least sensed_min_p, or that and a sensor's "
+                  "sighting (the cloud's provenance; a prior raises cells near the surface it "
+                  "grows from to that surface's p)"),
       realParam("mu", d.mu, "", 0.01, 5.0,
                 "Pad friction coefficient; contacts need their normal within atan(mu) of the "
                 "closing axis"),
@@ -234,6 +239,7 @@ SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
   SurfacePlannerOptions o;
   o.collision_min_p = p.real("collision_min_p");
   o.sensed_min_p = p.real("sensed_min_p");
+  o.sensed_needs_provenance = p.string("sensed_cells") == "provenance";
   o.mu = p.real("mu");
   o.friction_margin_deg = p.real("friction_margin_deg");
   o.pad_tolerance_m = p.real("pad_tolerance_m");
@@ -295,10 +301,12 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   if (!box.valid) return out;
   const double res = cloud.resolution_m;
   const std::size_t n = coords.size();
-  std::vector<char> blocking(n);
+  std::vector<char> blocking(n), sensed(n);
   double z_top = -kInf;
   for (std::size_t i = 0; i < n; ++i) {
     blocking[i] = cloud.points[i].p >= o.collision_min_p;
+    sensed[i] = cloud.points[i].p >= o.sensed_min_p &&
+                (!o.sensed_needs_provenance || !cloud.provenance || cloud.points[i].sensed);
     z_top = std::max(z_top, coords[i].z());
   }
   z_top += 0.5 * res;
@@ -403,8 +411,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
                    }
                    const bool pad = std::abs(ur - g.pad_centre_x_m) <= 0.5 * g.pad_length_m &&
                                     std::abs(x.z() - p.w) <= 0.5 * g.pad_height_m;
-                   leads.push_back({i, sign * vs, pad,
-                                    cloud.points[static_cast<std::size_t>(i)].p >= o.sensed_min_p});
+                   leads.push_back({i, sign * vs, pad, sensed[static_cast<std::size_t>(i)] != 0});
                  });
       if (leads.empty()) return t;
       t.touched = true;

@@ -17,6 +17,14 @@ struct SurfacePlannerOptions {
   /// A finger that meets only hypothesised cells has a contact for the stability metric to
   /// weigh and the loop to probe (0.69: one Kinect hit gives 0.7).
   double sensed_min_p = 0.69;
+  /// Whether a cell must also have been seen by a sensor (the cloud's provenance: the depth
+  /// camera before the priors, or a probe's detection) to count as sensed. Off by default:
+  /// over 50 paired seeds it grasped more of the glass scenes (coffee_press 13 vs 10, press_jug
+  /// 23 vs 21, juice_bottle 46 vs 43, clear_tumbler 5 vs 4) and the mug (41 vs 39), but fewer
+  /// boxes (23 vs 30): the occlusion smear near a seen face is mostly the box's hidden body, and
+  /// as a hypothesis it no longer keeps the pads off grasps that close on nothing
+  /// (docs/architecture.md).
+  bool sensed_needs_provenance = false;
   double mu = 0.5;                   ///< Pad friction coefficient; cone half angle atan(mu).
   double friction_margin_deg = 5.0;  ///< Contacts must lie this far inside the cone.
   /// A finger's first touch may be at most this much nearer than its pad's (the judge's rule).

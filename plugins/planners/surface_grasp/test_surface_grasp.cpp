@@ -172,6 +172,30 @@ TEST(SurfaceGrasp, AContactOnTheHypothesisIsPlannedForTheProbesAndRanksBelowASen
   EXPECT_LT(hypothesised, sensed);
 }
 
+TEST(SurfaceGrasp, WithProvenanceACellAPriorRaisedIsAHypothesisWhateverItsP) {
+  // The box's +x face at the p of a seen face, but not seen (a prior raised it): with
+  // sensed_cells = provenance the grasp across x stands on a hypothesis there and ranks below
+  // the same grasp on the seen box; by p alone (the default) the flags change nothing.
+  const GripperModel g;
+  auto bestAcrossX = [&](bool flag_far_face, bool needs_provenance) {
+    ProbabilisticCloud cloud = boxShell(0.0);
+    cloud.provenance = true;
+    for (auto& pt : cloud.points) pt.sensed = !(flag_far_face && pt.position_m.x() > 0.7 + 0.027);
+    SurfacePlannerOptions o;
+    o.max_candidates = 1000;
+    o.sensed_needs_provenance = needs_provenance;
+    for (const auto& k : SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable)))
+      if (std::abs(k.closing_axis.x()) > 0.99) return k.score;
+    return -1.0;
+  };
+  const double seen = bestAcrossX(false, true), raised = bestAcrossX(true, true);
+  ASSERT_GT(seen, 0.0);
+  ASSERT_GT(raised, 0.0);
+  EXPECT_LT(raised, seen - 0.01);
+  EXPECT_DOUBLE_EQ(bestAcrossX(true, false), bestAcrossX(false, false));
+  EXPECT_DOUBLE_EQ(bestAcrossX(false, false), seen);
+}
+
 TEST(SurfaceGrasp, SideGraspsOnARoundObjectAreCentredOverItsWidestPart) {
   // A closed 70 mm cylinder shell: along any approach it is widest over its axis, where the pads
   // must be; a grasp point in front of it meets the object with the fingertips first. The

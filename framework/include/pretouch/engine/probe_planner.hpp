@@ -49,13 +49,20 @@ class PRETOUCH_API ProbePlanner {
   /// normal (above, below) or across it (to either side), in that order, each pair with the other
   /// finger furthest behind the believed surface first. In each the sensor is the gripper's
   /// leading point and the aim slides across the fingertip's face onto the cells it would meet
-  /// first. The caller takes the first that `clear` lets through.
+  /// first. choose() takes the first that `clear` lets through.
   std::vector<ProbePlan> aimings(const GraspCandidate& g, Finger f, const FingerStability& fs,
                                  const ProbabilisticCloud& cloud) const;
 
   /// The first of aimings().
   ProbePlan aim(const GraspCandidate& g, Finger f, const FingerStability& fs,
                 const ProbabilisticCloud& cloud) const;
+
+  /// The probe of finger `f`'s contact to run: the first of aimings() that, passed through
+  /// unlessRepeated(`done`) and, with a motion checker, clear() from `home`, can run; without
+  /// one, the first one's reason why not (`repeat` when a probe already ran there).
+  ProbePlan choose(const GraspCandidate& g, Finger f, const FingerStability& fs,
+                   const ProbabilisticCloud& cloud, const std::vector<ProbeMotion>& done,
+                   MotionChecker* motion, const Pose& home) const;
 
   /// `plan`, unless a probe in `done` already ran at the same place in the same direction (the
   /// map there already holds what the sensor said): then !ok with `repeat`.

@@ -83,8 +83,15 @@ PRETOUCH_API TrialResult runTrial(Engine& engine, const TrialOptions& options);
 /// lets a command capture exactly the frames a trial with that seed would.
 PRETOUCH_API std::uint64_t hardwareSeedFor(std::uint64_t trial_seed);
 
+/// The cells of `map` with p > 0.5 (what the depth sensor saw occupied, when taken after the
+/// depth model and before the priors).
+PRETOUCH_API CellKeySet occupiedCells(const OccupancyMap& map);
+
 /// The cells of `map` the planner should see: p > 0.5, inside the workspace, above the table.
+/// With `sensed` (the cells a sensor saw occupied), each point says whether it is one of them
+/// and the cloud has provenance.
 PRETOUCH_API ProbabilisticCloud objectCloud(const OccupancyMap& map, const TablePlane& table,
-                                            const Box& workspace);
+                                            const Box& workspace,
+                                            const CellKeySet* sensed = nullptr);
 
 }  // namespace pretouch
