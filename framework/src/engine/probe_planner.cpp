@@ -190,7 +190,7 @@ ProbePlan ProbePlanner::choose(const GraspCandidate& g, Finger f, const FingerSt
     // The first way that clears, not the one that travels furthest: every way stops half a cell
     // short of what its unsensed parts would meet, and one that travels further does so past
     // cells the others stopped at (on the glass scenes over 50 seeds that touched the object in
-    // 8 to 12 trials of 50 instead of 2).
+    // 8 to 13 trials of 50 instead of 2).
     if (plan.ok) return plan;
     if (first.why_not.empty()) first = plan;
   }
