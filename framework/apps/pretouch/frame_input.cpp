@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "pretouch/core/clock.hpp"
 #include "pretouch/engine/trial.hpp"
 #include "pretouch/perception/recorded_frame.hpp"
 #include "pretouch/perception/tabletop.hpp"
@@ -70,8 +71,8 @@ std::string workspaceYaml(const std::string& text) {
   return y.str();
 }
 
-double msSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+double msSince(SteadyClock::time_point t) {
+  return 1e3 * secondsSince(t);
 }
 
 }  // namespace

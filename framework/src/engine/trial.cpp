@@ -1,4 +1,5 @@
 #include "pretouch/engine/trial.hpp"
+#include "pretouch/core/clock.hpp"
 #include "pretouch/engine/probe_planner.hpp"
 #include "pretouch/engine/trial_record.hpp"
 
@@ -18,10 +19,7 @@ namespace fs = std::filesystem;
 namespace pretouch {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using Clock = SteadyClock;
 
 // Seeds for the parts of one trial, derived so that each stream is independent and the whole
 // trial repeats exactly for the same trial seed (splitmix64).
@@ -67,7 +65,7 @@ class TrialRunner {
       r_.outcome = TrialOutcome::object_disturbed;
       r_.reason = "the object was touched before the fingers closed";
     }
-    r_.elapsed_s = since(t0);
+    r_.elapsed_s = secondsSince(t0);
     log(fmt("outcome: %s (%s); %d probe%s, %.2f s", toString(r_.outcome), r_.reason.c_str(),
             r_.probes, r_.probes == 1 ? "" : "s", r_.elapsed_s));
     if (!o_.record_dir.empty())
@@ -114,11 +112,11 @@ class TrialRunner {
     for (int k = 0; k < c_.loop.depth_frames; ++k) {
       auto t = Clock::now();
       frame = hw.call([&](Hardware& h) { return h.captureDepth(); });
-      r_.setup_times.capture_s += since(t);
+      r_.setup_times.capture_s += secondsSince(t);
       t = Clock::now();
       scan = e_.depth_sensor.call(
           [&](DepthSensor& d) { return d.integrate(frame, c_.workspace, map_); });
-      r_.setup_times.integrate_s += since(t);
+      r_.setup_times.integrate_s += secondsSince(t);
     }
     r_.frame_returns = frame.validCount();
     r_.cells_after_depth = map_.cellsAbove(0.5 + 1e-9);
@@ -132,14 +130,14 @@ class TrialRunner {
       tp.workspace = c_.workspace;
       seg_ = segmentTabletop(frame, tp);
     }
-    r_.setup_times.segment_s = since(t);
+    r_.setup_times.segment_s = secondsSince(t);
     if (!seg_.table_found)
       throw Error("no table found in the depth frame; is the camera looking at the table?");
 
     t = Clock::now();
     for (auto& prior : e_.priors)
       prior.call([&](ShapePrior& p) { return p.apply(frame, seg_, map_); });
-    r_.setup_times.priors_s = since(t);
+    r_.setup_times.priors_s = secondsSince(t);
     r_.cells_after_priors = map_.cellsAbove(0.5 + 1e-9);
     log(
         fmt("depth: %d frame%s, %zu returns, %zu points used, %zu cells updated (last frame); "
@@ -180,7 +178,7 @@ class TrialRunner {
         return "approach blocked: " + seg;
       return std::string();
     });
-    times.motion_s += since(t);
+    times.motion_s += secondsSince(t);
     return why;
   }
 
@@ -240,7 +238,7 @@ class TrialRunner {
     const auto t = Clock::now();
     GraspCandidates cands =
         e_.planner.call([&](GraspPlanner& p) { return p.plan(cloud, c_.gripper, seg_.table); });
-    it.times.plan_s = since(t);
+    it.times.plan_s = secondsSince(t);
     it.candidates = cands.size();
     const auto kept = std::min<std::size_t>(cands.size(), maxCandidates());
     it.ranking.assign(cands.begin(), cands.begin() + static_cast<std::ptrdiff_t>(kept));
@@ -259,7 +257,7 @@ class TrialRunner {
     const auto t = Clock::now();
     StabilityResult st =
         e_.stability.call([&](StabilityMetric& m) { return m.evaluate(g, c_.gripper, cloud); });
-    it.times.stability_s += since(t);
+    it.times.stability_s += secondsSince(t);
     return st;
   }
 
@@ -271,7 +269,7 @@ class TrialRunner {
   Verdict grasp(const GraspCandidate& g, IterationRecord& it) {
     const auto t = Clock::now();
     r_.grasp = e_.hardware.call([&](Hardware& h) { return h.executeGrasp(g); });
-    it.times.grasp_s = since(t);
+    it.times.grasp_s = secondsSince(t);
     r_.grasp_executed = true;
     if (r_.grasp.disturbed)
       finish(TrialOutcome::object_disturbed, r_.grasp.reason);
@@ -326,7 +324,7 @@ class TrialRunner {
       return planner.choose(g, f, fs, cloud, probed_, &m, homeFor(g));
     })
                                : planner.choose(g, f, fs, cloud, probed_, nullptr, homeFor(g));
-    it.times.motion_s += since(t);
+    it.times.motion_s += secondsSince(t);
     return plan;
   }
 
@@ -355,7 +353,7 @@ class TrialRunner {
       }
       const auto t = Clock::now();
       ProbeRecord rec = probe(plan.motion);
-      it.times.probe_s += since(t);
+      it.times.probe_s += secondsSince(t);
       rec.why =
           fmt("candidate %s: s_%s %.2f < s_t %.2f (%zu cells weighed); aimed where the %s "
               "pad would first meet the cloud",
@@ -453,7 +451,7 @@ class TrialRunner {
 
   void loop(Clock::time_point t0) {
     for (int i = 0; i < c_.loop.max_iterations && !done_; ++i) {
-      if (since(t0) > c_.loop.time_budget_s) {
+      if (secondsSince(t0) > c_.loop.time_budget_s) {
         finish(TrialOutcome::no_stable_grasp,
                fmt("time budget of %.0f s used up", c_.loop.time_budget_s));
         break;

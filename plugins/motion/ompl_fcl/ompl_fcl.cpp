@@ -27,6 +27,7 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include "pretouch/core/clock.hpp"
 #include "pretouch/core/error.hpp"
 
 namespace pretouch::plugins {
@@ -150,10 +151,6 @@ void requireFinite(const Pose& p, const char* what) {
   if (!p.matrix().allFinite())
     throw Error(std::string("ompl_fcl: the ") + what +
                 " pose is not finite; pass a valid world-frame tool pose.");
-}
-
-double secondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace

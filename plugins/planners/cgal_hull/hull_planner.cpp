@@ -9,15 +9,13 @@
 
 #include "hull_geometry.hpp"
 #include "planner_geometry.hpp"
+#include "pretouch/core/clock.hpp"
 
 namespace pretouch::planning {
 namespace {
 
 constexpr const char* kWho = "cgal_hull planner";
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using Clock = SteadyClock;
 
 // A planar face of the hull: coplanar triangles with nearly the same outward normal.
 struct Face {
@@ -205,12 +203,12 @@ GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& all, const Grip
 
   auto t0 = Clock::now();
   const HullMesh hull = convexHull(hullCandidates(pos, cloud.resolution_m));
-  st.hull_s = since(t0);
+  st.hull_s = secondsSince(t0);
   st.hull_triangles = hull.triangles.size();
   if (hull.triangles.empty()) return out;
   t0 = Clock::now();
   const OrientedBox obb = orientedBoundingBox(hull.vertices);
-  st.obb_s = since(t0);
+  st.obb_s = secondsSince(t0);
   if (obb.size().minCoeff() < 2.0 * o.min_thickness_m) return out;
 
   t0 = Clock::now();
@@ -249,7 +247,7 @@ GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& all, const Grip
         lines.push_back({side_mid, a, c, opening, 1.0 + dot, "antipodal_side"});
     }
   st.approach_lines = lines.size();
-  st.pairs_s = since(t0);
+  st.pairs_s = secondsSince(t0);
 
   t0 = Clock::now();
   std::vector<int> near;
@@ -323,7 +321,7 @@ GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& all, const Grip
     }
   }
   rankCandidates(found, o.max_candidates);
-  st.search_s = since(t0);
+  st.search_s = secondsSince(t0);
   return found;
 }
 

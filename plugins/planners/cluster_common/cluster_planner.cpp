@@ -7,16 +7,14 @@
 #include <string>
 
 #include "planner_geometry.hpp"
+#include "pretouch/core/clock.hpp"
 #include "pretouch/core/error.hpp"
 
 namespace pretouch::planning {
 namespace {
 
 constexpr const char* kWho = "cluster grasp planner";
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using Clock = SteadyClock;
 
 // The points binned on a regular grid in the box frame, with 3-D prefix sums so that the mass,
 // first moments and blocking count inside any axis-aligned box of cells cost eight lookups. Every
@@ -384,7 +382,7 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   Workspace& ws = *lease.ws;
   std::vector<Vec3>& coords = ws.coords;
   st.box = computeClusterBox(cloud, table, o.box, &coords);
-  st.box_s = since(t0);
+  st.box_s = secondsSince(t0);
   if (!st.box.valid) return out;
   const ClusterBox& box = st.box;
   const double opening = std::clamp(o.opening_m, g.min_opening_m, g.max_opening_m);
@@ -394,7 +392,7 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   const double res = cloud.resolution_m;
   const BoxGrid grid(ws, coords, cloud, o.box.weighted, o.collision_min_p, res, box.all_min_m,
                      box.all_max_m);
-  st.grid_s = since(t0);
+  st.grid_s = secondsSince(t0);
 
   t0 = Clock::now();
   // ---- approach lines, box frame
@@ -535,7 +533,7 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   }
   std::stable_sort(scored.begin(), scored.end(),
                    [](const ScoredPose& a, const ScoredPose& b) { return a.q > b.q; });
-  st.search_s = since(t0);
+  st.search_s = secondsSince(t0);
 
   // ---- contacts for the best poses, then world poses
   t0 = Clock::now();
@@ -558,7 +556,7 @@ GraspCandidates ClusterGraspPlanner::plan(const ProbabilisticCloud& cloud, const
     const double score = 1.0 / (1.0 + std::exp(-(sp.q - o.sigmoid_offset) / o.sigmoid_scale));
     out.push_back(makeCandidate(world_T_tool, g, opening, score, L.family, contacts));
   }
-  st.contacts_s = since(t0);
+  st.contacts_s = secondsSince(t0);
   return out;
 }
 

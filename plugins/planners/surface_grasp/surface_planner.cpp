@@ -7,6 +7,7 @@
 
 #include "cluster_box.hpp"
 #include "planner_geometry.hpp"
+#include "pretouch/core/clock.hpp"
 #include "surface_normals.hpp"
 
 namespace pretouch::planning {
@@ -14,10 +15,7 @@ namespace {
 
 constexpr const char* kWho = "surface_grasp planner";
 constexpr double kInf = std::numeric_limits<double>::infinity();
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using Clock = SteadyClock;
 
 // The cloud seen from one gripper orientation. Coordinates (u, v, w): u along the approach, v
 // along the closing axis (left finger on +v), w = u x v; in the box frame, R's columns are those
@@ -313,7 +311,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
 
   auto t0 = Clock::now();
   const std::vector<LocalPlane> planes = estimateLocalPlanes(coords, o.normal_radius_m);
-  st.normals_s = since(t0);
+  st.normals_s = secondsSince(t0);
   t0 = Clock::now();
 
   const Eigen::Matrix3d world_R_box = box.world_T_box.linear();
@@ -661,7 +659,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
     if (!alike) distinct.push_back(c);
   }
   found.swap(distinct);
-  st.search_s = since(t0);
+  st.search_s = secondsSince(t0);
   return found;
 }
 

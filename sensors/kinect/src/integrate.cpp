@@ -24,6 +24,7 @@
 #define PRETOUCH_KINECT_AVX2 1
 #endif
 
+#include "pretouch/core/clock.hpp"
 #include "pretouch/core/error.hpp"
 #include "pretouch/core/parallel.hpp"
 #include "pretouch/kinect/kinect_sensor.hpp"
@@ -32,10 +33,7 @@ namespace pretouch::kinect {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+using Clock = SteadyClock;
 // CPU time of the calling thread: on a shared machine wall time also counts other people's work.
 double threadCpu_s() {
   timespec ts{};
