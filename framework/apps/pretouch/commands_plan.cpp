@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "frame_input.hpp"
+#include "pretouch/core/clock.hpp"
 #include "pretouch/engine/probe_planner.hpp"
 #include "pretouch/engine/trial.hpp"
 #include "pretouch/engine/trial_record.hpp"
@@ -122,8 +123,7 @@ int run(const Options& o) {
     std::printf("object %zu:         centre %s, %zu pixels\n", k + 1,
                 mm(objects.centroid(k)).c_str(), p.seg.object_pixels[k].size());
 
-  using clock = std::chrono::steady_clock;
-  auto t = clock::now();
+  auto t = SteadyClock::now();
   const ProbabilisticCloud cloud = objectCloud(p.map, p.seg.table, c.workspace, &p.sensed);
   GraspCandidates cands;
   if (o.per_object && objects.size() > 1) {
@@ -145,7 +145,7 @@ int run(const Options& o) {
     cands = engine.planner.call(
         [&](GraspPlanner& pl) { return pl.plan(cloud, c.gripper, p.seg.table); });
   }
-  const double plan_s = std::chrono::duration<double>(clock::now() - t).count();
+  const double plan_s = secondsSince(t);
   if (engine.motion)
     engine.motion.call([&](MotionChecker& m) {
       m.setEnvironment(p.map, p.seg.table, c.gripper);

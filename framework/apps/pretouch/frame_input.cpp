@@ -146,9 +146,8 @@ FramePipeline loadFramePipeline(const FrameInput& in) {
 Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
                         std::uint64_t trial_seed, std::uint64_t hardware_seed) {
   const Config& config = engine.config();
-  using clock = std::chrono::steady_clock;
   Perceived p{DepthFrame{}, OccupancyMap(config.map), {}, {}, {}, 0, 0, 0, 0, 0, 0, 0, {}};
-  auto t = clock::now();
+  auto t = SteadyClock::now();
   std::vector<DepthFrame> frames;
   if (!in.scene.empty() || in.live) {
     Hardware& hw = engine.hardware.get();
@@ -180,7 +179,7 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
   p.ms_capture = msSince(t);
   p.frame = frames.back();
 
-  t = clock::now();
+  t = SteadyClock::now();
   for (int k = 0; k < integrations; ++k) {
     const DepthFrame& f =
         frames[std::min<std::size_t>(static_cast<std::size_t>(k), frames.size() - 1)];
@@ -199,7 +198,7 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
         "no point of the frame falls in the workspace (" + std::to_string(p.scan.points_used) +
         " used by the depth model): " + where + ". Check the camera pose, or pass --workspace");
 
-  t = clock::now();
+  t = SteadyClock::now();
   TabletopParams tp;
   tp.workspace = config.workspace;
   p.seg = segmentTabletop(p.frame, tp);
@@ -211,7 +210,7 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
                           " degrees of world up, inside the workspace): " + where);
 
   for (const auto& prior : engine.priors) {
-    t = clock::now();
+    t = SteadyClock::now();
     const PriorStats s =
         prior.call([&](ShapePrior& sp) { return sp.apply(p.frame, p.seg, p.map); });
     p.prior_ms.emplace_back(prior.name(), msSince(t));
