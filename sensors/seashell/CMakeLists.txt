@@ -12,7 +12,7 @@ add_library(pretouch_seashell_core STATIC
 set_target_properties(pretouch_seashell_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden)
 target_include_directories(pretouch_seashell_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                                   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(pretouch_seashell_core PUBLIC pretouch::framework PRIVATE PkgConfig::FFTW3)
+target_link_libraries(pretouch_seashell_core PUBLIC pretouch::framework PRIVATE PkgConfig::FFTW3 ${CMAKE_DL_LIBS})
 
 pretouch_add_plugin(pretouch_seashell KIND pretouch_sensor SOURCES src/plugin.cpp LIBRARIES pretouch_seashell_core)
 target_include_directories(pretouch_seashell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

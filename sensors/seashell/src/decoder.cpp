@@ -1,5 +1,6 @@
 #include "pretouch/seashell/decoder.hpp"
 
+#include <dlfcn.h>
 #include <fftw3.h>
 
 #include <algorithm>
@@ -21,6 +22,21 @@ constexpr double kPi = 3.14159265358979323846;
 std::mutex& plannerMutex() {
   static std::mutex m;
   return m;
+}
+
+// FFTW keeps its planner and twiddle tables in its own globals until fftw_cleanup(), which would
+// undo every plan in the process, this plugin's or not. When the last plugin using FFTW is
+// unloaded, the dynamic loader unloads FFTW too and those blocks lose their last pointer: a leak
+// at exit for LeakSanitizer, and memory a long-running host that reloads plugins never gets
+// back. Keeping FFTW loaded for the life of the process (RTLD_NODELETE on the copy already
+// mapped) keeps them reachable and lets later loads reuse them. Called under plannerMutex().
+void pinFftw() {
+  static bool pinned = false;
+  if (pinned) return;
+  pinned = true;
+  Dl_info info;
+  if (dladdr(reinterpret_cast<void*>(&fftw_execute), &info) != 0 && info.dli_fname)
+    dlopen(info.dli_fname, RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE);
 }
 
 void require(bool ok, const std::string& what) {
@@ -103,6 +119,7 @@ struct Decoder::Impl {
       window_power += window[i] * window[i];
     }
     std::lock_guard<std::mutex> lock(plannerMutex());
+    pinFftw();
     in = fftw_alloc_real(n);
     out = fftw_alloc_complex(n / 2 + 1);
     if (!in || !out) throw Error("seashell decoder: cannot allocate FFT buffers");
