@@ -163,34 +163,34 @@ check "a file that is not a library: the loader's reason, no stray errno" \
   bash -c "grep -q 'not_elf.so: cannot load as a shared library (file too short)' '$tmp/notelf.err' && ! grep -q 'Bad file descriptor' '$tmp/notelf.err'"
 
 # Meshes: non-finite, absurd and degenerate geometry is refused, naming the file and the element.
-# `validate` does not read the hardware's scene files yet: `run` fails on them before it moves
-# (exit 1, the plugin's creation failed).
-failsat() {  # failsat <description> <expected message> <command arguments...>
-  local what=$1 expect=$2; shift 2
-  "$PRETOUCH" "$@" >"$tmp/failsat.out" 2>&1
-  local rc=$?
-  check "$what exits 1 (got $rc)" test $rc -eq 1
-  check "$what says: $expect" grep -qF -- "$expect" "$tmp/failsat.out"
-}
+# A plugin that refuses what the config gives it (the sim's scene, its objects and their meshes)
+# is a bad config: `validate` makes every plugin as `run` does, and both exit 2 before anything
+# moves.
 meshscene() {  # meshscene <mesh file name> <mesh text>: a scene of one object made of that mesh
   printf '%b' "$2" >"$tmp/$1"
   printf 'parts:\n  - {type: mesh, file: %s}\n' "$1" >"$tmp/mesh_object.yaml"
   sed "s|../objects/box.yaml|$tmp/mesh_object.yaml|" "$SRC/configs/scenes/box.yaml" >"$tmp/mesh_scene.yaml"
 }
 meshscene inf.obj 'v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n'
-failsat "a mesh vertex at inf" "inf.obj:3: vertex 3 has a coordinate that is not finite" \
+refused "a mesh vertex at inf" "inf.obj:3: vertex 3 has a coordinate that is not finite" \
   run "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
+refused "validate of a scene with a bad mesh" "inf.obj:3: vertex 3 has a coordinate that is not finite" \
+  validate "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
 meshscene huge.obj 'v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n'
-failsat "a mesh vertex at 1e39" "huge.obj': face 1, vertex 2 (1e+39, 0, 0) lies more than 10 m" \
+refused "a mesh vertex at 1e39" "huge.obj': face 1, vertex 2 (1e+39, 0, 0) lies more than 10 m" \
   run "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
+sed "s|../objects/box.yaml|$tmp/no_such_object.yaml|" "$SRC/configs/scenes/box.yaml" >"$tmp/noobj_scene.yaml"
+refused "validate of a scene whose object file is missing" \
+  "noobj_scene.yaml:14:12: objects[0].model: in object file" \
+  validate "$SRC/configs/default.yaml" --scene "$tmp/noobj_scene.yaml"
 meshscene flat.obj 'v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n'
-failsat "a mesh of zero-area triangles" "flat.obj': all of its 1 triangles have zero area" \
+refused "a mesh of zero-area triangles" "flat.obj': all of its 1 triangles have zero area" \
   run "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
 
 # Scenes: an object hanging over the table's edge is refused; one that leaves the workspace warned of.
 sed "s|pose: {x_m: 0.68|pose: {x_m: 1.14|; s|\.\./objects/|$SRC/configs/objects/|" \
   "$SRC/configs/scenes/box.yaml" >"$tmp/edge_scene.yaml"
-failsat "an object over the table's edge" "the object's poses reach off the table: its footprint spans x" \
+refused "an object over the table's edge" "the object's poses reach off the table: its footprint spans x" \
   run "$SRC/configs/default.yaml" --scene "$tmp/edge_scene.yaml"
 "$PRETOUCH" run "$SRC/configs/default.yaml" --scene "$SRC/configs/scenes/box.yaml" \
   --set workspace.max_m=[0.70,0.40,1.10] >"$tmp/ws.out" 2>&1

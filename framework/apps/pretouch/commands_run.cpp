@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include "commands.hpp"
 #include "pretouch/engine/trial.hpp"
@@ -90,12 +91,19 @@ void addRunCommand(CLI::App& app, int& exit_code) {
       exit_code = kExitBadConfig;
       return;
     }
-    Engine engine(loaded.config, *loaded.registry);
+    std::unique_ptr<Engine> engine;
+    try {
+      engine = std::make_unique<Engine>(loaded.config, *loaded.registry);
+    } catch (const PluginError& e) {  // a plugin refused what the config gave it
+      std::cerr << *path << ": " << e.what() << "\n";
+      exit_code = kExitBadConfig;
+      return;
+    }
     TrialOptions options;
     options.seed = trial_seed ? trial_seed : loaded.config.seed;
     options.record_dir = *record;
     options.log = [](const std::string& line) { std::cout << line << std::endl; };
-    const TrialResult r = runTrial(engine, options);
+    const TrialResult r = runTrial(*engine, options);
     if (!record->empty())
       std::cout << "recorded to " << *record
                 << "/ (trial.json, iter_NN_map.bt, iter_NN_cloud.pcd)\n";

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "pretouch/engine/engine.hpp"
 
 namespace pretouch::cli {
 
@@ -18,6 +19,15 @@ void addValidateCommand(CLI::App& app, int& exit_code) {
     try {
       LoadedConfig loaded = over->load(*path, opts->policy());
       const Config& c = loaded.config;
+      // Each plugin made as `run` makes it: what its constructor reads (the sim's scene, its
+      // objects and meshes) is checked too, and nothing moves (hardware connects on configure).
+      try {
+        Engine engine(c, *loaded.registry);
+      } catch (const PluginError& e) {
+        std::cerr << *path << ": " << e.what() << "\n";
+        exit_code = kExitBadConfig;
+        return;
+      }
       std::cout << *path << ": ok";
       auto show = [](const char* what, const PluginConfig& p) {
         if (p.enabled()) std::cout << "\n  " << what << ": " << p.name;
