@@ -27,6 +27,8 @@ check "a 4x4 pose file gives the same map as the 7 numbers" cmp -s cam.bt camfil
 
 "$PRETOUCH" perceive --cloud world.pcd --sensor-origin "$origin" --map-out world.bt >world.txt 2>&1
 check "the same frame in the world frame perceives" test $? -eq 0
+check "  and says how many of the file's points it used (the returns; the pixels without are NaN)" \
+  grep -qE "^loaded: +307200 points in world.pcd: 211937 used \(its pixel layout kept\), 95263 dropped \(95263 non-finite\)$" world.txt
 "$COMPARE_MAPS" world.bt cam.bt 0.001 >cmp.txt 2>&1
 check "  and gives the same map as the camera-frame cloud (all but 0.1% of the cells)" test $? -eq 0
 cat cmp.txt
@@ -35,6 +37,25 @@ off=$(awk -F, -v OFS=, '{$3 = $3 + 0.02; print}' <<<"$pose")
 "$PRETOUCH" perceive --cloud cam.pcd --camera-pose "$off" --map-out off.bt >/dev/null 2>&1
 "$COMPARE_MAPS" off.bt cam.bt 0.001 >/dev/null 2>&1
 check "a camera pose 2 cm off gives a different map" test $? -eq 1
+# The same returns as an unorganised ASCII cloud, with two points behind the sensor origin: the
+# report counts each point once, used or under why it was dropped.
+python3 - "$origin" <<'PY'
+import math, struct, sys
+ox, oy, oz = map(float, sys.argv[1].split(","))
+data = open("world.pcd", "rb").read()
+body = data[data.index(b"DATA binary\n") + len(b"DATA binary\n"):]
+pts = [p for p in struct.iter_unpack("<fff", body) if all(math.isfinite(c) for c in p)]
+pts += [(ox - 1.0, oy, oz), (ox - 2.0, oy, oz)]
+with open("unorganised.pcd", "w") as f:
+    f.write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n")
+    f.write("WIDTH %d\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %d\nDATA ascii\n" % (len(pts), len(pts)))
+    f.writelines("%.6f %.6f %.6f\n" % p for p in pts)
+PY
+returns=$(($(grep -c . unorganised.pcd) - 10))
+"$PRETOUCH" perceive --cloud unorganised.pcd --sensor-origin "$origin" >unorg.txt 2>&1
+check "an unorganised world-frame cloud perceives" test $? -eq 0
+check "  and reports its $returns points: used, and 2 behind the sensor origin" \
+  grep -qE "^loaded: +$returns points in unorganised.pcd: [0-9]+ used \(projected into a virtual 640 x 480 camera\), [0-9]+ dropped \((.*, )?2 behind the sensor origin" unorg.txt
 
 # Frames that hold nothing to perceive: exit 1 with the numbers, no map written.
 "$PRETOUCH" perceive --cloud cam.pcd --camera-pose 0,0,5,0,0,0,1 --map-out none.bt >empty.out 2>empty.err

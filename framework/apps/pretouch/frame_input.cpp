@@ -174,7 +174,9 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
   } else if (!in.camera_pose.empty()) {
     frames.push_back(loadCameraFramePcd(in.cloud, parseCameraPose(in.camera_pose)));
   } else {
-    frames.push_back(loadDepthFramePcd(in.cloud, parseOrigin(in.sensor_origin)));
+    PcdLoadReport report;
+    frames.push_back(loadDepthFramePcd(in.cloud, parseOrigin(in.sensor_origin), &report));
+    p.load_report = report.summary(in.cloud);
   }
   p.ms_capture = msSince(t);
   p.frame = frames.back();
@@ -221,6 +223,7 @@ Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
 }
 
 void printPerceived(const Perceived& p, const Engine& engine, bool from_scene) {
+  if (!p.load_report.empty()) std::printf("loaded:           %s\n", p.load_report.c_str());
   std::printf("points in:        %zu (%zu with a return, %zu used)\n", p.frame.points_camera.size(),
               p.frame.validCount(), p.scan.points_used);
   std::printf("cells updated:    %zu by %s%s, %zu by the priors\n", p.scan.cells_updated,

@@ -48,6 +48,9 @@ struct Perceived {
   std::size_t occupied_after_depth = 0, occupied_after_priors = 0, prior_cells = 0;
   double ms_capture = 0, ms_integrate = 0, ms_segment = 0;
   std::vector<std::pair<std::string, double>> prior_ms;
+  /// For a world-frame PCD: how many of the file's points became pixels, and why the others
+  /// were dropped (PcdLoadReport::summary); empty for other inputs.
+  std::string load_report;
 };
 
 /// A frame that gave nothing to perceive (no return in the workspace, no table): the message
