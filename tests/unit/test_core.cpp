@@ -5,6 +5,7 @@
 #include "pretouch/core/error.hpp"
 #include "pretouch/core/gripper.hpp"
 #include "pretouch/core/pose.hpp"
+#include "pretouch/plugin/reading_order.hpp"
 
 using namespace pretouch;
 
@@ -142,4 +143,23 @@ TEST(Gripper, SweepClearanceMeetsTheNearSideOfTheFirstCell) {
   // A cell already touching: no travel at all.
   one.points[0].position_m = Vec3(0.0, 0.05, 0.0);
   EXPECT_EQ(sweepClearance(one, turned, rod, Vec3::UnitY(), 0.5), 0.0);
+}
+
+TEST(ReadingOrder, AcceptsEachLaterReadingAcrossTheCounterWrapAndDropsRepeatsAndEarlierOnes) {
+  ReadingOrder order;
+  EXPECT_EQ(order.accept(0xFFFFFF00u, "test reading"), "") << "the first reading is accepted";
+  EXPECT_EQ(order.accept(0x00000010u, "test reading"), "") << "after the 32-bit counter wraps";
+  const std::string repeat = order.accept(0x00000010u, "test reading");
+  EXPECT_EQ(repeat,
+            "repeated test reading timestamp 16 us: the same reading delivered twice; "
+            "dropped");
+  const std::string earlier = order.accept(0x00000008u, "test reading");
+  EXPECT_NE(earlier.find("test reading timestamp 8 us is not after the previous 16 us"),
+            std::string::npos)
+      << earlier;
+  // Half the counter's range ahead is still later; more than half is taken as earlier.
+  EXPECT_EQ(order.accept(0x80000010u, "test reading"), "");
+  EXPECT_NE(order.accept(0x00000011u, "test reading"), "");
+  order.reset();
+  EXPECT_EQ(order.accept(0x00000001u, "test reading"), "") << "a new probe starts afresh";
 }

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "pretouch/core/error.hpp"
+#include "pretouch/plugin/reading_order.hpp"
 
 namespace pretouch::efield {
 
@@ -85,14 +86,11 @@ class EfieldDecoder final : public PretouchDecoder {
       m.status = PretouchMeasurement::Status::malformed;
       return m;
     }
-    if (have_ && (r.timestamp_us == last_ || r.timestamp_us - last_ > 0x80000000u)) {
+    if (std::string why = order_.accept(r.timestamp_us, "efield reading"); !why.empty()) {
       m.status = PretouchMeasurement::Status::malformed;
-      m.detail = "efield reading timestamp " + std::to_string(r.timestamp_us) + " us is " +
-                 (r.timestamp_us == last_ ? "repeated" : "before the previous one") + "; dropped";
+      m.detail = std::move(why);
       return m;
     }
-    have_ = true;
-    last_ = r.timestamp_us;
     if (r.flags & kFlagSaturated) {
       m.status = PretouchMeasurement::Status::no_signal;
       m.detail = "efield converter saturated: the electrode touches something or is shorted";
@@ -107,8 +105,7 @@ class EfieldDecoder final : public PretouchDecoder {
 
  private:
   EfieldSensor::Settings s_;
-  bool have_ = false;
-  std::uint32_t last_ = 0;
+  ReadingOrder order_;
 };
 
 }  // namespace

@@ -7,8 +7,10 @@
 #include <cmath>
 #include <mutex>
 #include <string>
+#include <utility>
 
 #include "pretouch/core/error.hpp"
+#include "pretouch/plugin/reading_order.hpp"
 #include "pretouch/seashell/synthesizer.hpp"
 
 namespace pretouch::seashell {
@@ -99,8 +101,7 @@ struct Decoder::Impl {
 
   std::vector<double> sensing, reference;  // accepted samples of the update being filled
   int buffers = 0;
-  bool have_timestamp = false;
-  std::uint32_t last_timestamp = 0;
+  ReadingOrder order;
 
   bool kalman_ready = false;
   double x_hz = 0.0, p_hz2 = 0.0;
@@ -253,7 +254,7 @@ void Decoder::reset() {
   impl_->sensing.clear();
   impl_->reference.clear();
   impl_->buffers = 0;
-  impl_->have_timestamp = false;
+  impl_->order.reset();
   impl_->kalman_ready = false;
   impl_->smoothed.clear();
 }
@@ -272,21 +273,11 @@ DecoderOutput Decoder::push(const std::uint8_t* bytes, std::size_t size) {
   }
   const std::uint32_t ts = bufferTimestampUs(bytes);
   o.timestamp_us = ts;
-  if (s.have_timestamp) {
-    // Unsigned difference, so the 32-bit microsecond counter may wrap (every 71.6 minutes).
-    const std::uint32_t delta = ts - s.last_timestamp;
-    if (delta == 0 || delta > 0x80000000u) {
-      o.status = DecoderOutput::Status::malformed;
-      o.detail = delta == 0 ? "repeated seashell buffer timestamp " + std::to_string(ts) +
-                                  " us: the same buffer delivered twice; dropped"
-                            : "seashell buffer timestamp " + std::to_string(ts) +
-                                  " us is not after the previous " +
-                                  std::to_string(s.last_timestamp) + " us: out of order; dropped";
-      return o;
-    }
+  if (std::string why = s.order.accept(ts, "seashell buffer"); !why.empty()) {
+    o.status = DecoderOutput::Status::malformed;
+    o.detail = std::move(why);
+    return o;
   }
-  s.have_timestamp = true;
-  s.last_timestamp = ts;
 
   const std::uint8_t* p = bytes + SEASHELL_TIMESTAMP_BYTES;
   const char* names[SEASHELL_CHANNELS] = {"sensing", "reference"};

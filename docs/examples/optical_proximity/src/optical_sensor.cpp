@@ -6,9 +6,11 @@
 #include <numeric>
 #include <random>
 #include <string>
+#include <utility>
 
 #include "pretouch/core/error.hpp"
 #include "pretouch/map/aperture.hpp"
+#include "pretouch/plugin/reading_order.hpp"
 
 namespace optical_proximity {
 
@@ -104,15 +106,12 @@ class OpticalDecoder final : public pretouch::PretouchDecoder {
       m.status = PretouchMeasurement::Status::malformed;
       return m;
     }
-    if (have_ && (r.timestamp_us == last_ || r.timestamp_us - last_ > 0x80000000u)) {
+    if (std::string why = order_.accept(r.timestamp_us, "optical_proximity reading");
+        !why.empty()) {
       m.status = PretouchMeasurement::Status::malformed;
-      m.detail = "optical_proximity reading timestamp " + std::to_string(r.timestamp_us) +
-                 " us is " + (r.timestamp_us == last_ ? "repeated" : "before the previous one") +
-                 "; dropped";
+      m.detail = std::move(why);
       return m;
     }
-    have_ = true;
-    last_ = r.timestamp_us;
     if (r.counts == kSaturatedCounts) {
       window_.clear();  // the average would mix light from before and after the glare
       m.status = PretouchMeasurement::Status::no_signal;
@@ -136,8 +135,7 @@ class OpticalDecoder final : public pretouch::PretouchDecoder {
  private:
   OpticalSensor::Settings s_;
   std::deque<double> window_;
-  bool have_ = false;
-  std::uint32_t last_ = 0;
+  pretouch::ReadingOrder order_;
 };
 
 }  // namespace
