@@ -26,6 +26,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "pretouch/core/clock.hpp"
 #include "pretouch/core/parallel.hpp"
 #include "pretouch/engine/trial_record.hpp"
 #include "pretouch/experiment/results_store.hpp"
@@ -35,7 +36,7 @@ namespace fs = std::filesystem;
 namespace pretouch::cli {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using Clock = SteadyClock;
 
 volatile std::sig_atomic_t g_interrupted = 0;
 void onInterrupt(int) {
@@ -101,7 +102,7 @@ class Progress {
  public:
   Progress(int total, bool tty) : total_(total), tty_(tty), t0_(Clock::now()) {}
   void update(int done, int faults) {
-    const double el = std::chrono::duration<double>(Clock::now() - t0_).count();
+    const double el = secondsSince(t0_);
     const double rate = el > 0 ? done / el : 0.0;
     const double eta = rate > 0 ? (total_ - done) / rate : -1;
     char line[160];
@@ -420,7 +421,7 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
       }
       int status = 0;
       if (waitpid(w.pid, &status, 0) < 0) status = 0;
-      const double wall_s = std::chrono::duration<double>(Clock::now() - w.start).count();
+      const double wall_s = secondsSince(w.start);
       TrialRow row;
       row.variant = e.variants[w.key.variant].name;
       row.scene = e.scenes[w.key.scene].name;
@@ -458,7 +459,7 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
       it = running.erase(it);
     }
   }
-  const double wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double wall_s = secondsSince(t0);
   store->endRun(run, wall_s, stored);
   const auto rows = store->summary(&e);
   printSummary(e, rows, wall_s, stored);

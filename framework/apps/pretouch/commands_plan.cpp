@@ -1,6 +1,5 @@
 // `pretouch plan`: what the loop's first iteration would do on one frame, without moving.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>

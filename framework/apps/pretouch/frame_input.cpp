@@ -3,7 +3,6 @@
 
 #include "bag_frame.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -146,7 +145,7 @@ FramePipeline loadFramePipeline(const FrameInput& in) {
 Perceived perceiveFrame(Engine& engine, const FrameInput& in, int integrations,
                         std::uint64_t trial_seed, std::uint64_t hardware_seed) {
   const Config& config = engine.config();
-  Perceived p{DepthFrame{}, OccupancyMap(config.map), {}, {}, {}, 0, 0, 0, 0, 0, 0, 0, {}};
+  Perceived p{DepthFrame{}, OccupancyMap(config.map), {}, {}, {}, 0, 0, 0, 0, 0, 0, 0, {}, {}};
   auto t = SteadyClock::now();
   std::vector<DepthFrame> frames;
   if (!in.scene.empty() || in.live) {

@@ -4,7 +4,6 @@
 #include "pretouch/engine/trial_record.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdarg>
 #include <cstdio>
 #include <filesystem>

@@ -1,6 +1,5 @@
 #include "ompl_fcl.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -236,7 +235,7 @@ bool OmplFclMotionChecker::segmentFree(const Pose& from, const Pose& to, double 
 }
 
 MotionPlan OmplFclMotionChecker::planPath(const Pose& start, const Pose& goal, double opening_m) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = SteadyClock::now();
   if (!scene_.ready()) throw Error("ompl_fcl: call setEnvironment before planPath.");
   requireFinite(start, "start");
   requireFinite(goal, "goal");

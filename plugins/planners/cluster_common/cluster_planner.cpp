@@ -1,7 +1,6 @@
 #include "cluster_planner.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <string>

@@ -1,7 +1,6 @@
 #include "surface_planner.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 
