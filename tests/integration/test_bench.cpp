@@ -57,6 +57,14 @@ Result sh(const std::string& args) {
   return r;
 }
 
+/// Runs `args`; a failure says how the command exited and what it printed (a sanitizer's report).
+::testing::AssertionResult succeeds(const std::string& args) {
+  const Result r = sh(args);
+  if (r.code == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "pretouch " << args << " exited " << r.code << ":\n"
+                                       << r.out;
+}
+
 /// A small experiment: the default config on two scenes, and a variant without probes.
 std::string smallExperiment(const TempDir& t, int trials, const std::string& extra_variant = "") {
   return t.file("small.yaml",
@@ -145,7 +153,7 @@ TEST(Bench, ACrashingPluginIsOneFaultRowAndTheRunGoesOn) {
 TEST(Bench, KilledThenResumedEqualsAnUninterruptedRun) {
   TempDir t;
   const std::string exp = smallExperiment(t, 3);
-  ASSERT_EQ(sh("bench " + exp + " --jobs 2 --out " + t.path("whole.db")).code, 0);
+  ASSERT_TRUE(succeeds("bench " + exp + " --jobs 2 --out " + t.path("whole.db")));
 
   const std::string db = t.path("cut.db");
   const pid_t pid = fork();
@@ -231,9 +239,9 @@ TEST(Bench, TerminatedWithTrialsLeftEndsSoonAndResumes) {
 TEST(Bench, ShardsMergeIntoTheOneProcessRun) {
   TempDir t;
   const std::string exp = smallExperiment(t, 2);
-  ASSERT_EQ(sh("bench " + exp + " --out " + t.path("all.db")).code, 0);
-  ASSERT_EQ(sh("bench " + exp + " --shard 1/2 --out " + t.path("s1.db")).code, 0);
-  ASSERT_EQ(sh("bench " + exp + " --shard 2/2 --out " + t.path("s2.db")).code, 0);
+  ASSERT_TRUE(succeeds("bench " + exp + " --out " + t.path("all.db")));
+  ASSERT_TRUE(succeeds("bench " + exp + " --shard 1/2 --out " + t.path("s1.db")));
+  ASSERT_TRUE(succeeds("bench " + exp + " --shard 2/2 --out " + t.path("s2.db")));
   EXPECT_EQ(ResultsStore(t.path("s1.db"), false).finishedTrials().size(), 4u);
   const Result m =
       sh("bench merge " + t.path("s1.db") + " " + t.path("s2.db") + " -o " + t.path("m.db"));
@@ -246,7 +254,7 @@ TEST(Bench, ShardsMergeIntoTheOneProcessRun) {
   EXPECT_NE(overlap.out.find("overlapping"), std::string::npos) << overlap.out;
   EXPECT_FALSE(fs::exists(t.path("o.db")));
 
-  ASSERT_EQ(sh("bench " + exp + " --seed 9 --shard 2/2 --out " + t.path("other.db")).code, 0);
+  ASSERT_TRUE(succeeds("bench " + exp + " --seed 9 --shard 2/2 --out " + t.path("other.db")));
   const Result other =
       sh("bench merge " + t.path("s1.db") + " " + t.path("other.db") + " -o " + t.path("x.db"));
   EXPECT_EQ(other.code, 2);
@@ -287,7 +295,7 @@ TEST(Bench, BadInputIsRefusedWithWhereAndNothingIsOverwritten) {
   std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(kept, "this is not a database, and it stays as it is\n");
 
-  ASSERT_EQ(sh("bench " + good + " --out " + t.path("r.db")).code, 0);
+  ASSERT_TRUE(succeeds("bench " + good + " --out " + t.path("r.db")));
   const auto before = fingerprints(t.path("r.db"));
   refused("bench " + good + " --seed 5 --resume --out " + t.path("r.db"), "a different experiment");
   EXPECT_EQ(fingerprints(t.path("r.db")), before);

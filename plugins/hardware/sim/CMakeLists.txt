@@ -14,7 +14,7 @@ add_library(pretouch_sim_core STATIC
   mesh_obj.cpp
   mesh_soup_cgal.cpp
   scene.cpp
-  triangle_index_cgal.cpp
+  triangle_index.cpp
   box_collider_fcl.cpp
   sim_world.cpp
   grasp_judge.cpp
@@ -40,7 +40,8 @@ target_compile_definitions(pretouch_sim_core PRIVATE PRETOUCH_SIM_SOURCE_CONFIG_
 
 pretouch_add_plugin(pretouch_sim KIND hardware SOURCES plugin.cpp LIBRARIES pretouch_sim_core)
 pretouch_add_plugin_test(test_sim
-  SOURCES test_world.cpp test_loaders.cpp test_judge.cpp test_render.cpp test_physics.cpp
+  SOURCES test_world.cpp test_triangle_index.cpp test_loaders.cpp test_judge.cpp test_render.cpp
+          test_physics.cpp
   LIBRARIES pretouch_sim_core pretouch_kinect_core Threads::Threads)
 if(TARGET test_sim)
   target_compile_definitions(test_sim PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PRETOUCH_CMAKE_COMMAND="${CMAKE_COMMAND}")

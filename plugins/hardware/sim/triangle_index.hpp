@@ -8,9 +8,10 @@
 
 namespace pretouch::sim {
 
-/// Ray and distance queries over a fixed set of triangles (a CGAL AABB tree behind a plain
-/// interface, so no other file compiles CGAL). Immutable after construction; every query is
-/// const and safe to call from several threads. Move-only.
+/// Ray and distance queries over a fixed set of triangles: a bounding volume hierarchy (binned
+/// surface-area heuristic, double precision) that answers as CGAL's AABB tree does on the same
+/// triangles, faster per query (bench/raycast compares the two). Immutable after construction;
+/// every query is const and safe to call from several threads. Move-only.
 class TriangleIndex {
  public:
   struct Hit {
@@ -26,7 +27,8 @@ class TriangleIndex {
   TriangleIndex& operator=(TriangleIndex&&) noexcept;
 
   bool empty() const;
-  /// Nearest triangle along the ray from `origin` in unit `direction`, within `max_t`.
+  /// Nearest triangle along the ray from `origin` in unit `direction`, within `max_t`; of
+  /// triangles hit at the same distance (a shared edge), the lowest index.
   Hit firstHit(const Vec3& origin, const Vec3& direction, double max_t) const;
   /// Every crossing along the ray within `max_t`, nearest first.
   std::vector<Hit> allHits(const Vec3& origin, const Vec3& direction, double max_t) const;
