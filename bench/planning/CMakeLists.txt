@@ -11,3 +11,12 @@ if(TARGET pretouch_cgal_hull_core)
   target_link_libraries(bench_planning PRIVATE pretouch_cgal_hull_core)
   target_compile_definitions(bench_planning PRIVATE PRETOUCH_BENCH_WITH_HULL=1)
 endif()
+
+# The surface planner's neighbour grid against PCL's k-d tree. Run: build/bin/bench_normals
+if(TARGET pretouch_surface_grasp_core)
+  find_package(PCL 1.12 QUIET COMPONENTS common kdtree)
+  add_executable(bench_normals bench_normals.cpp)
+  target_link_libraries(bench_normals PRIVATE pretouch_surface_grasp_core pcl_common pcl_kdtree)
+  target_include_directories(bench_normals SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_include_directories(bench_normals PRIVATE ${PROJECT_SOURCE_DIR}/plugins/planners/cluster_common)
+endif()

@@ -6,6 +6,7 @@
 // nothing else. The worker sends its trial record as JSON over a pipe; only this process writes
 // the database, one transaction per trial, so an interrupted run keeps every finished trial.
 #include <fcntl.h>
+#include <malloc.h>
 #include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -155,6 +156,11 @@ std::string recordDirFor(const BenchOptions& o, const std::string& variant,
   // The workers share the machine's cores: a worker's own parallel loops (camera, priors,
   // segmentation) get its share, or they compete with the other workers' trials.
   setThreadBudget(threads);
+  // A trial allocates and frees buffers of megabytes (a camera frame, map clouds) many times;
+  // above glibc's default threshold each is a fresh mapping, zero-filled page by page. Kept in
+  // the heap instead, they reuse pages this process already touched.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   // Plugins may print; the parent's terminal belongs to the progress bar.

@@ -4,7 +4,7 @@
 // collision is, and a query costs microseconds.
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
-#include <fcl/math/bv/OBBRSS.h>
+#include <fcl/math/bv/OBB.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/collision_object.h>
 
@@ -26,7 +26,7 @@ BoxCollider& BoxCollider::operator=(BoxCollider&&) noexcept = default;
 
 int BoxCollider::addSurface(const std::vector<Vec3>& vertices,
                             const std::vector<std::array<int, 3>>& triangles) {
-  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  auto model = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
   std::vector<fcl::Vector3d> v(vertices.begin(), vertices.end());
   std::vector<fcl::Triangle> t;
   t.reserve(triangles.size());

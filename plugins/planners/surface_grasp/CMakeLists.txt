@@ -19,4 +19,9 @@ target_include_directories(pretouch_surface_grasp_core SYSTEM PRIVATE ${PCL_INCL
 target_link_libraries(pretouch_surface_grasp_core PUBLIC pretouch_planner_common PRIVATE pcl_common pcl_search pcl_kdtree pcl_features)
 
 pretouch_add_plugin(pretouch_surface_grasp KIND grasp_planner SOURCES plugin.cpp LIBRARIES pretouch_surface_grasp_core)
-pretouch_add_plugin_test(test_surface_grasp SOURCES test_surface_grasp.cpp LIBRARIES pretouch_surface_grasp_core)
+pretouch_add_plugin_test(test_surface_grasp SOURCES test_surface_grasp.cpp test_neighbours.cpp
+  LIBRARIES pretouch_surface_grasp_core pcl_common pcl_kdtree)
+if(TARGET test_surface_grasp)
+  # The neighbour test checks the grid against PCL's k-d tree on the same points.
+  target_include_directories(test_surface_grasp SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+endif()

@@ -23,7 +23,20 @@ struct LocalPlane {
   bool valid = false;
 };
 
-/// PCL's normal estimation (k-d tree radius search, covariance of the neighbours, smallest
+/// The neighbours of every point within a radius: those of point i are
+/// index[start[i] .. start[i + 1]), nearest first, the point itself included.
+struct Neighbourhoods {
+  std::vector<int> start;
+  std::vector<int> index;
+};
+
+/// The same neighbours, in the same order, as PCL's k-d tree radius search (KdTreeFLANN over
+/// the points in single precision, sorted), found with a uniform grid: the map's cells are a
+/// lattice, where a grid answers in a fraction of the tree's time (bench_planning compares the
+/// two and checks the sets equal).
+Neighbourhoods radiusNeighbours(const std::vector<Vec3>& points, double radius_m);
+
+/// PCL's normal estimation (the neighbours within `radius_m`, their covariance, its smallest
 /// eigenvector) for each point, with the neighbours' centroid. Needs at least 3 neighbours
 /// within `radius_m` (the point itself included).
 std::vector<LocalPlane> estimateLocalPlanes(const std::vector<Vec3>& points, double radius_m);

@@ -378,16 +378,20 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
 
     // The judge's contact model on the cells: each finger closes until its box meets the first
     // cell; the pad must meet the surface within the tolerance of that first touch.
+    struct Lead {
+      int i;
+      double lead;
+      bool pad, sensed;
+    };
+    // Reused by every touch of this orientation (thousands): allocating them per touch cost
+    // more than filling them.
+    std::vector<Lead> leads;
+    std::vector<char> covered;
     auto touch = [&](const Pose3& p, Finger f) {
       FingerTouch t;
       const double sign = f == Finger::left ? 1.0 : -1.0;
       const double u_root = p.u - tp;
-      struct Lead {
-        int i;
-        double lead;
-        bool pad, sensed;
-      };
-      std::vector<Lead> leads;
+      leads.clear();
       oc.forEach(p.v - 0.5 * p.opening, p.v + 0.5 * p.opening, p.w - 0.5 * fh - h.z(),
                  p.w + 0.5 * fh + h.z(), [&](int i) {
                    const Vec3& x = oc.q(i);
@@ -436,7 +440,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       int p_n = 0;
       const int cu = std::max(1, static_cast<int>(std::round(g.pad_length_m / res)));
       const int cw = std::max(1, static_cast<int>(std::round(g.pad_height_m / res)));
-      std::vector<char> covered(static_cast<std::size_t>(cu * cw), 0);
+      covered.assign(static_cast<std::size_t>(cu * cw), 0);
       for (const Lead& l : leads) {
         if (!l.pad || !evidence(l)) continue;
         const Vec3& x = oc.q(l.i);
