@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <malloc.h>
 #include <poll.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -150,17 +151,37 @@ std::string recordDirFor(const BenchOptions& o, const std::string& variant,
       .string();
 }
 
+/// A trial touches tens of megabytes of fresh memory (a camera frame, the map, clouds), and each
+/// 4 KiB page's first touch is a fault, microseconds apiece on a virtual machine: about a tenth
+/// of a trial. So the worker keeps its allocations in the heap (glibc would map and unmap each
+/// buffer of megabytes anew), grows the heap in large steps, and asks for transparent huge pages
+/// on it (the kernel's "madvise" mode, Debian's default): a 2 MiB page is one fault.
+void preferHugePages() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // the most glibc takes (64-bit)
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_TOP_PAD, 64 << 20);
+  // More than the free space the parent left in its heap: the heap grows now, by the pad too,
+  // and the advice below covers what the trial will use (growth past it gets small pages).
+  void* block = malloc(31 << 20);
+  if (block) static_cast<volatile char*>(block)[0] = 0;  // used, so it is not optimised away
+  std::ifstream maps("/proc/self/maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    unsigned long lo = 0, hi = 0;
+    if (line.find("[heap]") != std::string::npos &&
+        std::sscanf(line.c_str(), "%lx-%lx", &lo, &hi) == 2 && hi > lo)
+      madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);  // a hint: failure is fine
+  }
+  free(block);
+}
+
 /// The worker: runs one trial and writes its record to `fd`. Never returns.
 [[noreturn]] void runWorker(int fd, const Config& config, const PluginRegistry& registry,
                             const TrialKey& key, const std::string& record_dir, int threads) {
   // The workers share the machine's cores: a worker's own parallel loops (camera, priors,
   // segmentation) get its share, or they compete with the other workers' trials.
   setThreadBudget(threads);
-  // A trial allocates and frees buffers of megabytes (a camera frame, map clouds) many times;
-  // above glibc's default threshold each is a fresh mapping, zero-filled page by page. Kept in
-  // the heap instead, they reuse pages this process already touched.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  preferHugePages();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   // Plugins may print; the parent's terminal belongs to the progress bar.
