@@ -112,6 +112,30 @@ TEST(PhysicsJudge, ACentredSideGraspLiftsTheBox) {
   EXPECT_GT(w.slip_m, 0.01);
 }
 
+// A simulation that blows up is the judge's fault, not the grasp's: MuJoCo's warning (here its
+// accelerations turning non-finite when the hand is driven 10 km up in a tenth of a second at a
+// 50 ms step) ends the judgement with an error that names the warning and the phase, never a
+// verdict.
+TEST(PhysicsJudge, AMuJoCoWarningIsAnErrorNotAVerdict) {
+  const Scene s = sceneOf("box");
+  const TablePose pose{0.7, 0.0, 0.0};
+  PhysicsJudgeParams wild;
+  wild.timestep_s = 0.05;
+  wild.grip_force_n = 1e5;
+  wild.lift_height_m = 1e4;
+  wild.lift_time_s = 0.1;
+  PhysicsJudge judge(s, GripperModel{}, wild);
+  const std::string e =
+      test::errorOf([&] { judge.judge({placed(pose)}, sideGrasp(pose, 0.06, 0.03, 0.09)); });
+  EXPECT_NE(e.find("MuJoCo warned"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad number in qacc"), std::string::npos) << e;
+  EXPECT_NE(e.find("during the hold"), std::string::npos) << e;
+  EXPECT_NE(e.find("physics_timestep_s"), std::string::npos) << e;
+  // The same judge object is usable again: a sane grasp after the blow-up is judged afresh.
+  PhysicsJudge sane(s, GripperModel{}, PhysicsJudgeParams{});
+  EXPECT_TRUE(sane.judge({placed(pose)}, sideGrasp(pose, 0.06, 0.03, 0.09)).success);
+}
+
 TEST(PhysicsJudge, AKnobGraspLiftsThePlungerAndNotTheJug) {
   const Scene s = sceneOf("coffee_press");
   const TablePose pose{0.7, 0.0, 0.4};
