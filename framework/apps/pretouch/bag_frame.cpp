@@ -3,13 +3,16 @@
 // Debian's librosbag-dev cannot be compiled against here (its bag.h includes a ROS 1 pluginlib
 // that Debian does not ship; pluginlib-dev is ROS 2's), so the bag's records are read directly:
 // the format is small (http://wiki.ros.org/Bags/Format/2.0) and the messages are deserialised by
-// roscpp's own serialisation. Uncompressed chunks only (what `rosbag record` writes by default);
-// a bz2 or lz4 bag is refused with a message (`rosbag decompress` makes it readable).
+// roscpp's own serialisation. Chunks are read uncompressed (what `rosbag record` writes by
+// default) or compressed with bz2 or lz4 (`rosbag record -j / --lz4`, `rosbag compress`), through
+// Debian's libbz2 and liblz4 (rosbag's lz4 chunks are LZ4 frames).
 #include "bag_frame.hpp"
 
 #include "pretouch/core/error.hpp"
 
 #ifdef PRETOUCH_WITH_ROS_MSGS
+#include <bzlib.h>
+#include <lz4frame.h>
 #include <ros/serialization.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/point_cloud2_iterator.h>
@@ -88,6 +91,58 @@ bool forEachRecord(const std::uint8_t* p, const std::uint8_t* end, F&& f) {
   return true;
 }
 
+/// A compressed chunk's records, decompressed into `out` (the chunk's `size` field says how
+/// many bytes they are); false, with `why`, when the data does not decompress to that size.
+bool decompressChunk(const Record& r, const std::string& how, std::vector<std::uint8_t>* out,
+                     std::string* why) {
+  const std::uint32_t size = r.u32("size");
+  // A chunk is what rosbag buffers before writing (768 KiB by default): a size past 1 GiB is a
+  // broken header, not a chunk to allocate for.
+  if (size > (1u << 30)) {
+    *why = "a chunk claims " + std::to_string(size) + " bytes uncompressed";
+    return false;
+  }
+  out->assign(size, 0);
+  if (how == "bz2") {
+    unsigned int len = size;
+    const int rc = BZ2_bzBuffToBuffDecompress(
+        reinterpret_cast<char*>(out->data()), &len,
+        const_cast<char*>(reinterpret_cast<const char*>(r.data)), r.data_len, 0, 0);
+    if (rc != BZ_OK || len != size) {
+      *why = "a bz2 chunk does not decompress (bzip2 error " + std::to_string(rc) + ")";
+      return false;
+    }
+    return true;
+  }
+  if (how == "lz4") {
+    LZ4F_dctx* ctx = nullptr;
+    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) {
+      *why = "no lz4 decompression context";
+      return false;
+    }
+    std::size_t out_pos = 0, in_pos = 0, ret = 1;
+    while (ret != 0 && in_pos < r.data_len) {
+      std::size_t dst = size - out_pos, src = r.data_len - in_pos;
+      ret = LZ4F_decompress(ctx, out->data() + out_pos, &dst, r.data + in_pos, &src, nullptr);
+      if (LZ4F_isError(ret)) {
+        *why = std::string("an lz4 chunk does not decompress (") + LZ4F_getErrorName(ret) + ")";
+        LZ4F_freeDecompressionContext(ctx);
+        return false;
+      }
+      out_pos += dst, in_pos += src;
+      if (dst == 0 && src == 0) break;  // no progress: the frame wants more than there is
+    }
+    LZ4F_freeDecompressionContext(ctx);
+    if (ret != 0 || out_pos != size) {
+      *why = "an lz4 chunk is truncated";
+      return false;
+    }
+    return true;
+  }
+  *why = "its chunks are compressed as '" + how + "' (bz2 and lz4 are read)";
+  return false;
+}
+
 template <class M>
 M deserialise(const Record& r) {
   M m;
@@ -122,9 +177,11 @@ DepthFrame loadBagFrame(const std::string& path, const std::string& topic, int i
       case 0x05: {  // chunk: the records inside
         const auto c = r.fields.find("compression");
         if (c != r.fields.end() && c->second != "none") {
-          problem = "its chunks are " + c->second +
-                    "-compressed; `rosbag decompress` it first (only uncompressed bags are read)";
-          return;
+          std::vector<std::uint8_t> plain;
+          if (!decompressChunk(r, c->second, &plain, &problem)) return;
+          if (!forEachRecord(plain.data(), plain.data() + plain.size(), visit))
+            problem = "a chunk is truncated";
+          break;
         }
         if (!forEachRecord(r.data, r.data + r.data_len, visit)) problem = "a chunk is truncated";
         break;

@@ -4,7 +4,7 @@
 #                                     sim's outcome class
 #   test_pr2.sh fault KIND        one fault ends the trial as a named fault within its timeout + 1 s
 #   test_pr2.sh bag               a bag recorded from the fake PR2, read back by perceive --bag,
-#                                 gives the live frame's map
+#                                 gives the live frame's map, compressed (bz2, lz4) as well
 #   test_pr2.sh contract          the plugin contract harness (CONTRACT) on pr2, the fake PR2 up
 # Env: PRETOUCH (the command), FAKE_PR2, SRC.
 set -u
@@ -62,6 +62,18 @@ case "$mode" in
       bash -c "cmp -s '$ros_tmp/live.bt' '$ros_tmp/bag1.bt' || cmp -s '$ros_tmp/live.bt' '$ros_tmp/bag2.bt'"
     check "  (and its two frames differ: the comparison can fail)" \
       bash -c "! cmp -s '$ros_tmp/bag1.bt' '$ros_tmp/bag2.bt'"
+    # The same bag compressed as rosbag compresses (bz2 and lz4 chunks): the same map.
+    for how in bz2 lz4; do
+      mkdir -p "$ros_tmp/$how"
+      /usr/bin/rosbag compress -q "--$how" --output-dir="$ros_tmp/$how" "$ros_tmp/frames.bag" \
+        >"$ros_tmp/$how.log" 2>&1
+      check "rosbag compress --$how wrote a bag" test -s "$ros_tmp/$how/frames.bag"
+      check "  whose chunks are $how" grep -qa "compression=$how" "$ros_tmp/$how/frames.bag"
+      "$PRETOUCH" perceive --bag "$ros_tmp/$how/frames.bag" --topic "$topic" --index 1 \
+        --map-out "$ros_tmp/$how.bt" >"$ros_tmp/$how.txt" 2>&1
+      check "perceive --bag on the $how bag" test $? -eq 0
+      check "  gives the uncompressed bag's map, byte for byte" cmp -s "$ros_tmp/bag1.bt" "$ros_tmp/$how.bt"
+    done
     "$PRETOUCH" perceive --bag "$ros_tmp/frames.bag" --topic /nope >/dev/null 2>"$ros_tmp/e1.txt"
     check "a topic the bag lacks exits 1 listing the bag's topics" \
       bash -c "test $? -eq 1 && grep -q 'no message on /nope; the bag holds:' '$ros_tmp/e1.txt' && grep -q 'sensor_msgs/PointCloud2' '$ros_tmp/e1.txt'"
@@ -71,9 +83,20 @@ case "$mode" in
     "$PRETOUCH" perceive --bag "$ros_tmp/record.log" >/dev/null 2>"$ros_tmp/e3.txt"
     check "a file that is not a bag exits 1" bash -c "test $? -eq 1 && grep -q 'not a ROS 1 bag' '$ros_tmp/e3.txt'"
     head -c 3000000 "$ros_tmp/frames.bag" >"$ros_tmp/cut.bag"
+    # A compressed chunk whose data is damaged: refused, saying which compression failed.
+    /usr/bin/python3 - "$ros_tmp/bz2/frames.bag" "$ros_tmp/bad_bz2.bag" <<'PY'
+import sys
+b = bytearray(open(sys.argv[1], 'rb').read())
+i = b.find(b'compression=bz2')
+j = b.find(b'BZh', i)          # the chunk's bzip2 stream
+b[j + 200:j + 400] = bytes(200)
+open(sys.argv[2], 'wb').write(b)
+PY
+    "$PRETOUCH" perceive --bag "$ros_tmp/bad_bz2.bag" >/dev/null 2>"$ros_tmp/e5.txt"
+    check "a damaged bz2 chunk exits 1 saying so" bash -c "test $? -eq 1 && grep -q 'bz2 chunk does not decompress' '$ros_tmp/e5.txt'"
     "$PRETOUCH" perceive --bag "$ros_tmp/cut.bag" >/dev/null 2>"$ros_tmp/e4.txt"
     check "a truncated bag exits 1 saying so" bash -c "test $? -eq 1 && grep -qE 'truncated|no message' '$ros_tmp/e4.txt'"
-    cat "$ros_tmp/e1.txt" "$ros_tmp/e2.txt" "$ros_tmp/e4.txt"
+    cat "$ros_tmp/e1.txt" "$ros_tmp/e2.txt" "$ros_tmp/e4.txt" "$ros_tmp/e5.txt"
     ;;
   contract)
     start_master || exit 1
