@@ -1,11 +1,11 @@
 // A bounding volume hierarchy over the scene's triangles, in double precision.
 //
 // The sim casts a ray per camera pixel (twice where the lateral noise grows), 37 rays and one
-// closest-point query per pretouch sample, and a fan of rays per judged grasp: the queries are
-// most of a trial's time. CGAL's AABB tree answers them exactly as this does, but its
+// closest-point query per pretouch sample, and a fan of rays per judged grasp: about a fifth of
+// a trial's time went into them. CGAL's AABB tree answers them as this does, but its
 // first_intersection keeps a heap per ray and ignores how far the caller looks; this tree visits
-// the nearer child first and prunes at the nearest hit so far (or the caller's limit), about
-// several times faster per ray (bench_ray_cast prints both on every shipped object).
+// the nearer child first and prunes at the nearest hit so far (or the caller's limit), 2-5x
+// faster per query (bench_ray_cast prints both on every shipped object).
 #include <algorithm>
 #include <cmath>
 #include <limits>

@@ -32,7 +32,7 @@ struct Neighbourhoods {
 
 /// The same neighbours, in the same order, as PCL's k-d tree radius search (KdTreeFLANN over
 /// the points in single precision, sorted), found with a uniform grid: the map's cells are a
-/// lattice, where a grid answers in a fraction of the tree's time (bench_planning compares the
+/// lattice, where a grid answers in a fraction of the tree's time (bench_normals compares the
 /// two and checks the sets equal).
 Neighbourhoods radiusNeighbours(const std::vector<Vec3>& points, double radius_m);
 
