@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -57,9 +58,21 @@ Result sh(const std::string& args) {
   return r;
 }
 
-/// Runs `args`; a failure says how the command exited and what it printed (a sanitizer's report).
+/// Runs `args` (a bench into a results file); a failure says how the command exited and what it
+/// printed (a sanitizer's report). One failure is not the command's: under load, LeakSanitizer's
+/// own tracer thread sometimes crashes at exit before it has looked at anything ("Tracer caught
+/// signal 11 ... LeakSanitizer has encountered a fatal error", google/sanitizers#1353), after the
+/// run finished and printed its table. That run is repeated once with --force (which replaces the
+/// results file it wrote); a leak report, or the same crash twice, still fails.
 ::testing::AssertionResult succeeds(const std::string& args) {
-  const Result r = sh(args);
+  Result r = sh(args);
+  if (r.code != 0 &&
+      r.out.find("LeakSanitizer has encountered a fatal error") != std::string::npos &&
+      r.out.find("detected memory leaks") == std::string::npos) {
+    std::cerr << "pretouch " << args << ": LeakSanitizer's tracer crashed at exit; run again:\n"
+              << r.out;
+    r = sh(args + " --force");
+  }
   if (r.code == 0) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << "pretouch " << args << " exited " << r.code << ":\n"
                                        << r.out;
