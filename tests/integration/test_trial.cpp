@@ -2,9 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 
+#include "pretouch/core/interrupt.hpp"
 #include "pretouch/engine/trial.hpp"
 
 using namespace pretouch;
@@ -193,4 +196,35 @@ TEST(Trial, RecordWritesTrialAndMaps) {
   EXPECT_NE(json.find("\"outcome\": \"" + std::string(toString(r.outcome)) + "\""),
             std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+TEST(Trial, AStopRequestEndsTheTrialAsAFaultBeforeItsNextIteration) {
+  // What Ctrl-C does in `pretouch run` (InterruptScope), without a signal: the box scene, which
+  // grasps on its first iteration, stops before it.
+  requestInterrupt();
+  const TrialRun stopped = runScene("box.yaml", 1);
+  clearInterrupt();
+  EXPECT_EQ(stopped.result.outcome, TrialOutcome::fault);
+  EXPECT_EQ(stopped.result.reason, "interrupted (a stop request) before iteration 1");
+  EXPECT_TRUE(stopped.result.iterations.empty());
+  EXPECT_FALSE(stopped.result.grasp_executed);
+  EXPECT_EQ(runScene("box.yaml", 1).result.outcome, TrialOutcome::grasped);  // cleared
+}
+
+TEST(Trial, InterruptScopeTurnsSigintIntoAStopRequestAndLeavesAnIgnoredSignalIgnored) {
+  {
+    const InterruptScope scope;
+    ASSERT_FALSE(interruptRequested());
+    ASSERT_EQ(raise(SIGINT), 0);  // with the default action this would end the test binary
+    EXPECT_TRUE(interruptRequested());
+    EXPECT_STREQ(interruptName(), "SIGINT");
+  }
+  clearInterrupt();
+  std::signal(SIGTERM, SIG_IGN);
+  {
+    const InterruptScope scope;
+    ASSERT_EQ(raise(SIGTERM), 0);
+    EXPECT_FALSE(interruptRequested());
+  }
+  std::signal(SIGTERM, SIG_DFL);
 }

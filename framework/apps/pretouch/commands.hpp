@@ -12,8 +12,9 @@ namespace pretouch::cli {
 
 /// Exit codes of the command.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;    ///< Ran, but the work failed (a fault, a bad file).
-inline constexpr int kExitBadConfig = 2;  ///< The config or the arguments are invalid.
+inline constexpr int kExitFailure = 1;        ///< Ran, but the work failed (a fault, a bad file).
+inline constexpr int kExitBadConfig = 2;      ///< The config or the arguments are invalid.
+inline constexpr int kExitInterrupted = 130;  ///< Stopped by Ctrl-C or SIGTERM (128 + SIGINT).
 
 /// Options every subcommand that loads plugins shares.
 struct PluginOptions {

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "pretouch/core/interrupt.hpp"
 #include "pretouch/engine/trial.hpp"
 
 namespace pretouch::cli {
@@ -103,11 +104,16 @@ void addRunCommand(CLI::App& app, int& exit_code) {
     options.seed = trial_seed ? trial_seed : loaded.config.seed;
     options.record_dir = *record;
     options.log = [](const std::string& line) { std::cout << line << std::endl; };
+    // Ctrl-C ends the trial as a fault at the next step (a robot's arm held where it is), with
+    // its record written; a second Ctrl-C kills.
+    const InterruptScope interrupts;
     const TrialResult r = runTrial(*engine, options);
     if (!record->empty())
       std::cout << "recorded to " << *record
                 << "/ (trial.json, iter_NN_map.bt, iter_NN_cloud.pcd)\n";
-    exit_code = r.outcome == TrialOutcome::fault ? kExitFailure : kExitOk;
+    exit_code = interruptRequested()               ? kExitInterrupted
+                : r.outcome == TrialOutcome::fault ? kExitFailure
+                                                   : kExitOk;
   });
 }
 

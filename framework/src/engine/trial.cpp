@@ -1,5 +1,6 @@
 #include "pretouch/engine/trial.hpp"
 #include "pretouch/core/clock.hpp"
+#include "pretouch/core/interrupt.hpp"
 #include "pretouch/engine/probe_planner.hpp"
 #include "pretouch/engine/trial_record.hpp"
 
@@ -453,6 +454,11 @@ class TrialRunner {
       if (secondsSince(t0) > c_.loop.time_budget_s) {
         finish(TrialOutcome::no_stable_grasp,
                fmt("time budget of %.0f s used up", c_.loop.time_budget_s));
+        break;
+      }
+      if (interruptRequested()) {
+        finish(TrialOutcome::fault, std::string("interrupted (") + interruptName() +
+                                        ") before iteration " + std::to_string(i + 1));
         break;
       }
       iterate(i + 1);

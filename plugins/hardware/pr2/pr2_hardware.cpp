@@ -22,6 +22,7 @@
 
 #include "pr2_gripper_command.hpp"
 #include "pretouch/core/error.hpp"
+#include "pretouch/core/interrupt.hpp"
 #include "pretouch/perception/recorded_frame.hpp"
 
 namespace pretouch::pr2 {
@@ -153,7 +154,8 @@ struct Pr2Hardware::Ros {
   double gap_m = std::numeric_limits<double>::quiet_NaN();
   ros::Time gap_stamp;
   std::deque<std::pair<double, std::vector<std::uint8_t>>> raw;
-  bool stopped = false;  ///< After a fault nothing more is sent.
+  bool stopped = false;          ///< After a fault nothing more is sent.
+  Pose held = Pose::Identity();  ///< The hold goal halt() sent.
 
   explicit Ros(const Pr2Params& params) : p(params) {
     tool_frame = orDefault(p.tool_frame, p.side + "_wrist_roll_link");
@@ -258,10 +260,22 @@ struct Pr2Hardware::Ros {
     if (stopped || !tf) return;
     try {
       const auto t = tf->lookupTransform(p.base_frame, tool_frame, ros::Time(0));
-      sendWrist(toPose(t.transform));
+      held = toPose(t.transform);
+      sendWrist(held);
     } catch (const tf2::TransformException&) {
     }
     stopped = true;
+  }
+
+  /// A stop the host asked for (Ctrl-C): hold the arm where it is now and end the trial.
+  void stopIfInterrupted(const char* during) {
+    if (!interruptRequested()) return;
+    halt();
+    const Vec3 at = 1e3 * held.translation();
+    faultOut(std::string("interrupted (") + interruptName() + ") during " + during +
+             fmt("; the arm holds at (%.1f, %.1f, %.1f) mm, where tf last saw ", at.x(), at.y(),
+                 at.z()) +
+             tool_frame + ", and nothing more is sent");
   }
 
   /// Streams goals from where the wrist is to `goal` at `speed`, then waits for arrival. Each
@@ -275,6 +289,7 @@ struct Pr2Hardware::Ros {
     ros::WallRate rate(p.command_rate_hz);
     const ros::WallTime t0 = ros::WallTime::now();
     for (;;) {
+      stopIfInterrupted("a move");
       const double s =
           std::min(1.0, duration > 0 ? (ros::WallTime::now() - t0).toSec() / duration : 1.0);
       Pose g = Pose::Identity();
@@ -313,6 +328,7 @@ struct Pr2Hardware::Ros {
     int still = 0;
     ros::WallRate rate(20.0);
     for (;;) {
+      stopIfInterrupted("a gripper command");
       gripper_pub.publish(c);
       double now;
       {

@@ -20,6 +20,9 @@ add_test(NAME pr2.contract
   COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} CONTRACT=$<TARGET_FILE:test_contract>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh contract)
 set_tests_properties(pr2.contract PROPERTIES LABELS "contract;ros" TIMEOUT 120)
+add_test(NAME pr2.interrupt_holds_the_arm
+  COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh interrupt)
+set_tests_properties(pr2.interrupt_holds_the_arm PROPERTIES LABELS "integration;ros" TIMEOUT 120)
 foreach(kind no_master silent_cloud stale_tf no_controller malformed_buffer)
   add_test(NAME pr2.fault.${kind}
     COMMAND ${CMAKE_COMMAND} -E env ${pr2_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pr2.sh fault ${kind})

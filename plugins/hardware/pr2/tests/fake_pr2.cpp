@@ -37,6 +37,7 @@ std::string g_fault = "none";
 std::mutex g_m;
 Pose g_wrist = Pose::Identity(), g_goal = Pose::Identity();
 bool g_has_goal = false;
+std::size_t g_goals = 0;  ///< Wrist goals received.
 double g_gap_m = 0.08;
 // Where the wrist's current straight-line motion began: the pregrasp, when the gripper closes
 // (the plugin streams many goals along one line, so "the last goal" would not do).
@@ -68,6 +69,7 @@ void onGoal(const geometry_msgs::PoseStampedConstPtr& msg) {
   g_goal.linear() = Eigen::Quaterniond(o.w, o.x, o.y, o.z).normalized().toRotationMatrix();
   g_goal.translation() = Vec3(msg->pose.position.x, msg->pose.position.y, msg->pose.position.z);
   g_has_goal = true;
+  ++g_goals;
 }
 
 void onGripper(const pr2_controllers_msgs::Pr2GripperCommandConstPtr& msg) {
@@ -167,9 +169,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fake_pr2: up (seed %llu, fault %s)\n", (unsigned long long)seed,
                  g_fault.c_str());
     ros::WallRate rate(1000.0);
-    double last = 0;
+    double last = 0, next_goal_log = 0;
+    std::size_t goals_logged = 0;
     while (ros::ok()) {
       const double t = (ros::WallTime::now() - t0).toSec();
+      // Twice a second, the last wrist goal if goals came since: what a test checks a stopped
+      // trial left the arm with.
+      if (t >= next_goal_log) {
+        next_goal_log = t + 0.5;
+        std::lock_guard<std::mutex> lock(g_m);
+        if (g_goals != goals_logged) {
+          goals_logged = g_goals;
+          const Vec3 at = 1e3 * g_goal.translation();
+          std::fprintf(stderr, "fake_pr2: %zu goals, the last at (%.1f, %.1f, %.1f) mm\n", g_goals,
+                       at.x(), at.y(), at.z());
+        }
+      }
       const double dt = t - last;
       last = t;
       const ros::Time now = ros::Time::now();

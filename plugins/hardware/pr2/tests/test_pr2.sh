@@ -6,6 +6,7 @@
 #   test_pr2.sh bag               a bag recorded from the fake PR2, read back by perceive --bag,
 #                                 gives the live frame's map, compressed (bz2, lz4) as well
 #   test_pr2.sh contract          the plugin contract harness (CONTRACT) on pr2, the fake PR2 up
+#   test_pr2.sh interrupt         Ctrl-C during a move: the arm's last goal holds where it was
 # Env: PRETOUCH (the command), FAKE_PR2, SRC.
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
@@ -129,6 +130,39 @@ PY
       grep -E "probe toward" "$ros_tmp/pr2_$seed.log" | cut -c1-200
       tail -3 "$ros_tmp/fake$seed.log"
     done
+    ;;
+  interrupt)
+    # Ctrl-C in the middle of a move: the plugin holds the arm where tf last saw it, sends
+    # nothing more, and the trial ends as a fault with its record written; exit 130.
+    slow='{move_speed_m_per_s: 0.02, master_timeout_s: 1.0, cloud_timeout_s: 1.5, tf_timeout_s: 0.3, motion_timeout_s: 2.0, reading_timeout_s: 0.5, connect_timeout_s: 2.0, gripper_timeout_s: 2.0}'
+    pr2_config "$cfg" "$ros_tmp/slow.yaml" "$slow"
+    start_master || exit 1
+    start_bg "$ros_tmp/fake.log" "$FAKE_PR2" "$cfg" --seed 3
+    sleep 2
+    # A script's background job starts with SIGINT ignored (and pretouch leaves an ignored
+    # signal ignored): give it the terminal's default back, as an interactive shell would.
+    /usr/bin/python3 -c 'import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); os.execv(sys.argv[1], sys.argv[1:])' \
+      "$PRETOUCH" run "$ros_tmp/slow.yaml" --seed 3 --record "$ros_tmp/rec" >"$ros_tmp/run.log" 2>&1 &
+    run_pid=$!
+    # Moving once goals arrive (at 20 mm/s a move takes seconds).
+    for _ in $(seq 1 600); do grep -q "goals, the last" "$ros_tmp/fake.log" && break; sleep 0.1; done
+    sleep 1
+    before=$(grep -c "goals, the last" "$ros_tmp/fake.log")
+    kill -INT "$run_pid"
+    t0=$(date +%s.%N)
+    wait "$run_pid"; code=$?
+    secs=$(echo "$(date +%s.%N) - $t0" | bc)
+    sleep 1.5  # the fake logs its last goal within half a second
+    cat "$ros_tmp/run.log"; tail -4 "$ros_tmp/fake.log"
+    check "the command exits 130 on Ctrl-C ($code)" test "$code" -eq 130
+    check "  within a second ($secs s)" test "$(echo "$secs < 1" | bc)" -eq 1
+    check "  after goals had been streamed ($before logs)" test "$before" -ge 1
+    check "  with the record written: outcome fault" test "$(outcome_of "$ros_tmp/rec")" = fault
+    why=$(reason_of "$ros_tmp/rec")
+    check "  naming the interrupt: $why" grep -qF "interrupted (SIGINT) during a move; the arm holds at (" <<<"$why"
+    held=$(sed -E 's/.*the arm holds at \(([^)]*)\) mm.*/\1/' <<<"$why")
+    last=$(grep "goals, the last" "$ros_tmp/fake.log" | tail -1 | sed -E 's/.*the last at \(([^)]*)\) mm/\1/')
+    check "  and the arm's last goal is that hold: ($last) mm" test "$held" = "$last"
     ;;
   fault)
     kind=$1
