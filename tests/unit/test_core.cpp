@@ -114,6 +114,77 @@ TEST(Params, TypedAccessChecksTypes) {
   EXPECT_EQ(formatValue(std::vector<double>{1, 2.5}), "[1, 2.5]");
 }
 
+namespace {
+// A settings struct as a plugin writes one: every kind of parameter, declared once.
+struct BoundSettings {
+  double range_m = 0.004;
+  std::size_t k = 40;
+  bool noise = true;
+  std::string frame = "base_link";
+  std::string model;
+  std::vector<double> weights{1.0, 2.0};
+  enum class Rule { set, add_log_odds } rule = Rule::add_log_odds;
+  bool pad_centre = false;
+  void bind(ParamBinder& b) {
+    b.real("range_m", range_m, "m", 0.0, 0.02, "Sensing range");
+    b.integer("k", k, 1, 100, "Neighbours");
+    b.boolean("noise", noise, "Noise on");
+    b.string("frame", frame, {}, "A frame");
+    b.path("model", model, "A file");
+    b.realList("weights", weights, "", "Weights");
+    b.choice("rule", rule, {{"set", Rule::set}, {"add_log_odds", Rule::add_log_odds}}, "Rule");
+    b.choice("query", pad_centre, {{"contact", false}, {"pad_centre", true}}, "Query");
+  }
+};
+}  // namespace
+
+TEST(Params, ABoundStructDeclaresItsDefaultsAndReadsBackEveryField) {
+  const ParamSchema schema = schemaOf<BoundSettings>();
+  ASSERT_EQ(schema.size(), 8u);
+  EXPECT_EQ(schema[0].name, "range_m");
+  EXPECT_EQ(schema[0].type, ParamType::real);
+  EXPECT_EQ(std::get<double>(schema[0].default_value), 0.004);
+  EXPECT_EQ(schema[0].unit, "m");
+  EXPECT_EQ(schema[0].max, 0.02);
+  EXPECT_EQ(schema[1].type, ParamType::integer);
+  EXPECT_EQ(std::get<std::int64_t>(schema[1].default_value), 40);
+  EXPECT_EQ(schema[4].type, ParamType::path);
+  EXPECT_EQ(schema[5].type, ParamType::real_list);
+  // A choice is a string parameter whose default is the name of the field's value.
+  EXPECT_EQ(schema[6].type, ParamType::string);
+  EXPECT_EQ(std::get<std::string>(schema[6].default_value), "add_log_odds");
+  EXPECT_EQ(schema[6].choices, (std::vector<std::string>{"set", "add_log_odds"}));
+  EXPECT_EQ(std::get<std::string>(schema[7].default_value), "contact");
+
+  // The defaults read back as the defaults; set values as set.
+  const BoundSettings d = fromParams<BoundSettings>(ParamSet::defaults(schema));
+  EXPECT_EQ(d.range_m, 0.004);
+  EXPECT_EQ(d.rule, BoundSettings::Rule::add_log_odds);
+  EXPECT_FALSE(d.pad_centre);
+  ParamSet set = ParamSet::defaults(schema);
+  set.set("range_m", 0.01);
+  set.set("k", std::int64_t{7});
+  set.set("noise", false);
+  set.set("frame", std::string("odom"));
+  set.set("model", std::string("/tmp/m.obj"));
+  set.set("weights", std::vector<double>{3.0});
+  set.set("rule", std::string("set"));
+  set.set("query", std::string("pad_centre"));
+  const BoundSettings o = fromParams<BoundSettings>(set);
+  EXPECT_EQ(o.range_m, 0.01);
+  EXPECT_EQ(o.k, 7u);
+  EXPECT_FALSE(o.noise);
+  EXPECT_EQ(o.frame, "odom");
+  EXPECT_EQ(o.model, "/tmp/m.obj");
+  EXPECT_EQ(o.weights, std::vector<double>{3.0});
+  EXPECT_EQ(o.rule, BoundSettings::Rule::set);
+  EXPECT_TRUE(o.pad_centre);
+  // Defaults given explicitly (a plugin with a mode, like the unweighted cluster planner).
+  BoundSettings other;
+  other.rule = BoundSettings::Rule::set;
+  EXPECT_EQ(std::get<std::string>(schemaOf(other)[6].default_value), "set");
+}
+
 TEST(Gripper, SweepClearanceMeetsTheNearSideOfTheFirstCell) {
   // A 2 cm box at the origin moving along world +x toward cells 10 cm and 15 cm away.
   ProbabilisticCloud cloud;

@@ -141,4 +141,38 @@ std::string formatValue(const ParamValue& v) {
   return os.str();
 }
 
+void ParamBinder::real(const char* name, double& field, const char* unit, double min, double max,
+                       const char* doc) {
+  if (out_) out_->push_back(realParam(name, field, unit, min, max, doc));
+  if (in_) field = in_->real(name);
+}
+
+void ParamBinder::integer64(const char* name, std::int64_t& field, double min, double max,
+                            const char* doc) {
+  if (out_) out_->push_back(intParam(name, field, min, max, doc));
+  if (in_) field = in_->integer(name);
+}
+
+void ParamBinder::boolean(const char* name, bool& field, const char* doc) {
+  if (out_) out_->push_back(boolParam(name, field, doc));
+  if (in_) field = in_->boolean(name);
+}
+
+void ParamBinder::string(const char* name, std::string& field, std::vector<std::string> choices,
+                         const char* doc) {
+  if (out_) out_->push_back(stringParam(name, field, std::move(choices), doc));
+  if (in_) field = in_->string(name);
+}
+
+void ParamBinder::path(const char* name, std::string& field, const char* doc) {
+  if (out_) out_->push_back(pathParam(name, field, doc));
+  if (in_) field = in_->string(name);
+}
+
+void ParamBinder::realList(const char* name, std::vector<double>& field, const char* unit,
+                           const char* doc) {
+  if (out_) out_->push_back(realListParam(name, field, unit, doc));
+  if (in_) field = in_->realList(name);
+}
+
 }  // namespace pretouch

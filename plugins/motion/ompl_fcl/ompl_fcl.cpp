@@ -135,17 +135,6 @@ class SegmentValidator final : public ob::MotionValidator {
   double opening_m_;
 };
 
-CollisionSceneOptions sceneOptions(const ParamSet& p) {
-  CollisionSceneOptions o;
-  o.obstacle_min_p = p.real("obstacle_min_p");
-  o.table_thickness_m = p.real("table_thickness_m");
-  o.table_default_extent_m = p.real("table_default_extent_m");
-  o.clearance_m = p.real("clearance_m");
-  o.step_m = p.real("step_m");
-  o.step_rad = p.real("step_deg") * kPi / 180.0;
-  return o;
-}
-
 void requireFinite(const Pose& p, const char* what) {
   if (!p.matrix().allFinite())
     throw Error(std::string("ompl_fcl: the ") + what +
@@ -154,47 +143,54 @@ void requireFinite(const Pose& p, const char* what) {
 
 }  // namespace
 
-ParamSchema OmplFclMotionChecker::schema() {
-  return {
-      stringParam("planner", "rrt_connect", plannerNames(), "OMPL geometric planner in SE(3)"),
-      realParam("time_limit_s", 1.0, "s", 0.001, 600.0, "Planning time limit of one planPath"),
-      realParam("bounds_margin_m", 0.25, "m", 0.01, 10.0,
-                "The sampled box is the box around start and goal positions grown by this"),
-      boolParam("simplify", true,
-                "Shortcut and prune the found path (vertex reduction, shortcutting)"),
-      boolParam("try_straight_first", true,
-                "Return the straight segment when it is free, without planning"),
-      realParam("rotation_weight_m", 0.37, "m", 0.001, 10.0,
-                "Metres per radian of OMPL's SO(3) distance (half the turn) in SE(3); 0.37 = 2 x "
-                "fingertip reach"),
-      realParam("step_m", 0.002, "m", 1e-5, 0.1,
-                "Translation between checked poses along a straight segment"),
-      realParam("step_deg", 2.0, "deg", 0.01, 45.0,
-                "Rotation between checked poses along a straight segment"),
-      realParam("obstacle_min_p", 0.5, "", 0.01, 0.99,
-                "Map cells with occupancy above this are obstacles (0.5 avoids hypothesised prior "
-                "cells too)"),
-      realParam("table_thickness_m", 0.05, "m", 0.001, 2.0,
-                "Thickness of the table box below the table plane"),
-      realParam("table_default_extent_m", 4.0, "m", 0.01, 100.0,
-                "Table box size along an axis whose extent the segmentation does not give"),
-      realParam("clearance_m", 0.0, "m", 0.0, 0.1, "Every gripper box grows by this on each side"),
-      intParam("seed", 1, 0, 4294967295.0,
-               "Seed of OMPL's random generators (0: OMPL's clock-based seed)"),
-      stringParam("log_level", "warn", {"none", "error", "warn", "info", "debug"},
-                  "OMPL's console output level"),
-  };
+void OmplFclMotionChecker::Settings::bind(ParamBinder& b) {
+  b.string("planner", planner, plannerNames(), "OMPL geometric planner in SE(3)");
+  b.real("time_limit_s", time_limit_s, "s", 0.001, 600.0, "Planning time limit of one planPath");
+  b.real("bounds_margin_m", bounds_margin_m, "m", 0.01, 10.0,
+         "The sampled box is the box around start and goal positions grown by this");
+  b.boolean("simplify", simplify,
+            "Shortcut and prune the found path (vertex reduction, shortcutting)");
+  b.boolean("try_straight_first", try_straight_first,
+            "Return the straight segment when it is free, without planning");
+  b.real("rotation_weight_m", rotation_weight_m, "m", 0.001, 10.0,
+         "Metres per radian of OMPL's SO(3) distance (half the turn) in SE(3); 0.37 = 2 x "
+         "fingertip reach");
+  b.real("step_m", step_m, "m", 1e-5, 0.1,
+         "Translation between checked poses along a straight segment");
+  b.real("step_deg", step_deg, "deg", 0.01, 45.0,
+         "Rotation between checked poses along a straight segment");
+  b.real("obstacle_min_p", obstacle_min_p, "", 0.01, 0.99,
+         "Map cells with occupancy above this are obstacles (0.5 avoids hypothesised prior "
+         "cells too)");
+  b.real("table_thickness_m", table_thickness_m, "m", 0.001, 2.0,
+         "Thickness of the table box below the table plane");
+  b.real("table_default_extent_m", table_default_extent_m, "m", 0.01, 100.0,
+         "Table box size along an axis whose extent the segmentation does not give");
+  b.real("clearance_m", clearance_m, "m", 0.0, 0.1, "Every gripper box grows by this on each side");
+  b.integer("seed", seed, 0, 4294967295.0,
+            "Seed of OMPL's random generators (0: OMPL's clock-based seed)");
+  b.string("log_level", log_level, {"none", "error", "warn", "info", "debug"},
+           "OMPL's console output level");
 }
 
-OmplFclMotionChecker::OmplFclMotionChecker(const ParamSet& params) : scene_(sceneOptions(params)) {
-  settings_.planner = params.string("planner");
-  settings_.time_limit_s = params.real("time_limit_s");
-  settings_.bounds_margin_m = params.real("bounds_margin_m");
-  settings_.rotation_weight_m = params.real("rotation_weight_m");
-  settings_.simplify = params.boolean("simplify");
-  settings_.try_straight_first = params.boolean("try_straight_first");
-  settings_.seed = static_cast<std::uint32_t>(params.integer("seed"));
-  ompl::msg::setLogLevel(logLevel(params.string("log_level")));
+CollisionSceneOptions OmplFclMotionChecker::Settings::sceneOptions() const {
+  CollisionSceneOptions o;
+  o.obstacle_min_p = obstacle_min_p;
+  o.table_thickness_m = table_thickness_m;
+  o.table_default_extent_m = table_default_extent_m;
+  o.clearance_m = clearance_m;
+  o.step_m = step_m;
+  o.step_rad = step_deg * kPi / 180.0;
+  return o;
+}
+
+ParamSchema OmplFclMotionChecker::schema() {
+  return schemaOf<Settings>();
+}
+
+OmplFclMotionChecker::OmplFclMotionChecker(const ParamSet& params)
+    : settings_(fromParams<Settings>(params)), scene_(settings_.sceneOptions()) {
+  ompl::msg::setLogLevel(logLevel(settings_.log_level));
   reseedOmpl(settings_.seed);
 }
 

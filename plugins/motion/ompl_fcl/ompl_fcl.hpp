@@ -39,14 +39,24 @@ class OmplFclMotionChecker final : public MotionChecker {
   CollisionScene& scene() { return scene_; }
 
  private:
+  /// The parameters, each declared once (see ParamBinder).
   struct Settings {
-    std::string planner;
-    double time_limit_s;
-    double bounds_margin_m;
-    double rotation_weight_m;
-    bool simplify;
-    bool try_straight_first;
-    std::uint32_t seed;
+    std::string planner = "rrt_connect";
+    double time_limit_s = 1.0;
+    double bounds_margin_m = 0.25;
+    bool simplify = true;
+    bool try_straight_first = true;
+    double rotation_weight_m = 0.37;
+    double step_m = 0.002;
+    double step_deg = 2.0;
+    double obstacle_min_p = 0.5;
+    double table_thickness_m = 0.05;
+    double table_default_extent_m = 4.0;
+    double clearance_m = 0.0;
+    std::uint32_t seed = 1;
+    std::string log_level = "warn";
+    void bind(ParamBinder& b);
+    CollisionSceneOptions sceneOptions() const;
   };
   Settings settings_;
   CollisionScene scene_;

@@ -114,52 +114,38 @@ std::vector<Vec3> hullCandidates(const std::vector<Vec3>& pos, double res) {
 
 }  // namespace
 
+void HullPlannerOptions::bind(ParamBinder& b) {
+  b.real("collision_min_p", collision_min_p, "", 0.0, 1.0,
+         "Cells with occupancy p at or above this block the gripper");
+  b.real("antipodal_tolerance_deg", antipodal_tolerance_deg, "deg", 0.0, 45.0,
+         "Largest angle by which two hull faces' outward normals may miss being opposite");
+  b.real("face_merge_deg", face_merge_deg, "deg", 0.0, 30.0,
+         "Coplanar hull triangles whose normals differ by less than this form one face");
+  b.real("finger_clearance_m", finger_clearance_m, "m", 0.0, 0.1,
+         "Opening = distance between the faces + 2 x this, within the gripper's range");
+  b.real("step_m", step_m, "m", 0.0005, 0.05, "Inward step of the palm along the approach");
+  b.real("approach_margin_m", approach_margin_m, "m", 0.0, 0.5,
+         "Each approach starts with the fingertips this far outside the cloud");
+  b.real("table_clearance_m", table_clearance_m, "m", -0.1, 0.5,
+         "Least height above the table of every corner of the palm and fingers");
+  b.real("support_depth_m", support_depth_m, "m", 1e-4, 0.1,
+         "Depth of each pad's footprint into the object when summing the supporting "
+         "probability mass");
+  b.real("full_p", full_p, "", 0.5, 1.0,
+         "Occupancy of a fully sensed cell, which normalises the support");
+  b.real("min_thickness_m", min_thickness_m, "m", 0.0, 0.1,
+         "Clouds thinner than this (standard deviation; flat or linear) give no candidate");
+  b.integer("min_cluster_points", min_cluster_points, 4, 1e9,
+            "Clouds with fewer points give no candidate");
+  b.integer("max_candidates", max_candidates, 1, 10000, "Candidates returned, best first");
+}
+
 ParamSchema HullPlannerOptions::schema() {
-  const HullPlannerOptions d;
-  return {
-      realParam("collision_min_p", d.collision_min_p, "", 0.0, 1.0,
-                "Cells with occupancy p at or above this block the gripper"),
-      realParam("antipodal_tolerance_deg", d.antipodal_tolerance_deg, "deg", 0.0, 45.0,
-                "Largest angle by which two hull faces' outward normals may miss being opposite"),
-      realParam("face_merge_deg", d.face_merge_deg, "deg", 0.0, 30.0,
-                "Coplanar hull triangles whose normals differ by less than this form one face"),
-      realParam("finger_clearance_m", d.finger_clearance_m, "m", 0.0, 0.1,
-                "Opening = distance between the faces + 2 x this, within the gripper's range"),
-      realParam("step_m", d.step_m, "m", 0.0005, 0.05,
-                "Inward step of the palm along the approach"),
-      realParam("approach_margin_m", d.approach_margin_m, "m", 0.0, 0.5,
-                "Each approach starts with the fingertips this far outside the cloud"),
-      realParam("table_clearance_m", d.table_clearance_m, "m", -0.1, 0.5,
-                "Least height above the table of every corner of the palm and fingers"),
-      realParam("support_depth_m", d.support_depth_m, "m", 1e-4, 0.1,
-                "Depth of each pad's footprint into the object when summing the supporting "
-                "probability mass"),
-      realParam("full_p", d.full_p, "", 0.5, 1.0,
-                "Occupancy of a fully sensed cell, which normalises the support"),
-      realParam("min_thickness_m", d.min_thickness_m, "m", 0.0, 0.1,
-                "Clouds thinner than this (standard deviation; flat or linear) give no candidate"),
-      intParam("min_cluster_points", static_cast<std::int64_t>(d.min_cluster_points), 4, 1e9,
-               "Clouds with fewer points give no candidate"),
-      intParam("max_candidates", static_cast<std::int64_t>(d.max_candidates), 1, 10000,
-               "Candidates returned, best first"),
-  };
+  return schemaOf<HullPlannerOptions>();
 }
 
 HullPlannerOptions HullPlannerOptions::fromParams(const ParamSet& p) {
-  HullPlannerOptions o;
-  o.collision_min_p = p.real("collision_min_p");
-  o.antipodal_tolerance_deg = p.real("antipodal_tolerance_deg");
-  o.face_merge_deg = p.real("face_merge_deg");
-  o.finger_clearance_m = p.real("finger_clearance_m");
-  o.step_m = p.real("step_m");
-  o.approach_margin_m = p.real("approach_margin_m");
-  o.table_clearance_m = p.real("table_clearance_m");
-  o.support_depth_m = p.real("support_depth_m");
-  o.full_p = p.real("full_p");
-  o.min_thickness_m = p.real("min_thickness_m");
-  o.min_cluster_points = static_cast<std::size_t>(p.integer("min_cluster_points"));
-  o.max_candidates = static_cast<std::size_t>(p.integer("max_candidates"));
-  return o;
+  return pretouch::fromParams<HullPlannerOptions>(p);
 }
 
 HullGraspPlanner::HullGraspPlanner(const ParamSet& params)

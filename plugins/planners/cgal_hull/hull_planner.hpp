@@ -24,6 +24,8 @@ struct HullPlannerOptions {
   std::size_t min_cluster_points = 10;
   std::size_t max_candidates = 20;
 
+  /// Every parameter, bound to its field (the schema and the reading; see ParamBinder).
+  void bind(ParamBinder& b);
   static ParamSchema schema();
   static HullPlannerOptions fromParams(const ParamSet& params);
 };

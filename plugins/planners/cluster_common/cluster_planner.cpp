@@ -244,108 +244,85 @@ ParamSchema ClusterPlannerOptions::baselineSchema() {
   return schemaFor(false);
 }
 
-ParamSchema ClusterPlannerOptions::schemaFor(bool weighted) {
-  const ClusterPlannerOptions d;
-  ParamSchema s{
-      realParam("opening_m", d.opening_m, "m", 0.0, 0.5,
-                "Gripper opening for every candidate, clamped to the gripper's range (0.083 in "
-                "Hsiao et al.)"),
-      realParam("step_m", d.step_m, "m", 0.0005, 0.05,
-                "Inward step of the palm along the approach"),
-      intParam("keep_last_poses", static_cast<std::int64_t>(d.keep_last_poses), 1, 100,
-               "Collision-free poses kept per approach before the one that would collide"),
-      realParam("min_points_between_fingers", d.min_points_between_fingers, "points", 0.0, 1e6,
-                "Least (p-weighted when weighted) number of cloud points between the fingers of a "
-                "valid pose"),
-      realParam("side_min_height_m", d.side_min_height_m, "m", 0.0, 2.0,
-                "Side grasps only for boxes taller than this"),
-      realParam("slide_step_m", d.slide_step_m, "m", 0.001, 0.5,
-                "Spacing of the along-axis grasps out to the box edge"),
-      intParam("max_high_points", static_cast<std::int64_t>(d.max_high_points), 0, 1000,
-               "Number of high-point grasp positions (highest columns of the cloud)"),
-      realParam("high_point_spacing_m", d.high_point_spacing_m, "m", 0.0, 1.0,
-                "Least distance in the table plane between two high-point grasp positions"),
-      realParam("approach_margin_m", d.approach_margin_m, "m", 0.0, 0.5,
-                "Each approach starts with the fingertips this far outside the box"),
-      realParam("table_clearance_m", d.table_clearance_m, "m", -0.1, 0.5,
-                "Least height above the table of every corner of the palm and fingers"),
-      realListParam("feature_weights", d.feature_weights, "",
-                    "Weights of [point_count per cm^2 of cells, palm_dist_m, side_dist_m, "
-                    "overhead, fits_in_hand, "
-                    "not_edge, orthogonality, centered_dist_m, collision_points] (9 numbers)"),
-      realParam("sigmoid_offset", d.sigmoid_offset, "", -1e6, 1e6,
-                "Score = sigmoid((q - sigmoid_offset) / sigmoid_scale)"),
-      realParam("sigmoid_scale", d.sigmoid_scale, "", 1e-6, 1e6, "Scale of the score's sigmoid"),
-      intParam("max_candidates", static_cast<std::int64_t>(d.max_candidates), 1, 10000,
-               "Candidates returned, best first"),
-      realParam("trim_fraction", d.box.trim_fraction, "", 0.0, 0.5,
-                "Weight fraction at each end of a box dimension that outlier trimming may drop"),
-      realParam("trim_span_m", d.box.trim_span_m, "m", 0.0, 1.0,
-                "A tail is trimmed only when it spans more than this"),
-      realParam("trim_margin_m", d.box.trim_margin_m, "m", 0.0, 0.1,
-                "Margin a trimmed bound keeps beyond the tail"),
-      realParam("min_thickness_m", d.box.min_thickness_m, "m", 0.0, 0.1,
-                "Clouds whose thinnest standard deviation is below this (flat or linear) give no "
-                "candidate"),
-      intParam("min_cluster_points", static_cast<std::int64_t>(d.box.min_points), 2, 1e9,
-               "Clouds with fewer points give no candidate"),
-  };
+void ClusterPlannerOptions::bind(ParamBinder& b) {
+  b.real("opening_m", opening_m, "m", 0.0, 0.5,
+         "Gripper opening for every candidate, clamped to the gripper's range (0.083 in "
+         "Hsiao et al.)");
+  b.real("step_m", step_m, "m", 0.0005, 0.05, "Inward step of the palm along the approach");
+  b.integer("keep_last_poses", keep_last_poses, 1, 100,
+            "Collision-free poses kept per approach before the one that would collide");
+  b.real("min_points_between_fingers", min_points_between_fingers, "points", 0.0, 1e6,
+         "Least (p-weighted when weighted) number of cloud points between the fingers of a "
+         "valid pose");
+  b.real("side_min_height_m", side_min_height_m, "m", 0.0, 2.0,
+         "Side grasps only for boxes taller than this");
+  b.real("slide_step_m", slide_step_m, "m", 0.001, 0.5,
+         "Spacing of the along-axis grasps out to the box edge");
+  b.integer("max_high_points", max_high_points, 0, 1000,
+            "Number of high-point grasp positions (highest columns of the cloud)");
+  b.real("high_point_spacing_m", high_point_spacing_m, "m", 0.0, 1.0,
+         "Least distance in the table plane between two high-point grasp positions");
+  b.real("approach_margin_m", approach_margin_m, "m", 0.0, 0.5,
+         "Each approach starts with the fingertips this far outside the box");
+  b.real("table_clearance_m", table_clearance_m, "m", -0.1, 0.5,
+         "Least height above the table of every corner of the palm and fingers");
+  b.realList("feature_weights", feature_weights, "",
+             "Weights of [point_count per cm^2 of cells, palm_dist_m, side_dist_m, "
+             "overhead, fits_in_hand, "
+             "not_edge, orthogonality, centered_dist_m, collision_points] (9 numbers)");
+  b.real("sigmoid_offset", sigmoid_offset, "", -1e6, 1e6,
+         "Score = sigmoid((q - sigmoid_offset) / sigmoid_scale)");
+  b.real("sigmoid_scale", sigmoid_scale, "", 1e-6, 1e6, "Scale of the score's sigmoid");
+  b.integer("max_candidates", max_candidates, 1, 10000, "Candidates returned, best first");
+  b.real("trim_fraction", box.trim_fraction, "", 0.0, 0.5,
+         "Weight fraction at each end of a box dimension that outlier trimming may drop");
+  b.real("trim_span_m", box.trim_span_m, "m", 0.0, 1.0,
+         "A tail is trimmed only when it spans more than this");
+  b.real("trim_margin_m", box.trim_margin_m, "m", 0.0, 0.1,
+         "Margin a trimmed bound keeps beyond the tail");
+  b.real("min_thickness_m", box.min_thickness_m, "m", 0.0, 0.1,
+         "Clouds whose thinnest standard deviation is below this (flat or linear) give no "
+         "candidate");
+  b.integer("min_cluster_points", box.min_points, 2, 1e9,
+            "Clouds with fewer points give no candidate");
   // The unweighted baseline never looks at p: every point blocks, the axes are the principal ones.
-  if (weighted) {
-    s.push_back(realParam("collision_min_p", d.collision_min_p, "", 0.0, 1.0,
-                          "Cells with occupancy p at or above this block the gripper (below it "
-                          "a finger may go where the map is unsure; the loop probes it)"));
-    s.push_back(stringParam("axes", "outline", {"outline", "pca"},
-                            "Box axes in the table plane: the smallest rectangle around the "
-                            "sensed cells (outline), or the principal axes of all points (pca, "
-                            "the paper's)"));
-    s.push_back(realParam("outline_min_p", d.box.outline_min_p, "", 0.0, 1.0,
-                          "Cells with p at least this are the sensed outline (two Kinect hits "
-                          "give 0.845)"));
-    s.push_back(realParam("outline_top_fraction", d.box.outline_top_fraction, "", 0.001, 1.0,
-                          "When fewer cells reach outline_min_p, the outline is this top "
-                          "fraction by p"));
-  }
-  return s;
+  if (!box.weighted) return;
+  b.real("collision_min_p", collision_min_p, "", 0.0, 1.0,
+         "Cells with occupancy p at or above this block the gripper (below it "
+         "a finger may go where the map is unsure; the loop probes it)");
+  b.choice("axes", box.axes,
+           {{"outline", ClusterBoxOptions::Axes::outline}, {"pca", ClusterBoxOptions::Axes::pca}},
+           "Box axes in the table plane: the smallest rectangle around the "
+           "sensed cells (outline), or the principal axes of all points (pca, "
+           "the paper's)");
+  b.real("outline_min_p", box.outline_min_p, "", 0.0, 1.0,
+         "Cells with p at least this are the sensed outline (two Kinect hits "
+         "give 0.845)");
+  b.real("outline_top_fraction", box.outline_top_fraction, "", 0.001, 1.0,
+         "When fewer cells reach outline_min_p, the outline is this top "
+         "fraction by p");
+}
+
+ParamSchema ClusterPlannerOptions::schemaFor(bool weighted) {
+  ClusterPlannerOptions d;
+  d.box.weighted = weighted;
+  return schemaOf(d);
 }
 
 ClusterPlannerOptions ClusterPlannerOptions::fromParams(const ParamSet& p, bool weighted) {
   ClusterPlannerOptions o;
   o.box.weighted = weighted;
-  o.opening_m = p.real("opening_m");
-  o.step_m = p.real("step_m");
-  o.keep_last_poses = static_cast<std::size_t>(p.integer("keep_last_poses"));
-  o.min_points_between_fingers = p.real("min_points_between_fingers");
-  o.side_min_height_m = p.real("side_min_height_m");
-  o.slide_step_m = p.real("slide_step_m");
-  o.max_high_points = static_cast<std::size_t>(p.integer("max_high_points"));
-  o.high_point_spacing_m = p.real("high_point_spacing_m");
-  o.approach_margin_m = p.real("approach_margin_m");
-  o.table_clearance_m = p.real("table_clearance_m");
-  o.feature_weights = p.realList("feature_weights");
+  ParamBinder b = ParamBinder::reading(p);
+  o.bind(b);
   if (o.feature_weights.size() != 9)
     throw Error("feature_weights has " + std::to_string(o.feature_weights.size()) +
                 " numbers; it needs 9 (point_count, palm_dist, side_dist, overhead, fits_in_hand, "
                 "not_edge, "
                 "orthogonality, centered_dist, collision_points)");
-  o.sigmoid_offset = p.real("sigmoid_offset");
-  o.sigmoid_scale = p.real("sigmoid_scale");
-  o.max_candidates = static_cast<std::size_t>(p.integer("max_candidates"));
-  if (weighted) {
-    o.collision_min_p = p.real("collision_min_p");
-    o.box.axes =
-        p.string("axes") == "pca" ? ClusterBoxOptions::Axes::pca : ClusterBoxOptions::Axes::outline;
-    o.box.outline_min_p = p.real("outline_min_p");
-    o.box.outline_top_fraction = p.real("outline_top_fraction");
-  } else {
+  if (!weighted) {
     o.collision_min_p = 0.0;  // every point of the cloud is an obstacle
     o.box.axes = ClusterBoxOptions::Axes::pca;
   }
-  o.box.trim_fraction = p.real("trim_fraction");
-  o.box.trim_span_m = p.real("trim_span_m");
-  o.box.trim_margin_m = p.real("trim_margin_m");
-  o.box.min_thickness_m = p.real("min_thickness_m");
-  o.box.min_points = static_cast<std::size_t>(p.integer("min_cluster_points"));
   return o;
 }
 

@@ -34,6 +34,9 @@ struct ClusterPlannerOptions {
   double sigmoid_scale = 150.0 / 3.6;
   std::size_t max_candidates = 20;
 
+  /// Every parameter, bound to its field (the schema and the reading; see ParamBinder); those
+  /// that read p only when `box.weighted`.
+  void bind(ParamBinder& b);
   /// Parameter schema shared by the planners built on this core.
   static ParamSchema schema();
   /// The same without the parameters that read p (the unweighted baseline's).

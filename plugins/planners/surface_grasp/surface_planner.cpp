@@ -155,114 +155,84 @@ struct Pose3 {
 
 }  // namespace
 
+void SurfacePlannerOptions::bind(ParamBinder& b) {
+  b.real("collision_min_p", collision_min_p, "", 0.0, 1.0,
+         "Cells with occupancy p at or above this block the gripper (0.5: every cell of "
+         "the cloud, like the motion checker)");
+  b.real("sensed_min_p", sensed_min_p, "", 0.5, 1.0,
+         "Cells with p at least this are sensed: the pad rule and the friction cone are "
+         "checked on them; a finger meeting only hypothesised cells is left to the probes");
+  b.choice("sensed_cells", sensed_needs_provenance, {{"p", false}, {"provenance", true}},
+           "What makes a cell sensed: p at least sensed_min_p, or that and a sensor's "
+           "sighting (the cloud's provenance; a prior raises cells near the surface it "
+           "grows from to that surface's p)");
+  b.real("mu", mu, "", 0.01, 5.0,
+         "Pad friction coefficient; contacts need their normal within atan(mu) of the "
+         "closing axis");
+  b.real("friction_margin_deg", friction_margin_deg, "deg", 0.0, 45.0,
+         "Contacts must lie this far inside the friction cone (normals from cells are "
+         "estimates)");
+  b.real("pad_tolerance_m", pad_tolerance_m, "m", 0.0, 0.02,
+         "A finger's first touch may be at most this much nearer than its pad's");
+  b.real("finger_clearance_m", finger_clearance_m, "m", 0.0, 0.05,
+         "Each finger opens this far beyond the segment it holds, within the gripper's "
+         "range");
+  b.real("yaw_step_deg", yaw_step_deg, "deg", 1.0, 90.0,
+         "Spacing of the approach yaws of side grasps and the closing yaws of top grasps "
+         "(world-aligned, plus the outline's axes)");
+  b.real("side_height_step_m", side_height_step_m, "m", 0.002, 0.2,
+         "Spacing of the heights of side grasps");
+  b.real("top_lateral_step_m", top_lateral_step_m, "m", 0.002, 0.2,
+         "Spacing of top grasps across the closing axis");
+  b.real("depth_step_m", depth_step_m, "m", 0.001, 0.05,
+         "Spacing of the depths tried behind the deepest free one");
+  b.integer("depth_steps", depth_steps, 0, 20,
+            "Depths tried behind the deepest free one along each approach");
+  b.real("table_clearance_m", table_clearance_m, "m", -0.1, 0.5,
+         "Least height above the table of every corner of the palm and fingers");
+  b.real("normal_radius_m", normal_radius_m, "m", 0.003, 0.1,
+         "Neighbourhood radius of the normal estimation (PCL)");
+  b.real("min_planarity", min_planarity, "", 0.0, 1.0,
+         "Contact normals only from cells whose neighbourhood is a sheet ((l1 - l0) / l2 "
+         "of its covariance at least this; a rod a cell thick is a line)");
+  b.real("weight_friction", weight_friction, "", 0.0, 100.0,
+         "Weight of the friction term (1 - worst normal angle / usable cone)");
+  b.real("weight_coverage", weight_coverage, "", 0.0, 100.0,
+         "Weight of the pad coverage (fraction of the weaker pad's area on the surface)");
+  b.real("weight_pad_margin", weight_pad_margin, "", 0.0, 100.0,
+         "Weight of the pad margin (1 - how much nearer than the pad the first touch "
+         "is / pad_tolerance_m)");
+  b.real("weight_clearance", weight_clearance, "", 0.0, 100.0,
+         "Weight of the room each finger has beside the held segment");
+  b.real("weight_height", weight_height, "", 0.0, 100.0,
+         "Weight of holding the object near its middle height");
+  b.real("weight_certainty", weight_certainty, "", 0.0, 100.0,
+         "Weight of the weaker contact's occupancy (mean p of the cells its pad meets, "
+         "0 at p = 0.5, 1 at p = 1): contacts the camera saw before hypothesised ones");
+  b.real("weight_centring", weight_centring, "", 0.0, 100.0,
+         "Weight of centring: a side grasp's grasp point over the middle of the cells it "
+         "holds along the approach (a round object is widest there), a top or rim grasp's "
+         "over the middle of the cloud across its closing axis (cells weighted by p - 0.5)");
+  b.real("outline_min_p", outline_min_p, "", 0.0, 1.0,
+         "Cells with p at least this give the outline's axes (two Kinect hits: 0.845)");
+  b.real("min_thickness_m", min_thickness_m, "m", 0.0, 0.1,
+         "Clouds thinner than this (standard deviation; flat or linear) give no "
+         "candidate");
+  b.integer("min_cluster_points", min_cluster_points, 4, 1e9,
+            "Clouds with fewer points give no candidate");
+  b.real("distinct_distance_m", distinct_distance_m, "m", 0.0, 1.0,
+         "A candidate whose tool lies this close to a better one's...");
+  b.real("distinct_angle_deg", distinct_angle_deg, "deg", 0.0, 180.0,
+         "...with approach and closing axis within this angle of it is not returned");
+  b.integer("max_candidates", max_candidates, 1, 10000, "Candidates returned, best first");
+}
+
 ParamSchema SurfacePlannerOptions::schema() {
-  const SurfacePlannerOptions d;
-  return {
-      realParam("collision_min_p", d.collision_min_p, "", 0.0, 1.0,
-                "Cells with occupancy p at or above this block the gripper (0.5: every cell of "
-                "the cloud, like the motion checker)"),
-      realParam("sensed_min_p", d.sensed_min_p, "", 0.5, 1.0,
-                "Cells with p at least this are sensed: the pad rule and the friction cone are "
-                "checked on them; a finger meeting only hypothesised cells is left to the probes"),
-      stringParam("sensed_cells", d.sensed_needs_provenance ? "provenance" : "p",
-                  {"p", "provenance"},
-                  "What makes a cell sensed: p at least sensed_min_p, or that and a sensor's "
-                  "sighting (the cloud's provenance; a prior raises cells near the surface it "
-                  "grows from to that surface's p)"),
-      realParam("mu", d.mu, "", 0.01, 5.0,
-                "Pad friction coefficient; contacts need their normal within atan(mu) of the "
-                "closing axis"),
-      realParam("friction_margin_deg", d.friction_margin_deg, "deg", 0.0, 45.0,
-                "Contacts must lie this far inside the friction cone (normals from cells are "
-                "estimates)"),
-      realParam("pad_tolerance_m", d.pad_tolerance_m, "m", 0.0, 0.02,
-                "A finger's first touch may be at most this much nearer than its pad's"),
-      realParam("finger_clearance_m", d.finger_clearance_m, "m", 0.0, 0.05,
-                "Each finger opens this far beyond the segment it holds, within the gripper's "
-                "range"),
-      realParam("yaw_step_deg", d.yaw_step_deg, "deg", 1.0, 90.0,
-                "Spacing of the approach yaws of side grasps and the closing yaws of top grasps "
-                "(world-aligned, plus the outline's axes)"),
-      realParam("side_height_step_m", d.side_height_step_m, "m", 0.002, 0.2,
-                "Spacing of the heights of side grasps"),
-      realParam("top_lateral_step_m", d.top_lateral_step_m, "m", 0.002, 0.2,
-                "Spacing of top grasps across the closing axis"),
-      realParam("depth_step_m", d.depth_step_m, "m", 0.001, 0.05,
-                "Spacing of the depths tried behind the deepest free one"),
-      intParam("depth_steps", d.depth_steps, 0, 20,
-               "Depths tried behind the deepest free one along each approach"),
-      realParam("table_clearance_m", d.table_clearance_m, "m", -0.1, 0.5,
-                "Least height above the table of every corner of the palm and fingers"),
-      realParam("normal_radius_m", d.normal_radius_m, "m", 0.003, 0.1,
-                "Neighbourhood radius of the normal estimation (PCL)"),
-      realParam("min_planarity", d.min_planarity, "", 0.0, 1.0,
-                "Contact normals only from cells whose neighbourhood is a sheet ((l1 - l0) / l2 "
-                "of its covariance at least this; a rod a cell thick is a line)"),
-      realParam("weight_friction", d.weight_friction, "", 0.0, 100.0,
-                "Weight of the friction term (1 - worst normal angle / usable cone)"),
-      realParam("weight_coverage", d.weight_coverage, "", 0.0, 100.0,
-                "Weight of the pad coverage (fraction of the weaker pad's area on the surface)"),
-      realParam("weight_pad_margin", d.weight_pad_margin, "", 0.0, 100.0,
-                "Weight of the pad margin (1 - how much nearer than the pad the first touch "
-                "is / pad_tolerance_m)"),
-      realParam("weight_clearance", d.weight_clearance, "", 0.0, 100.0,
-                "Weight of the room each finger has beside the held segment"),
-      realParam("weight_height", d.weight_height, "", 0.0, 100.0,
-                "Weight of holding the object near its middle height"),
-      realParam("weight_certainty", d.weight_certainty, "", 0.0, 100.0,
-                "Weight of the weaker contact's occupancy (mean p of the cells its pad meets, "
-                "0 at p = 0.5, 1 at p = 1): contacts the camera saw before hypothesised ones"),
-      realParam("weight_centring", d.weight_centring, "", 0.0, 100.0,
-                "Weight of centring: a side grasp's grasp point over the middle of the cells it "
-                "holds along the approach (a round object is widest there), a top or rim grasp's "
-                "over the middle of the cloud across its closing axis (cells weighted by p - 0.5)"),
-      realParam("outline_min_p", d.outline_min_p, "", 0.0, 1.0,
-                "Cells with p at least this give the outline's axes (two Kinect hits: 0.845)"),
-      realParam("min_thickness_m", d.min_thickness_m, "m", 0.0, 0.1,
-                "Clouds thinner than this (standard deviation; flat or linear) give no "
-                "candidate"),
-      intParam("min_cluster_points", static_cast<std::int64_t>(d.min_cluster_points), 4, 1e9,
-               "Clouds with fewer points give no candidate"),
-      realParam("distinct_distance_m", d.distinct_distance_m, "m", 0.0, 1.0,
-                "A candidate whose tool lies this close to a better one's..."),
-      realParam("distinct_angle_deg", d.distinct_angle_deg, "deg", 0.0, 180.0,
-                "...with approach and closing axis within this angle of it is not returned"),
-      intParam("max_candidates", static_cast<std::int64_t>(d.max_candidates), 1, 10000,
-               "Candidates returned, best first"),
-  };
+  return schemaOf<SurfacePlannerOptions>();
 }
 
 SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
-  SurfacePlannerOptions o;
-  o.collision_min_p = p.real("collision_min_p");
-  o.sensed_min_p = p.real("sensed_min_p");
-  o.sensed_needs_provenance = p.string("sensed_cells") == "provenance";
-  o.mu = p.real("mu");
-  o.friction_margin_deg = p.real("friction_margin_deg");
-  o.pad_tolerance_m = p.real("pad_tolerance_m");
-  o.finger_clearance_m = p.real("finger_clearance_m");
-  o.yaw_step_deg = p.real("yaw_step_deg");
-  o.side_height_step_m = p.real("side_height_step_m");
-  o.top_lateral_step_m = p.real("top_lateral_step_m");
-  o.depth_step_m = p.real("depth_step_m");
-  o.depth_steps = static_cast<int>(p.integer("depth_steps"));
-  o.table_clearance_m = p.real("table_clearance_m");
-  o.normal_radius_m = p.real("normal_radius_m");
-  o.min_planarity = p.real("min_planarity");
-  o.weight_friction = p.real("weight_friction");
-  o.weight_coverage = p.real("weight_coverage");
-  o.weight_pad_margin = p.real("weight_pad_margin");
-  o.weight_clearance = p.real("weight_clearance");
-  o.weight_height = p.real("weight_height");
-  o.weight_certainty = p.real("weight_certainty");
-  o.weight_centring = p.real("weight_centring");
-  o.outline_min_p = p.real("outline_min_p");
-  o.min_thickness_m = p.real("min_thickness_m");
-  o.min_cluster_points = static_cast<std::size_t>(p.integer("min_cluster_points"));
-  o.max_candidates = static_cast<std::size_t>(p.integer("max_candidates"));
-  o.distinct_distance_m = p.real("distinct_distance_m");
-  o.distinct_angle_deg = p.real("distinct_angle_deg");
-  return o;
+  return pretouch::fromParams<SurfacePlannerOptions>(p);
 }
 
 SurfaceGraspPlanner::SurfaceGraspPlanner(const ParamSet& params)

@@ -56,6 +56,8 @@ struct SurfacePlannerOptions {
   /// Candidates within this distance and angle of a better one are not returned (0: all are).
   double distinct_distance_m = 0.015, distinct_angle_deg = 20.0;
 
+  /// Every parameter, bound to its field (the schema and the reading; see ParamBinder).
+  void bind(ParamBinder& b);
   static ParamSchema schema();
   static SurfacePlannerOptions fromParams(const ParamSet& params);
 };

@@ -11,31 +11,27 @@ namespace pretouch::plugins {
 
 using priors::Sensed;
 
-ParamSchema OcclusionPrior::schema() {
-  return {
-      realParam("decay_per_m", 4.0, "1/m", 0.0, 1000.0,
-                "lambda_occ: p = p0 exp(-lambda x) behind the surface"),
-      realParam("max_depth_m", 0.30, "m", 0.0, 2.0, "No cell further than this behind the surface"),
-      realParam("min_p", 0.5, "", 0.5, 1.0,
-                "A ray stops once p falls to this (0.5: only possibly-occupied cells)"),
-      realParam("depth_per_width", 1.0, "", 0.0, 10.0,
-                "No cell further behind the object's nearest point, along the line of sight, "
-                "than this times its width across it (or than what was seen of its top): "
-                "objects about as deep as wide; 0: no such bound (the paper's)"),
-      realParam("free_tolerance_m", 0.01, "m", 0.0, 1.0,
-                "A cell sensed free this far behind the surface ends the ray (nearer ones are "
-                "skipped as noise)"),
-      priors::ruleParam(),
-  };
+void OcclusionPrior::Settings::bind(ParamBinder& b) {
+  b.real("decay_per_m", decay_per_m, "1/m", 0.0, 1000.0,
+         "lambda_occ: p = p0 exp(-lambda x) behind the surface");
+  b.real("max_depth_m", max_depth_m, "m", 0.0, 2.0, "No cell further than this behind the surface");
+  b.real("min_p", min_p, "", 0.5, 1.0,
+         "A ray stops once p falls to this (0.5: only possibly-occupied cells)");
+  b.real("depth_per_width", depth_per_width, "", 0.0, 10.0,
+         "No cell further behind the object's nearest point, along the line of sight, "
+         "than this times its width across it (or than what was seen of its top): "
+         "objects about as deep as wide; 0: no such bound (the paper's)");
+  b.real("free_tolerance_m", free_tolerance_m, "m", 0.0, 1.0,
+         "A cell sensed free this far behind the surface ends the ray (nearer ones are "
+         "skipped as noise)");
+  priors::bindRule(b, rule);
 }
 
-OcclusionPrior::OcclusionPrior(const ParamSet& params)
-    : decay_per_m_(params.real("decay_per_m")),
-      max_depth_m_(params.real("max_depth_m")),
-      depth_per_width_(params.real("depth_per_width")),
-      min_p_(params.real("min_p")),
-      free_tolerance_m_(params.real("free_tolerance_m")),
-      rule_(priors::parseRule(params.string("rule"))) {}
+ParamSchema OcclusionPrior::schema() {
+  return schemaOf<Settings>();
+}
+
+OcclusionPrior::OcclusionPrior(const ParamSet& params) : s_(fromParams<Settings>(params)) {}
 
 double OcclusionPrior::decay(double p0, double decay_per_m, double x_m) {
   return p0 * std::exp(-decay_per_m * x_m);
@@ -71,7 +67,7 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
       a.sum += p;
       ++a.n;
     }
-    bounds.emplace_back(seen, origin, scene.table, depth_per_width_, map.resolution(),
+    bounds.emplace_back(seen, origin, scene.table, s_.depth_per_width, map.resolution(),
                         /*points_on_object=*/true);
   }
 
@@ -97,7 +93,7 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
       if (d.norm() < 1e-9) continue;
       d.normalize();
       // Length behind the surface: to the table plane (if the ray descends towards it), capped.
-      double length = max_depth_m_;
+      double length = s_.max_depth_m;
       if (scene.table_found) {
         const double h = scene.table.height(p), down = -scene.table.normal.dot(d);
         if (h <= 0) continue;  // the point is on or under the table
@@ -123,11 +119,11 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
           continue;
         }
         if (s.sensed == Sensed::free) {
-          if (x > free_tolerance_m_) break;
+          if (x > s_.free_tolerance_m) break;
           continue;
         }
-        const double q = decay(p0, decay_per_m_, x);
-        if (q <= min_p_) break;
+        const double q = decay(p0, s_.decay_per_m, x);
+        if (q <= s_.min_p) break;
         cells.emplace_back(k, q);
       }
     }
@@ -135,7 +131,7 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
   stats.rays = rays[0] + rays[1];
   std::vector<std::pair<CellKey, double>>& cells = found[0];
   cells.insert(cells.end(), found[1].begin(), found[1].end());
-  stats.cells_written = cells.empty() ? 0 : map.applyPrior(cells, rule_);
+  stats.cells_written = cells.empty() ? 0 : map.applyPrior(cells, s_.rule);
   return stats;
 }
 

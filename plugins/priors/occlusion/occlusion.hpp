@@ -37,12 +37,17 @@ class OcclusionPrior final : public ShapePrior {
   static double decay(double p0, double decay_per_m, double x_m);
 
  private:
-  double decay_per_m_;
-  double max_depth_m_;
-  double depth_per_width_;
-  double min_p_;
-  double free_tolerance_m_;
-  PriorRule rule_;
+  /// The parameters, each declared once (see ParamBinder).
+  struct Settings {
+    double decay_per_m = 4.0;
+    double max_depth_m = 0.30;
+    double depth_per_width = 1.0;
+    double min_p = 0.5;
+    double free_tolerance_m = 0.01;
+    PriorRule rule = PriorRule::set;
+    void bind(ParamBinder& b);
+  };
+  Settings s_;
 };
 
 }  // namespace pretouch::plugins

@@ -15,36 +15,31 @@ namespace pretouch::plugins {
 
 using priors::Sensed;
 
-ParamSchema TransparencyPrior::schema() {
-  return {
-      realParam("decay_per_m", 4.0, "1/m", 0.0, 1000.0,
-                "lambda_trans: p = p0 exp(-lambda x), x from the occupied cell"),
-      realParam("extent_m", 0.20, "m", 0.0, 1.0,
-                "How far the columns rise and fall along the table normal"),
-      realParam("min_p", 0.5, "", 0.5, 1.0, "A column stops once p falls to this"),
-      intParam("min_shadow_cells", 20, 1, 1e7, "Shadow clusters with fewer grid points are noise"),
-      intParam("shadow_link_cells", 2, 1, 20,
-               "Shadow grid points this many cells apart belong to one cluster"),
-      realParam("shadow_seed_p", 0.8, "", 0.5, 1.0,
-                "p at the table of the columns raised over a shadow no sensed cell explains "
-                "(an object seen not at all); 0.5: such shadows get nothing"),
-      realParam("depth_per_width", 1.0, "", 0.0, 10.0,
-                "Columns over a shadow no sensed cell explains rise only within this times the "
-                "shadow's width behind its near edge (a tall object's shadow reaches further "
-                "back than the object); 0: over the whole shadow"),
-      priors::ruleParam(),
-  };
+void TransparencyPrior::Settings::bind(ParamBinder& b) {
+  b.real("decay_per_m", decay_per_m, "1/m", 0.0, 1000.0,
+         "lambda_trans: p = p0 exp(-lambda x), x from the occupied cell");
+  b.real("extent_m", extent_m, "m", 0.0, 1.0,
+         "How far the columns rise and fall along the table normal");
+  b.real("min_p", min_p, "", 0.5, 1.0, "A column stops once p falls to this");
+  b.integer("min_shadow_cells", min_shadow_cells, 1, 1e7,
+            "Shadow clusters with fewer grid points are noise");
+  b.integer("shadow_link_cells", shadow_link_cells, 1, 20,
+            "Shadow grid points this many cells apart belong to one cluster");
+  b.real("shadow_seed_p", shadow_seed_p, "", 0.5, 1.0,
+         "p at the table of the columns raised over a shadow no sensed cell explains "
+         "(an object seen not at all); 0.5: such shadows get nothing");
+  b.real("depth_per_width", depth_per_width, "", 0.0, 10.0,
+         "Columns over a shadow no sensed cell explains rise only within this times the "
+         "shadow's width behind its near edge (a tall object's shadow reaches further "
+         "back than the object); 0: over the whole shadow");
+  priors::bindRule(b, rule);
 }
 
-TransparencyPrior::TransparencyPrior(const ParamSet& params)
-    : decay_per_m_(params.real("decay_per_m")),
-      extent_m_(params.real("extent_m")),
-      min_p_(params.real("min_p")),
-      min_shadow_cells_(static_cast<int>(params.integer("min_shadow_cells"))),
-      shadow_link_cells_(static_cast<int>(params.integer("shadow_link_cells"))),
-      shadow_seed_p_(params.real("shadow_seed_p")),
-      depth_per_width_(params.real("depth_per_width")),
-      rule_(priors::parseRule(params.string("rule"))) {}
+ParamSchema TransparencyPrior::schema() {
+  return schemaOf<Settings>();
+}
+
+TransparencyPrior::TransparencyPrior(const ParamSet& params) : s_(fromParams<Settings>(params)) {}
 
 std::vector<std::vector<Vec3>> TransparencyPrior::findShadows(const DepthFrame& frame,
                                                               const TabletopSegmentation& scene,
@@ -130,7 +125,7 @@ std::vector<std::vector<Vec3>> TransparencyPrior::findShadows(const DepthFrame& 
 
   // Cluster on the grid: points within shadow_link_cells of each other are connected.
   std::vector<char> seen(shadow.size(), 0);
-  const int r = shadow_link_cells_;
+  const int r = s_.shadow_link_cells;
   for (int ia = 0; ia < na; ++ia)
     for (int ib = 0; ib < nb; ++ib) {
       const std::size_t s = static_cast<std::size_t>(ia) * nb + ib;
@@ -150,7 +145,7 @@ std::vector<std::vector<Vec3>> TransparencyPrior::findShadows(const DepthFrame& 
             if (shadow[t] && !seen[t]) seen[t] = 1, todo.emplace_back(xa, xb);
           }
       }
-      if (static_cast<int>(cluster.size()) >= min_shadow_cells_)
+      if (static_cast<int>(cluster.size()) >= s_.min_shadow_cells)
         clusters.push_back(std::move(cluster));
     }
   return clusters;
@@ -311,7 +306,7 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
       const priors::CellState s = priors::cellState(search, key);
       if (s.sensed == Sensed::occupied) occupied.emplace(key, s.p);
     }
-  const bool seed_unseen = shadow_seed_p_ > min_p_;
+  const bool seed_unseen = s_.shadow_seed_p > s_.min_p;
   if (occupied.empty() && !seed_unseen) return stats;
 
   const auto shadows = findShadows(frame, scene, res);
@@ -320,17 +315,17 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
   // Columns up and down the table normal from the sensed cells.
   const Vec3 n = scene.table.normal.normalized();
   Columns sensed;
-  const int steps = static_cast<int>(std::floor(extent_m_ / res + 1e-9));
+  const int steps = static_cast<int>(std::floor(s_.extent_m / res + 1e-9));
   // The decay at each step, once instead of per cell (the same values).
   std::vector<double> decay(steps + 1);
-  for (int s = 1; s <= steps; ++s) decay[s] = std::exp(-decay_per_m_ * (s * res));
+  for (int s = 1; s <= steps; ++s) decay[s] = std::exp(-s_.decay_per_m * (s * res));
   for (const auto& [key, p0] : occupied) {
     const Vec3 c0 = map.centreOf(key);
     for (const double dir : {1.0, -1.0})
       for (int s = 1; s <= steps; ++s) {
         const double x = s * res;
         const double p = p0 * decay[s];
-        if (p <= min_p_) break;
+        if (p <= s_.min_p) break;
         const Vec3 c = c0 + dir * x * n;
         if (scene.table.height(c) < 0) break;
         CellKey k;
@@ -358,14 +353,14 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
       const double above = scene.table.height(origin);
       if (!shadowBase(frame, scene, shadow, res).empty()) {
         const ShadowCells in_shadow(scene, shadow, res);
-        const priors::DepthBound bound(shadow, origin, scene.table, depth_per_width_, res,
+        const priors::DepthBound bound(shadow, origin, scene.table, s_.depth_per_width, res,
                                        /*points_on_object=*/false);
         for (const Vec3& b : shadow)
           for (int s = 0; s <= steps && bound.contains(b); ++s) {
             const double x = (s + 0.5) * res;  // the cells from the table up
-            if (x > extent_m_ || x >= above) break;
-            const double p = shadow_seed_p_ * std::exp(-decay_per_m_ * x);
-            if (p <= min_p_) break;
+            if (x > s_.extent_m || x >= above) break;
+            const double p = s_.shadow_seed_p * std::exp(-s_.decay_per_m * x);
+            if (p <= s_.min_p) break;
             const Vec3 c = b + x * n;
             if (!in_shadow.contains(origin + (c - origin) * (above / (above - x)))) break;
             CellKey k;
@@ -377,7 +372,7 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
     }
     cells.insert(cells.end(), crossed.begin(), crossed.end());
   }
-  stats.cells_written = cells.empty() ? 0 : map.applyPrior(cells, rule_);
+  stats.cells_written = cells.empty() ? 0 : map.applyPrior(cells, s_.rule);
   return stats;
 }
 

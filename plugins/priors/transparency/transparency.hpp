@@ -55,14 +55,19 @@ class TransparencyPrior final : public ShapePrior {
                                const std::vector<Vec3>& shadow, double grid_m) const;
 
  private:
-  double decay_per_m_;
-  double extent_m_;
-  double min_p_;
-  int min_shadow_cells_;
-  int shadow_link_cells_;
-  double shadow_seed_p_;
-  double depth_per_width_;
-  PriorRule rule_;
+  /// The parameters, each declared once (see ParamBinder).
+  struct Settings {
+    double decay_per_m = 4.0;
+    double extent_m = 0.20;
+    double min_p = 0.5;
+    int min_shadow_cells = 20;
+    int shadow_link_cells = 2;
+    double shadow_seed_p = 0.8;
+    double depth_per_width = 1.0;
+    PriorRule rule = PriorRule::set;
+    void bind(ParamBinder& b);
+  };
+  Settings s_;
 };
 
 }  // namespace pretouch::plugins

@@ -7,23 +7,19 @@
 
 namespace pretouch::plugins {
 
-ParamSchema KnnMeanStability::schema() {
-  return {
-      intParam("k", 40, 1, 10000, "Nearest points per finger (the paper's k = 40)"),
-      realParam(
-          "max_distance_m", std::numeric_limits<double>::infinity(), "m", 0.0,
-          std::numeric_limits<double>::infinity(),
-          "Neighbours farther than this count as unsupported (p = 0); .inf follows the paper"),
-      stringParam(
-          "query", "contact", {"contact", "pad_centre"},
-          "Query point: the planned contact point, or the pad centre at the planned opening"),
-  };
+void KnnMeanStability::Settings::bind(ParamBinder& b) {
+  b.integer("k", k, 1, 10000, "Nearest points per finger (the paper's k = 40)");
+  b.real("max_distance_m", max_distance_m, "m", 0.0, std::numeric_limits<double>::infinity(),
+         "Neighbours farther than this count as unsupported (p = 0); .inf follows the paper");
+  b.choice("query", use_pad_centre, {{"contact", false}, {"pad_centre", true}},
+           "Query point: the planned contact point, or the pad centre at the planned opening");
 }
 
-KnnMeanStability::KnnMeanStability(const ParamSet& params)
-    : k_(static_cast<std::size_t>(params.integer("k"))),
-      max_distance_m_(params.real("max_distance_m")),
-      use_pad_centre_(params.string("query") == "pad_centre") {}
+ParamSchema KnnMeanStability::schema() {
+  return schemaOf<Settings>();
+}
+
+KnnMeanStability::KnnMeanStability(const ParamSet& params) : s_(fromParams<Settings>(params)) {}
 
 FingerStability KnnMeanStability::evaluateAt(const Vec3& query_m,
                                              const ProbabilisticCloud& cloud) const {
@@ -38,10 +34,10 @@ FingerStability KnnMeanStability::evaluateAt(const Vec3& query_m,
     const Vec3& x = cloud.points[i].position_m;
     if (x.allFinite()) d.emplace_back((x - query_m).squaredNorm(), i);
   }
-  const std::size_t k = std::min(k_, d.size());
+  const std::size_t k = std::min(s_.k, d.size());
   if (k == 0) return out;
   std::nth_element(d.begin(), d.begin() + (k - 1), d.end());
-  const double max_sq = max_distance_m_ * max_distance_m_;
+  const double max_sq = s_.max_distance_m * s_.max_distance_m;
   double sum_p = 0.0;
   Vec3 centroid = Vec3::Zero();
   for (std::size_t j = 0; j < k; ++j) {
@@ -53,7 +49,7 @@ FingerStability KnnMeanStability::evaluateAt(const Vec3& query_m,
     }
   }
   // Dividing by k (not by the points found) makes a sparse neighbourhood count as weak support.
-  out.s = sum_p / static_cast<double>(k_);
+  out.s = sum_p / static_cast<double>(s_.k);
   out.contact_centroid_m = centroid / static_cast<double>(k);
   return out;
 }
@@ -63,7 +59,7 @@ StabilityResult KnnMeanStability::evaluate(const GraspCandidate& grasp, const Gr
   StabilityResult r;
   for (Finger f : {Finger::left, Finger::right}) {
     const int i = static_cast<int>(f);
-    const Vec3 q = use_pad_centre_ ? grasp.padCentreWorld(gripper, f) : grasp.contacts_world[i];
+    const Vec3 q = s_.use_pad_centre ? grasp.padCentreWorld(gripper, f) : grasp.contacts_world[i];
     r.finger[i] = evaluateAt(q, cloud);
   }
   return r;

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <limits>
+
 #include "pretouch/plugin/stability_metric.hpp"
 
 namespace pretouch::plugins {
@@ -19,9 +21,14 @@ class KnnMeanStability final : public StabilityMetric {
   FingerStability evaluateAt(const Vec3& query_m, const ProbabilisticCloud& cloud) const;
 
  private:
-  std::size_t k_;
-  double max_distance_m_;
-  bool use_pad_centre_;
+  /// The parameters, each declared once (see ParamBinder).
+  struct Settings {
+    std::size_t k = 40;
+    double max_distance_m = std::numeric_limits<double>::infinity();
+    bool use_pad_centre = false;
+    void bind(ParamBinder& b);
+  };
+  Settings s_;
 };
 
 }  // namespace pretouch::plugins

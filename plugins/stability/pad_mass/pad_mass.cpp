@@ -5,24 +5,21 @@
 
 namespace pretouch::plugins {
 
-ParamSchema PadMassStability::schema() {
-  return {
-      realParam("depth_m", 0.005, "m", 1e-4, 0.1,
-                "Thickness of the footprint box into the object from the contact surface (one 5 mm "
-                "cell by default)"),
-      realParam(
-          "full_p", 0.971, "", 0.5, 1.0,
-          "Occupancy of a fully sensed cell (the map's upper clamp); the normaliser's cell value"),
-      stringParam(
-          "query", "contact", {"contact", "pad_centre"},
-          "Footprint centre: the planned contact point, or the pad centre at the planned opening"),
-  };
+void PadMassStability::Settings::bind(ParamBinder& b) {
+  b.real("depth_m", depth_m, "m", 1e-4, 0.1,
+         "Thickness of the footprint box into the object from the contact surface (one 5 mm "
+         "cell by default)");
+  b.real("full_p", full_p, "", 0.5, 1.0,
+         "Occupancy of a fully sensed cell (the map's upper clamp); the normaliser's cell value");
+  b.choice("query", use_pad_centre, {{"contact", false}, {"pad_centre", true}},
+           "Footprint centre: the planned contact point, or the pad centre at the planned opening");
 }
 
-PadMassStability::PadMassStability(const ParamSet& params)
-    : depth_m_(params.real("depth_m")),
-      full_p_(params.real("full_p")),
-      use_pad_centre_(params.string("query") == "pad_centre") {}
+ParamSchema PadMassStability::schema() {
+  return schemaOf<Settings>();
+}
+
+PadMassStability::PadMassStability(const ParamSet& params) : s_(fromParams<Settings>(params)) {}
 
 namespace {
 // The footprint in pad coordinates: |x| <= half.x, |z| <= half.z and, along y (into the object),
@@ -68,8 +65,8 @@ FingerStability PadMassStability::evaluateAt(const Vec3& c, const Eigen::Matrix3
   out.contact_centroid_m = c;
   if (cloud.empty() || !c.allFinite() || !r.allFinite() || !(cloud.resolution_m > 0.0)) return out;
   const double res = cloud.resolution_m;
-  const Vec3 half(0.5 * g.pad_length_m, 0.5 * depth_m_, 0.5 * g.pad_height_m);
-  const double y0 = -0.5 * res, y1 = y0 + depth_m_;
+  const Vec3 half(0.5 * g.pad_length_m, 0.5 * s_.depth_m, 0.5 * g.pad_height_m);
+  const double y0 = -0.5 * res, y1 = y0 + s_.depth_m;
   double mass = 0.0;
   Vec3 weighted = Vec3::Zero();
   const Eigen::Matrix3d rt = r.transpose();
@@ -85,8 +82,8 @@ FingerStability PadMassStability::evaluateAt(const Vec3& c, const Eigen::Matrix3
   }
   double cells = latticeCells(c, r, half, y0, cloud);
   if (cells < 1.0)
-    cells = std::max(1.0, g.pad_length_m * g.pad_height_m * depth_m_ / (res * res * res));
-  out.s = std::clamp(mass / (cells * full_p_), 0.0, 1.0);
+    cells = std::max(1.0, g.pad_length_m * g.pad_height_m * s_.depth_m / (res * res * res));
+  out.s = std::clamp(mass / (cells * s_.full_p), 0.0, 1.0);
   if (mass > 0.0) out.contact_centroid_m = weighted / mass;
   return out;
 }
@@ -101,7 +98,7 @@ StabilityResult PadMassStability::evaluate(const GraspCandidate& grasp, const Gr
     r.col(0) = tool.col(0);
     r.col(1) = tool * GripperModel::closingDirection(f);  // into the object
     r.col(2) = r.col(0).cross(r.col(1));
-    const Vec3 c = use_pad_centre_ ? grasp.padCentreWorld(g, f) : grasp.contacts_world[i];
+    const Vec3 c = s_.use_pad_centre ? grasp.padCentreWorld(g, f) : grasp.contacts_world[i];
     out.finger[i] = evaluateAt(c, r, g, cloud);
   }
   return out;

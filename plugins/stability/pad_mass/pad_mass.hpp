@@ -30,9 +30,14 @@ class PadMassStability final : public StabilityMetric {
                              const ProbabilisticCloud& cloud);
 
  private:
-  double depth_m_;
-  double full_p_;
-  bool use_pad_centre_;
+  /// The parameters, each declared once (see ParamBinder).
+  struct Settings {
+    double depth_m = 0.005;
+    double full_p = 0.971;
+    bool use_pad_centre = false;
+    void bind(ParamBinder& b);
+  };
+  Settings s_;
 };
 
 }  // namespace pretouch::plugins

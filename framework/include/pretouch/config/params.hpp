@@ -4,6 +4,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -68,6 +69,85 @@ class PRETOUCH_API ParamSet {
  private:
   std::map<std::string, ParamValue> values_;
 };
+
+/// Declares each parameter once, bound to a field of a plugin's settings struct (in the spirit
+/// of Drake's `Visit(DRAKE_NVP(...))` and OMPL's `declareParam`): the same `bind` function makes
+/// the schema, with each field's value in a default-constructed struct as its default, and reads
+/// a validated ParamSet back into the fields, so a name, a default and a reading cannot drift
+/// apart. Choices map strings to values (an enum, a bool) where they are declared.
+///
+///   struct MyOptions {
+///     double range_m = 0.004;
+///     enum class Rule { set, add_log_odds } rule = Rule::set;
+///     void bind(ParamBinder& b) {
+///       b.real("range_m", range_m, "m", 0.0, 0.02, "Sensing range");
+///       b.choice("rule", rule, {{"set", Rule::set}, {"add_log_odds", Rule::add_log_odds}},
+///                "How a prior writes a cell");
+///     }
+///   };
+///   ParamSchema s = schemaOf<MyOptions>();   MyOptions o = fromParams<MyOptions>(set);
+class PRETOUCH_API ParamBinder {
+ public:
+  /// Appends a spec per bound field to `*out`; fields are read, not written.
+  static ParamBinder declaring(ParamSchema* out) { return ParamBinder(out, nullptr); }
+  /// Writes each bound field from `in` (validated against the same schema).
+  static ParamBinder reading(const ParamSet& in) { return ParamBinder(nullptr, &in); }
+
+  void real(const char* name, double& field, const char* unit, double min, double max,
+            const char* doc);
+  template <class Int>
+  void integer(const char* name, Int& field, double min, double max, const char* doc) {
+    std::int64_t v = static_cast<std::int64_t>(field);
+    integer64(name, v, min, max, doc);
+    field = static_cast<Int>(v);
+  }
+  void boolean(const char* name, bool& field, const char* doc);
+  /// A free string (`choices` empty) or one of `choices`.
+  void string(const char* name, std::string& field, std::vector<std::string> choices,
+              const char* doc);
+  void path(const char* name, std::string& field, const char* doc);
+  void realList(const char* name, std::vector<double>& field, const char* unit, const char* doc);
+  /// One of the named values; the field's value must be one of them (its name is the default).
+  template <class T>
+  void choice(const char* name, T& field, const std::vector<std::pair<const char*, T>>& names,
+              const char* doc) {
+    std::vector<std::string> strings;
+    std::string current;
+    for (const auto& [n, v] : names) {
+      strings.emplace_back(n);
+      if (v == field && current.empty()) current = n;
+    }
+    string(name, current, strings, doc);
+    if (in_)
+      for (const auto& [n, v] : names)
+        if (current == n) field = v;
+  }
+
+ private:
+  ParamBinder(ParamSchema* out, const ParamSet* in) : out_(out), in_(in) {}
+  void integer64(const char* name, std::int64_t& field, double min, double max, const char* doc);
+  ParamSchema* out_;
+  const ParamSet* in_;
+};
+
+/// The schema of a settings struct with a `void bind(ParamBinder&)` member, its defaults those
+/// of `defaults` (a default-constructed one unless given).
+template <class Options>
+ParamSchema schemaOf(Options defaults = Options{}) {
+  ParamSchema schema;
+  ParamBinder b = ParamBinder::declaring(&schema);
+  defaults.bind(b);
+  return schema;
+}
+
+/// A settings struct read from validated parameters (see schemaOf).
+template <class Options>
+Options fromParams(const ParamSet& params) {
+  Options o;
+  ParamBinder b = ParamBinder::reading(params);
+  o.bind(b);
+  return o;
+}
 
 /// "0.005", "true", "[1, 2]", "\"name\"" - how a value reads in YAML.
 PRETOUCH_API std::string formatValue(const ParamValue& v);

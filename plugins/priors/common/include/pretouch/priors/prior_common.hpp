@@ -14,15 +14,10 @@
 namespace pretouch::priors {
 
 /// The `rule` parameter: how an inferred probability meets the map (see PriorRule).
-inline ParamSpec ruleParam() {
-  return stringParam("rule", "set", {"set", "add_log_odds"},
-                     "set: the cell takes the inferred p unless the sensor said more (the paper); "
-                     "add_log_odds: l += logit(p), clamped (the authors' later code)");
-}
-inline PriorRule parseRule(const std::string& s) {
-  if (s == "set") return PriorRule::set;
-  if (s == "add_log_odds") return PriorRule::add_log_odds;
-  throw Error("rule '" + s + "' is not one of: set, add_log_odds");
+inline void bindRule(ParamBinder& b, PriorRule& rule) {
+  b.choice("rule", rule, {{"set", PriorRule::set}, {"add_log_odds", PriorRule::add_log_odds}},
+           "set: the cell takes the inferred p unless the sensor said more (the paper); "
+           "add_log_odds: l += logit(p), clamped (the authors' later code)");
 }
 
 /// What the sensor said about a cell before the prior ran.
