@@ -148,39 +148,32 @@ double materialCoupling(const Material& m, double dielectric_coupling) {
   return dielectric_coupling * (eps - 1.0) / (eps + 2.0);
 }
 
-ParamSchema EfieldSensor::schema() {
-  return {
-      realParam("reading_period_s", 0.01, "s", 0.0005, 1.0, "Time between readings"),
-      realParam("falloff_distance_m", 0.005, "m", 0.0005, 0.05,
-                "d0 of the coupling model (d0 / (d + d0))^n"),
-      realParam("falloff_exponent", 2.0, "", 1.0, 6.0, "n of the coupling model"),
-      realParam("threshold", 0.1, "", 0.001, 0.99,
-                "Detection at this coupling (1 = a conductor touching)"),
-      realParam("dielectric_coupling", 0.15, "", 0.0, 1.0,
-                "Coupling of an ideal dielectric relative to a conductor, times (eps_r - 1) / "
-                "(eps_r + 2)"),
-      realParam("noise_counts", 150.0, "counts", 0.0, 10000.0,
-                "Simulation: converter noise (RMS, 50000 counts = 1)"),
-      realParam("cone_half_angle_rad", 0.5, "rad", 0.01, 1.5,
-                "Half angle of the cone the field reaches into"),
-      realParam("aperture_radius_m", 0.005, "m", 0.0, 0.02,
-                "Radius of the electrode's footprint on the map"),
-      realParam("p_hit", 0.9, "", 0.5, 0.999,
-                "Occupancy probability written at a detected surface"),
-      realParam("p_miss", 0.45, "", 0.001, 0.5,
-                "Occupancy probability written within range without a detection"),
-  };
+void EfieldSensor::Settings::bind(ParamBinder& b) {
+  b.real("reading_period_s", period_s, "s", 0.0005, 1.0, "Time between readings");
+  b.real("falloff_distance_m", falloff_m, "m", 0.0005, 0.05,
+         "d0 of the coupling model (d0 / (d + d0))^n");
+  b.real("falloff_exponent", exponent, "", 1.0, 6.0, "n of the coupling model");
+  b.real("threshold", threshold, "", 0.001, 0.99,
+         "Detection at this coupling (1 = a conductor touching)");
+  b.real("dielectric_coupling", dielectric_coupling, "", 0.0, 1.0,
+         "Coupling of an ideal dielectric relative to a conductor, times (eps_r - 1) / "
+         "(eps_r + 2)");
+  b.real("noise_counts", noise_counts, "counts", 0.0, 10000.0,
+         "Simulation: converter noise (RMS, 50000 counts = 1)");
+  b.real("cone_half_angle_rad", cone_half_angle_rad, "rad", 0.01, 1.5,
+         "Half angle of the cone the field reaches into");
+  b.real("aperture_radius_m", aperture_radius_m, "m", 0.0, 0.02,
+         "Radius of the electrode's footprint on the map");
+  b.real("p_hit", p_hit, "", 0.5, 0.999, "Occupancy probability written at a detected surface");
+  b.real("p_miss", p_miss, "", 0.001, 0.5,
+         "Occupancy probability written within range without a detection");
 }
 
-EfieldSensor::EfieldSensor(const ParamSet& p)
-    : s_{p.real("reading_period_s"),   p.real("falloff_distance_m"),  p.real("falloff_exponent"),
-         p.real("threshold"),          p.real("dielectric_coupling"), p.real("noise_counts"),
-         p.real("cone_half_angle_rad")},
-      period_s_(s_.period_s),
-      range_m_(0.0),
-      aperture_radius_m_(p.real("aperture_radius_m")),
-      p_hit_(p.real("p_hit")),
-      p_miss_(p.real("p_miss")) {
+ParamSchema EfieldSensor::schema() {
+  return schemaOf<Settings>();
+}
+
+EfieldSensor::EfieldSensor(const ParamSet& p) : s_(fromParams<Settings>(p)), range_m_(0.0) {
   range_m_ = conductorDistance_m(s_.threshold);
   if (range_m_ > kLookahead_m)
     throw Error(
@@ -212,7 +205,7 @@ std::unique_ptr<PretouchDecoder> EfieldSensor::makeDecoder() const {
 std::size_t EfieldSensor::integrate(const PretouchMeasurement& m, OccupancyMap& map) const {
   // The distance estimate assumes a conductor; for a weaker material the surface is nearer than
   // reported, which only matters for detections (dielectrics rarely give one).
-  return integrateApertureMeasurement(m, aperture_radius_m_, range_m_, p_hit_, p_miss_, map);
+  return integrateApertureMeasurement(m, s_.aperture_radius_m, range_m_, s_.p_hit, s_.p_miss, map);
 }
 
 }  // namespace pretouch::efield

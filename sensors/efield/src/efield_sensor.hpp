@@ -44,7 +44,7 @@ class EfieldSensor final : public PretouchSensor {
   explicit EfieldSensor(const ParamSet& params);
   static ParamSchema schema();
 
-  double readingPeriod_s() const override { return period_s_; }
+  double readingPeriod_s() const override { return s_.period_s; }
   double sensingRange_m() const override { return range_m_; }
   std::unique_ptr<PretouchSource> makeSource(std::uint64_t seed) const override;
   std::unique_ptr<PretouchDecoder> makeDecoder() const override;
@@ -55,14 +55,17 @@ class EfieldSensor final : public PretouchSensor {
   /// Distance at which a grounded conductor gives `coupling` (the estimate the decoder reports).
   double conductorDistance_m(double coupling) const;
 
+  /// The parameters, each declared once (see ParamBinder).
   struct Settings {
-    double period_s, falloff_m, exponent, threshold, dielectric_coupling, noise_counts,
-        cone_half_angle_rad;
+    double period_s = 0.01, falloff_m = 0.005, exponent = 2.0, threshold = 0.1,
+           dielectric_coupling = 0.15, noise_counts = 150.0, cone_half_angle_rad = 0.5;
+    double aperture_radius_m = 0.005, p_hit = 0.9, p_miss = 0.45;
+    void bind(ParamBinder& b);
   };
 
  private:
   Settings s_;
-  double period_s_, range_m_, aperture_radius_m_, p_hit_, p_miss_;
+  double range_m_;
 };
 
 }  // namespace pretouch::efield

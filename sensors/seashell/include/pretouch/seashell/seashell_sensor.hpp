@@ -27,19 +27,28 @@ class SeashellSensor final : public PretouchSensor {
   static ParamSchema schema();
 
   double readingPeriod_s() const override;
-  double sensingRange_m() const override { return range_m_; }
+  double sensingRange_m() const override { return s_.range_m; }
   std::unique_ptr<PretouchSource> makeSource(std::uint64_t seed) const override;
   std::unique_ptr<PretouchDecoder> makeDecoder() const override;
   std::size_t integrate(const PretouchMeasurement& m, OccupancyMap& map) const override;
 
-  const DecoderConfig& decoderConfig() const { return decoder_; }
-  const SynthesizerConfig& synthesizerConfig() const { return synth_; }
+  const DecoderConfig& decoderConfig() const { return s_.decoder; }
+  const SynthesizerConfig& synthesizerConfig() const { return s_.synth; }
   const Calibration& calibration() const { return calibration_; }
 
  private:
-  double range_m_, aperture_radius_m_, support_radius_m_, cone_half_angle_rad_, p_hit_, p_miss_;
-  DecoderConfig decoder_;
-  SynthesizerConfig synth_;
+  /// The parameters, each declared once (see ParamBinder): the map update's, and the decoder's
+  /// and the synthesiser's bound to their own configs.
+  struct Settings {
+    Settings();
+    double range_m = 0.004, aperture_radius_m = 0.002, support_radius_m = 0.015,
+           cone_half_angle_rad = 0.15, p_hit = 0.95, p_miss = 0.48;
+    double open_pipe_distance_m = 0.011;
+    DecoderConfig decoder;
+    SynthesizerConfig synth;
+    void bind(ParamBinder& b);
+  };
+  Settings s_;
   Calibration calibration_;
 };
 
