@@ -55,85 +55,56 @@ Pose toPose(const geometry_msgs::Transform& t) {
 
 }  // namespace
 
+void Pr2Params::bind(ParamBinder& b) {
+  b.string("side", side, {"r", "l"}, "Which arm probes and grasps (r or l)");
+  b.string("node_name", node_name, {}, "ROS node name (made unique per process)");
+  b.string("base_frame", base_frame, {}, "The world frame of the framework (tf)");
+  b.string("tool_frame", tool_frame, {}, "Wrist frame; empty: <side>_wrist_roll_link");
+  b.string("cloud_topic", cloud_topic, {},
+           "Organised sensor_msgs/PointCloud2 in the camera's optical frame");
+  b.string("arm_command_topic", arm_command_topic, {},
+           "geometry_msgs/PoseStamped goals of the Cartesian controller; empty: "
+           "<side>_cart/command_pose");
+  b.string("gripper_command_topic", gripper_command_topic, {},
+           "pr2_controllers_msgs/Pr2GripperCommand; empty: <side>_gripper_controller/command");
+  b.string("joint_states_topic", joint_states_topic, {},
+           "sensor_msgs/JointState with the gripper's gap joint");
+  b.string("gripper_joint", gripper_joint, {}, "Gap joint; empty: <side>_gripper_joint");
+  b.string("pretouch_topic", pretouch_topic, {},
+           "std_msgs/ByteMultiArray raw buffers (left finger's then right's); empty: "
+           "raw_pressure/<side>_gripper_motor");
+  b.real("master_timeout_s", master_timeout_s, "s", 0.1, 60, "Wait for the ROS master");
+  b.real("connect_timeout_s", connect_timeout_s, "s", 0, 60,
+         "Extra wait for the first message after subscribing (connection set-up)");
+  b.real("cloud_timeout_s", cloud_timeout_s, "s", 0.1, 60, "Wait for a fresh cloud");
+  b.real("tf_timeout_s", tf_timeout_s, "s", 0.01, 10,
+         "Wait for the camera's transform at the cloud's stamp");
+  b.real("tf_max_age_s", tf_max_age_s, "s", 0.01, 10, "A wrist transform older than this is stale");
+  b.real("move_speed_m_per_s", move_speed_m_per_s, "m/s", 0.001, 1, "Free wrist moves");
+  b.real("approach_speed_m_per_s", approach_speed_m_per_s, "m/s", 0.001, 1, "Pregrasp to grasp");
+  b.real("command_rate_hz", command_rate_hz, "Hz", 1, 500, "Cartesian goals per second");
+  b.real("position_tolerance_m", position_tolerance_m, "m", 1e-4, 0.1,
+         "A move has arrived within this distance of its goal");
+  b.real("motion_timeout_s", motion_timeout_s, "s", 0.1, 600,
+         "Beyond the move's nominal duration, wait this long for arrival");
+  b.real("reading_timeout_s", reading_timeout_s, "s", 0.01, 60,
+         "Longest gap between raw pretouch buffers during a probe");
+  b.real("gripper_max_effort_n", gripper_max_effort_n, "N", -1, 1000,
+         "Gripper force limit (negative: unlimited)");
+  b.real("gripper_tolerance_m", gripper_tolerance_m, "m", 1e-4, 0.05,
+         "An opening command has arrived within this gap");
+  b.real("gripper_timeout_s", gripper_timeout_s, "s", 0.1, 60, "Wait for the gripper");
+  b.real("hold_min_gap_m", hold_min_gap_m, "m", 0, 0.05,
+         "After the lift, a gap wider than this means the object is held");
+  b.real("lift_m", lift_m, "m", 0, 0.5, "Lift after closing");
+}
+
 ParamSchema Pr2Hardware::schema() {
-  const Pr2Params d;
-  return {
-      stringParam("side", d.side, {"r", "l"}, "Which arm probes and grasps (r or l)"),
-      stringParam("node_name", d.node_name, {}, "ROS node name (made unique per process)"),
-      stringParam("base_frame", d.base_frame, {}, "The world frame of the framework (tf)"),
-      stringParam("tool_frame", d.tool_frame, {}, "Wrist frame; empty: <side>_wrist_roll_link"),
-      stringParam("cloud_topic", d.cloud_topic, {},
-                  "Organised sensor_msgs/PointCloud2 in the camera's optical frame"),
-      stringParam("arm_command_topic", d.arm_command_topic, {},
-                  "geometry_msgs/PoseStamped goals of the Cartesian controller; empty: "
-                  "<side>_cart/command_pose"),
-      stringParam(
-          "gripper_command_topic", d.gripper_command_topic, {},
-          "pr2_controllers_msgs/Pr2GripperCommand; empty: <side>_gripper_controller/command"),
-      stringParam("joint_states_topic", d.joint_states_topic, {},
-                  "sensor_msgs/JointState with the gripper's gap joint"),
-      stringParam("gripper_joint", d.gripper_joint, {}, "Gap joint; empty: <side>_gripper_joint"),
-      stringParam("pretouch_topic", d.pretouch_topic, {},
-                  "std_msgs/ByteMultiArray raw buffers (left finger's then right's); empty: "
-                  "raw_pressure/<side>_gripper_motor"),
-      realParam("master_timeout_s", d.master_timeout_s, "s", 0.1, 60, "Wait for the ROS master"),
-      realParam("connect_timeout_s", d.connect_timeout_s, "s", 0, 60,
-                "Extra wait for the first message after subscribing (connection set-up)"),
-      realParam("cloud_timeout_s", d.cloud_timeout_s, "s", 0.1, 60, "Wait for a fresh cloud"),
-      realParam("tf_timeout_s", d.tf_timeout_s, "s", 0.01, 10,
-                "Wait for the camera's transform at the cloud's stamp"),
-      realParam("tf_max_age_s", d.tf_max_age_s, "s", 0.01, 10,
-                "A wrist transform older than this is stale"),
-      realParam("move_speed_m_per_s", d.move_speed_m_per_s, "m/s", 0.001, 1, "Free wrist moves"),
-      realParam("approach_speed_m_per_s", d.approach_speed_m_per_s, "m/s", 0.001, 1,
-                "Pregrasp to grasp"),
-      realParam("command_rate_hz", d.command_rate_hz, "Hz", 1, 500, "Cartesian goals per second"),
-      realParam("position_tolerance_m", d.position_tolerance_m, "m", 1e-4, 0.1,
-                "A move has arrived within this distance of its goal"),
-      realParam("motion_timeout_s", d.motion_timeout_s, "s", 0.1, 600,
-                "Beyond the move's nominal duration, wait this long for arrival"),
-      realParam("reading_timeout_s", d.reading_timeout_s, "s", 0.01, 60,
-                "Longest gap between raw pretouch buffers during a probe"),
-      realParam("gripper_max_effort_n", d.gripper_max_effort_n, "N", -1, 1000,
-                "Gripper force limit (negative: unlimited)"),
-      realParam("gripper_tolerance_m", d.gripper_tolerance_m, "m", 1e-4, 0.05,
-                "An opening command has arrived within this gap"),
-      realParam("gripper_timeout_s", d.gripper_timeout_s, "s", 0.1, 60, "Wait for the gripper"),
-      realParam("hold_min_gap_m", d.hold_min_gap_m, "m", 0, 0.05,
-                "After the lift, a gap wider than this means the object is held"),
-      realParam("lift_m", d.lift_m, "m", 0, 0.5, "Lift after closing"),
-  };
+  return schemaOf<Pr2Params>();
 }
 
 Pr2Params Pr2Params::fromParams(const ParamSet& s) {
-  Pr2Params p;
-  p.side = s.string("side");
-  p.node_name = s.string("node_name");
-  p.base_frame = s.string("base_frame");
-  p.tool_frame = s.string("tool_frame");
-  p.cloud_topic = s.string("cloud_topic");
-  p.arm_command_topic = s.string("arm_command_topic");
-  p.gripper_command_topic = s.string("gripper_command_topic");
-  p.joint_states_topic = s.string("joint_states_topic");
-  p.gripper_joint = s.string("gripper_joint");
-  p.pretouch_topic = s.string("pretouch_topic");
-  p.master_timeout_s = s.real("master_timeout_s");
-  p.cloud_timeout_s = s.real("cloud_timeout_s");
-  p.connect_timeout_s = s.real("connect_timeout_s");
-  p.tf_timeout_s = s.real("tf_timeout_s");
-  p.tf_max_age_s = s.real("tf_max_age_s");
-  p.move_speed_m_per_s = s.real("move_speed_m_per_s");
-  p.approach_speed_m_per_s = s.real("approach_speed_m_per_s");
-  p.command_rate_hz = s.real("command_rate_hz");
-  p.position_tolerance_m = s.real("position_tolerance_m");
-  p.motion_timeout_s = s.real("motion_timeout_s");
-  p.reading_timeout_s = s.real("reading_timeout_s");
-  p.gripper_max_effort_n = s.real("gripper_max_effort_n");
-  p.gripper_tolerance_m = s.real("gripper_tolerance_m");
-  p.gripper_timeout_s = s.real("gripper_timeout_s");
-  p.hold_min_gap_m = s.real("hold_min_gap_m");
-  p.lift_m = s.real("lift_m");
-  return p;
+  return pretouch::fromParams<Pr2Params>(s);
 }
 
 /// The roscpp side: one node, one spinner thread feeding the latest messages to the caller.

@@ -40,6 +40,8 @@ struct Pr2Params {
   double hold_min_gap_m = 0.003;
   double lift_m = 0.10;
 
+  /// Every parameter, bound to its field (the schema and the reading; see ParamBinder).
+  void bind(ParamBinder& b);
   static Pr2Params fromParams(const ParamSet& params);
 };
 

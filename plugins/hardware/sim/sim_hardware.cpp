@@ -44,60 +44,57 @@ std::string SimHardware::defaultScenePath() {
               "\nset the sim hardware's 'scene' parameter to a scene file");
 }
 
+void SimHardware::Settings::bind(ParamBinder& b) {
+  b.path("scene", scene,
+         "Scene file (configs/scenes/*.yaml); empty: the built-in coffee press scene");
+  b.real("mu", judge.mu, "", 0.0, 10.0,
+         "Coulomb friction coefficient of the pads (friction cone half angle atan(mu))");
+  b.real("approach_step_m", judge.approach_step_m, "m", 1e-4, 0.05,
+         "Step along the approach at which the gripper is checked for contact");
+  b.real("close_step_m", judge.close_step_m, "m", 1e-5, 0.01, "Step of each finger while closing");
+  b.real("pad_tolerance_m", judge.pad_tolerance_m, "m", 0.0, 0.02,
+         "How much farther than the finger's nearest contact the pad may be and still count "
+         "as touching");
+  b.choice("judge", mode,
+           {{"geometric", JudgeMode::geometric},
+            {"physics", JudgeMode::physics},
+            {"both", JudgeMode::both}},
+           "Who judges a grasp: the geometric checks alone, or a lift test in MuJoCo after "
+           "them (physics), or both recorded with physics deciding");
+  b.real("grip_force_n", physics.grip_force_n, "N", 0.1, 500.0,
+         "Physics judge: squeeze of each pad (force-limited close; the PR2's about 20 N)");
+  b.real("lift_height_m", physics.lift_height_m, "m", 0.005, 1.0,
+         "Physics judge: how high the hand lifts");
+  b.real("lift_time_s", physics.lift_time_s, "s", 0.05, 10.0,
+         "Physics judge: how long the lift takes");
+  b.real("hold_time_s", physics.hold_time_s, "s", 0.0, 10.0,
+         "Physics judge: how long the hand holds");
+  b.real("tilt_limit_deg", physics.tilt_limit_deg, "deg", 0.0, 180.0,
+         "Physics judge: how far the object may tilt in the hand and still count");
+  b.real("slip_limit_m", physics.slip_limit_m, "m", 0.0, 1.0,
+         "Physics judge: how far the object's centre of mass may fall behind the hand's "
+         "rise");
+  b.real("physics_timestep_s", physics.timestep_s, "s", 1e-4, 0.01,
+         "Physics judge: MuJoCo's time step");
+}
+
 ParamSchema SimHardware::schema() {
-  return {
-      pathParam("scene", "",
-                "Scene file (configs/scenes/*.yaml); empty: the built-in coffee press scene"),
-      realParam("mu", 0.5, "", 0.0, 10.0,
-                "Coulomb friction coefficient of the pads (friction cone half angle atan(mu))"),
-      realParam("approach_step_m", 0.002, "m", 1e-4, 0.05,
-                "Step along the approach at which the gripper is checked for contact"),
-      realParam("close_step_m", 0.0005, "m", 1e-5, 0.01, "Step of each finger while closing"),
-      realParam("pad_tolerance_m", 0.002, "m", 0.0, 0.02,
-                "How much farther than the finger's nearest contact the pad may be and still count "
-                "as touching"),
-      stringParam("judge", "geometric", {"geometric", "physics", "both"},
-                  "Who judges a grasp: the geometric checks alone, or a lift test in MuJoCo after "
-                  "them (physics), or both recorded with physics deciding"),
-      realParam("grip_force_n", 20.0, "N", 0.1, 500.0,
-                "Physics judge: squeeze of each pad (force-limited close; the PR2's about 20 N)"),
-      realParam("lift_height_m", 0.10, "m", 0.005, 1.0, "Physics judge: how high the hand lifts"),
-      realParam("lift_time_s", 1.0, "s", 0.05, 10.0, "Physics judge: how long the lift takes"),
-      realParam("hold_time_s", 0.5, "s", 0.0, 10.0, "Physics judge: how long the hand holds"),
-      realParam("tilt_limit_deg", 15.0, "deg", 0.0, 180.0,
-                "Physics judge: how far the object may tilt in the hand and still count"),
-      realParam("slip_limit_m", 0.01, "m", 0.0, 1.0,
-                "Physics judge: how far the object's centre of mass may fall behind the hand's "
-                "rise"),
-      realParam("physics_timestep_s", 0.002, "s", 1e-4, 0.01, "Physics judge: MuJoCo's time step"),
-  };
+  return schemaOf<Settings>();
 }
 
 SimHardware::SimHardware(const ParamSet& params) {
-  std::string path = params.has("scene") ? params.string("scene") : std::string();
-  if (path.empty()) path = defaultScenePath();
-  scene_ = loadScene(path);
-  judge_.mu = params.real("mu");
-  judge_.approach_step_m = params.real("approach_step_m");
-  judge_.close_step_m = params.real("close_step_m");
-  judge_.pad_tolerance_m = params.real("pad_tolerance_m");
-  const std::string mode = params.has("judge") ? params.string("judge") : "geometric";
-  judge_mode_ = mode == "physics" ? JudgeMode::physics
-                : mode == "both"  ? JudgeMode::both
-                                  : JudgeMode::geometric;
+  const Settings s = fromParams<Settings>(params);
+  judge_ = s.judge;
+  judge_mode_ = s.mode;
+  physics_params_ = s.physics;
+  scene_ = loadScene(s.scene.empty() ? defaultScenePath() : s.scene);
 #ifndef PRETOUCH_SIM_HAS_PHYSICS
   if (judge_mode_ != JudgeMode::geometric)
-    throw Error("sim hardware: judge '" + mode +
+    throw Error(std::string("sim hardware: judge '") +
+                (judge_mode_ == JudgeMode::both ? "both" : "physics") +
                 "' needs the physics judge, which this build lacks (MuJoCo was not found when it "
                 "was configured); install libmujoco-dev and reconfigure, or use judge: geometric");
 #endif
-  physics_params_.grip_force_n = params.real("grip_force_n");
-  physics_params_.lift_height_m = params.real("lift_height_m");
-  physics_params_.lift_time_s = params.real("lift_time_s");
-  physics_params_.hold_time_s = params.real("hold_time_s");
-  physics_params_.tilt_limit_deg = params.real("tilt_limit_deg");
-  physics_params_.slip_limit_m = params.real("slip_limit_m");
-  physics_params_.timestep_s = params.real("physics_timestep_s");
   poses_ = scene_.nominalPoses();
   world_ = SimWorld::fromScene(scene_, poses_);
 }

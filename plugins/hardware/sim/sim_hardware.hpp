@@ -56,8 +56,16 @@ class SimHardware final : public Hardware {
   HardwareStatus refuse(const std::string& why);
 
   Scene scene_;
-  GraspJudgeParams judge_;
   enum class JudgeMode { geometric, physics, both };
+  /// The parameters, each declared once (see ParamBinder).
+  struct Settings {
+    std::string scene;
+    GraspJudgeParams judge;
+    JudgeMode mode = JudgeMode::geometric;
+    PhysicsJudgeParams physics;
+    void bind(ParamBinder& b);
+  };
+  GraspJudgeParams judge_;
   JudgeMode judge_mode_ = JudgeMode::geometric;
   PhysicsJudgeParams physics_params_;
   std::unique_ptr<PhysicsJudge> physics_;  ///< Built at configure() (it needs the gripper).

@@ -11,65 +11,44 @@
 
 namespace pretouch::kinect {
 
+void KinectOptions::bind(ParamBinder& b) {
+  b.integer("width_px", intrinsics.width_px, 1, 4096, "Image width in pixels");
+  b.integer("height_px", intrinsics.height_px, 1, 4096, "Image height in pixels");
+  b.real("fx_px", intrinsics.fx_px, "px", 1.0, 1e5,
+         "Focal length along x (Kinect v1: 525 px at 640 x 480)");
+  b.real("fy_px", intrinsics.fy_px, "px", 1.0, 1e5, "Focal length along y");
+  b.real("cx_px", intrinsics.cx_px, "px", -1e4, 1e4,
+         "Principal point x (pixel centres at integers)");
+  b.real("cy_px", intrinsics.cy_px, "px", -1e4, 1e4, "Principal point y");
+  b.real("min_range_m", intrinsics.min_range_m, "m", 0.0, 100.0,
+         "No return at a depth nearer than this");
+  b.real("max_range_m", intrinsics.max_range_m, "m", 0.0, 100.0,
+         "No return at a depth beyond this");
+  b.boolean("noise", noise, "Axial and lateral depth noise (Nguyen, Izadi, Lovell 2012)");
+  b.boolean("quantise_disparity", quantise_disparity, "Quantise depth through disparity steps");
+  b.real("baseline_m", baseline_m, "m", 1e-3, 1.0, "Projector-camera baseline for disparity");
+  b.real("disparity_step_px", disparity_step_px, "px", 1e-4, 10.0, "Disparity quantisation step");
+  b.real("specular_return_probability", specular_return_probability, "", 0.0, 1.0,
+         "Chance that a transparent surface still returns its depth (a specular highlight)");
+  b.real("max_incidence_deg", max_incidence_deg, "deg", 0.0, 90.0,
+         "Hits more grazing than this angle to the surface normal give no return");
+  b.real("integration_max_range_m", integration_max_range_m, "m", -1.0, 1000.0,
+         "Euclidean range beyond which a point only clears space up to this range; < 0: no limit");
+  b.integer("threads", threads, 1, 64, "Worker threads for rendering and ray walks");
+}
+
 ParamSchema KinectSensor::schema() {
-  const CameraIntrinsics d;
-  const KinectOptions o;
-  return {
-      intParam("width_px", d.width_px, 1, 4096, "Image width in pixels"),
-      intParam("height_px", d.height_px, 1, 4096, "Image height in pixels"),
-      realParam("fx_px", d.fx_px, "px", 1.0, 1e5,
-                "Focal length along x (Kinect v1: 525 px at 640 x 480)"),
-      realParam("fy_px", d.fy_px, "px", 1.0, 1e5, "Focal length along y"),
-      realParam("cx_px", d.cx_px, "px", -1e4, 1e4, "Principal point x (pixel centres at integers)"),
-      realParam("cy_px", d.cy_px, "px", -1e4, 1e4, "Principal point y"),
-      realParam("min_range_m", d.min_range_m, "m", 0.0, 100.0,
-                "No return at a depth nearer than this"),
-      realParam("max_range_m", d.max_range_m, "m", 0.0, 100.0, "No return at a depth beyond this"),
-      boolParam("noise", o.noise, "Axial and lateral depth noise (Nguyen, Izadi, Lovell 2012)"),
-      boolParam("quantise_disparity", o.quantise_disparity,
-                "Quantise depth through disparity steps"),
-      realParam("baseline_m", o.baseline_m, "m", 1e-3, 1.0,
-                "Projector-camera baseline for disparity"),
-      realParam("disparity_step_px", o.disparity_step_px, "px", 1e-4, 10.0,
-                "Disparity quantisation step"),
-      realParam("specular_return_probability", o.specular_return_probability, "", 0.0, 1.0,
-                "Chance that a transparent surface still returns its depth (a specular highlight)"),
-      realParam("max_incidence_deg", o.max_incidence_deg, "deg", 0.0, 90.0,
-                "Hits more grazing than this angle to the surface normal give no return"),
-      realParam(
-          "integration_max_range_m", o.integration_max_range_m, "m", -1.0, 1000.0,
-          "Euclidean range beyond which a point only clears space up to this range; < 0: no limit"),
-      intParam("threads", o.threads, 1, 64, "Worker threads for rendering and ray walks"),
-  };
+  return schemaOf<KinectOptions>();
 }
 
 namespace {
-KinectOptions fromParams(const ParamSet& p) {
-  KinectOptions o;
-  o.intrinsics.width_px = static_cast<int>(p.integer("width_px"));
-  o.intrinsics.height_px = static_cast<int>(p.integer("height_px"));
-  o.intrinsics.fx_px = p.real("fx_px");
-  o.intrinsics.fy_px = p.real("fy_px");
-  o.intrinsics.cx_px = p.real("cx_px");
-  o.intrinsics.cy_px = p.real("cy_px");
-  o.intrinsics.min_range_m = p.real("min_range_m");
-  o.intrinsics.max_range_m = p.real("max_range_m");
-  o.noise = p.boolean("noise");
-  o.quantise_disparity = p.boolean("quantise_disparity");
-  o.baseline_m = p.real("baseline_m");
-  o.disparity_step_px = p.real("disparity_step_px");
-  o.specular_return_probability = p.real("specular_return_probability");
-  o.max_incidence_deg = p.real("max_incidence_deg");
-  o.integration_max_range_m = p.real("integration_max_range_m");
-  o.threads = static_cast<int>(p.integer("threads"));
-  return o;
-}
 
 // Draw indices per pixel (each a distinct counter value).
 enum Draw : std::uint64_t { kLateral = 0, kAxial = 2, kSpecular = 4 };
 }  // namespace
 
-KinectSensor::KinectSensor(const ParamSet& params) : KinectSensor(fromParams(params)) {}
+KinectSensor::KinectSensor(const ParamSet& params)
+    : KinectSensor(fromParams<KinectOptions>(params)) {}
 
 KinectSensor::KinectSensor(const KinectOptions& options) : options_(options) {
   const auto& in = options_.intrinsics;

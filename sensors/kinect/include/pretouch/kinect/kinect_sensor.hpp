@@ -19,6 +19,8 @@ struct KinectOptions {
   double max_incidence_deg = 85.0;            ///< Steeper (grazing) hits give no return.
   double integration_max_range_m = 4.0;       ///< Euclidean, as octomap's maxrange; < 0: no limit.
   int threads = 2;
+  /// Every parameter, bound to its field (the schema and the reading; see ParamBinder).
+  void bind(ParamBinder& b);
 };
 
 /// Where the inverse model's time went, for benchmarks.
