@@ -92,7 +92,7 @@ TEST_F(ProbePlannerTest, AimsAlongTheClosingDirectionFromTheBackoff) {
 
 TEST_F(ProbePlannerTest, TheKnnTargetIsTheMetricsCentroid) {
   LoopConfig knn = loop;
-  knn.probe_target = "knn_centroid";
+  knn.probe_target = LoopConfig::ProbeTarget::knn_centroid;
   const ProbePlanner p(knn, gripper, kCell, Vec3::UnitZ());
   FingerStability fs;
   fs.contact_centroid_m = Vec3(0.70, 0.02, 0.815);

@@ -288,7 +288,10 @@ void readLoop(const ConfigNode* node, LoopConfig& l, Diags& d) {
   r.real("probe_speed_m_per_s", l.probe_speed_m_per_s, 1e-4, 1.0, "m/s");
   r.real("probe_obstacle_min_p", l.probe_obstacle_min_p, 0.01, 0.99);
   r.real("probe_face_min_p", l.probe_face_min_p, 0.5, 0.99);
-  r.text("probe_target", l.probe_target, {"first_touch", "contact", "knn_centroid"});
+  r.choice("probe_target", l.probe_target,
+           {{"first_touch", LoopConfig::ProbeTarget::first_touch},
+            {"contact", LoopConfig::ProbeTarget::contact},
+            {"knn_centroid", LoopConfig::ProbeTarget::knn_centroid}});
   r.real("probe_sensed_allowance_m", l.probe_sensed_allowance_m, 0.0, 0.05, "m");
   r.integer("max_candidates", l.max_candidates, 1, 100);
   r.integer("depth_frames", l.depth_frames, 1, 300);

@@ -59,6 +59,16 @@ class SectionReader {
     if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
       out = std::get<std::string>(v);
   }
+  /// One of the named values (string choices mapped to an enum where they are declared).
+  template <class T>
+  void choice(const char* key, T& out, const std::vector<std::pair<const char*, T>>& names) {
+    std::vector<std::string> choices;
+    for (const auto& [n, v] : names) choices.emplace_back(n);
+    std::string s;
+    text(key, s, choices);
+    for (const auto& [n, v] : names)
+      if (s == n) out = v;
+  }
   void vec3(const char* key, Vec3& out, const char* unit) {
     ParamSpec s = realListParam(key, {}, unit, "");
     ParamValue v;

@@ -102,8 +102,9 @@ std::vector<ProbePlan> ProbePlanner::aimings(const GraspCandidate& g, Finger f,
                                              const ProbabilisticCloud& cloud) const {
   const Eigen::Matrix3d R = g.world_T_tool.linear();
   const Vec3 dir = (R * GripperModel::closingDirection(f)).normalized();
-  const Vec3 target = loop_.probe_target == "knn_centroid" ? fs.contact_centroid_m
-                      : loop_.probe_target == "contact"
+  using Target = LoopConfig::ProbeTarget;
+  const Vec3 target = loop_.probe_target == Target::knn_centroid ? fs.contact_centroid_m
+                      : loop_.probe_target == Target::contact
                           ? g.contacts_world[f == Finger::left ? 0 : 1]
                           : firstTouch(g, f, cloud);
   // The closed fingers side by side across the line of travel: along the table normal (the other

@@ -171,47 +171,39 @@ bool decode(const std::uint8_t* b, std::size_t size, OpticalReading* out, std::s
   return true;
 }
 
+void OpticalSensor::Settings::bind(pretouch::ParamBinder& b) {
+  b.real("reading_period_s", period_s, "s", 0.001, 1.0,
+         "Time between readings (100 Hz, a typical proximity-chip rate)");
+  b.real("beam_half_angle_rad", half_angle_rad, "rad", 0.01, 1.0,
+         "Half angle of the emitter's beam around the sensor z");
+  b.real("falloff_distance_m", falloff_m, "m", 0.0005, 0.05,
+         "d0 of the intensity model rho cos(i) (d0 / (d + d0))^2");
+  b.real("threshold", threshold, "", 0.001, 0.9,
+         "Detection at this intensity (1 = a white diffuse surface touching)");
+  b.real("diffuse_reflectance", diffuse_rho, "", 0.0, 1.0,
+         "Near-infrared reflectance of opaque non-metal surfaces (plastic, paint, wood)");
+  b.real("metal_reflectance", metal_rho, "", 0.0, 1.0,
+         "Near-infrared reflectance of conductive surfaces (brushed steel)");
+  b.real("glass_reflectance", glass_rho, "", 0.0, 1.0,
+         "Reflectance of transparent surfaces (Fresnel, about 4% for n = 1.5)");
+  b.real("assumed_reflectance", assumed_rho, "", 0.01, 1.0,
+         "Reflectance the decoder assumes to turn intensity into distance");
+  b.real("noise_counts", noise_counts, "counts", 0.0, 5000.0,
+         "Simulation: detector noise, RMS (40000 counts = full scale)");
+  b.integer("window_readings", window, 1, 64, "Readings averaged into one estimate");
+  b.real("aperture_radius_m", aperture_radius_m, "m", 0.0, 0.02,
+         "Radius of the window's footprint on the map");
+  b.real("p_hit", p_hit, "", 0.5, 0.999, "Occupancy probability written at a detection");
+  b.real("p_miss", p_miss, "", 0.001, 0.5,
+         "Occupancy probability written within range without a detection");
+}
+
 pretouch::ParamSchema OpticalSensor::schema() {
-  using pretouch::intParam;
-  using pretouch::realParam;
-  return {
-      realParam("reading_period_s", 0.01, "s", 0.001, 1.0,
-                "Time between readings (100 Hz, a typical proximity-chip rate)"),
-      realParam("beam_half_angle_rad", 0.26, "rad", 0.01, 1.0,
-                "Half angle of the emitter's beam around the sensor z"),
-      realParam("falloff_distance_m", 0.005, "m", 0.0005, 0.05,
-                "d0 of the intensity model rho cos(i) (d0 / (d + d0))^2"),
-      realParam("threshold", 0.02, "", 0.001, 0.9,
-                "Detection at this intensity (1 = a white diffuse surface touching)"),
-      realParam("diffuse_reflectance", 0.5, "", 0.0, 1.0,
-                "Near-infrared reflectance of opaque non-metal surfaces (plastic, paint, wood)"),
-      realParam("metal_reflectance", 0.6, "", 0.0, 1.0,
-                "Near-infrared reflectance of conductive surfaces (brushed steel)"),
-      realParam("glass_reflectance", 0.04, "", 0.0, 1.0,
-                "Reflectance of transparent surfaces (Fresnel, about 4% for n = 1.5)"),
-      realParam("assumed_reflectance", 0.5, "", 0.01, 1.0,
-                "Reflectance the decoder assumes to turn intensity into distance"),
-      realParam("noise_counts", 40.0, "counts", 0.0, 5000.0,
-                "Simulation: detector noise, RMS (40000 counts = full scale)"),
-      intParam("window_readings", 4, 1, 64, "Readings averaged into one estimate"),
-      realParam("aperture_radius_m", 0.004, "m", 0.0, 0.02,
-                "Radius of the window's footprint on the map"),
-      realParam("p_hit", 0.9, "", 0.5, 0.999, "Occupancy probability written at a detection"),
-      realParam("p_miss", 0.45, "", 0.001, 0.5,
-                "Occupancy probability written within range without a detection"),
-  };
+  return pretouch::schemaOf<Settings>();
 }
 
 OpticalSensor::OpticalSensor(const pretouch::ParamSet& p)
-    : s_{p.real("reading_period_s"),    p.real("beam_half_angle_rad"),
-         p.real("falloff_distance_m"),  p.real("threshold"),
-         p.real("diffuse_reflectance"), p.real("metal_reflectance"),
-         p.real("glass_reflectance"),   p.real("assumed_reflectance"),
-         p.real("noise_counts"),        static_cast<int>(p.integer("window_readings"))},
-      range_m_(0.0),
-      aperture_radius_m_(p.real("aperture_radius_m")),
-      p_hit_(p.real("p_hit")),
-      p_miss_(p.real("p_miss")) {
+    : s_(pretouch::fromParams<Settings>(p)), range_m_(0.0) {
   // A white surface is the brightest thing there is: it must fade below the threshold within
   // the distance the forward model looks.
   const double white_m = s_.falloff_m * (std::sqrt(1.0 / s_.threshold) - 1.0);
@@ -258,8 +250,8 @@ std::size_t OpticalSensor::integrate(const PretouchMeasurement& m,
   // The miss is written out to the range of the assumed reflectance. In front of glass that is
   // wrong (glass is seen only within about 2 mm), the same failure the electric-field sensor
   // has and the acoustic one does not.
-  return pretouch::integrateApertureMeasurement(m, aperture_radius_m_, range_m_, p_hit_, p_miss_,
-                                                map);
+  return pretouch::integrateApertureMeasurement(m, s_.aperture_radius_m, range_m_, s_.p_hit,
+                                                s_.p_miss, map);
 }
 
 }  // namespace optical_proximity

@@ -57,15 +57,19 @@ class OpticalSensor final : public pretouch::PretouchSensor {
   /// the estimate the decoder reports.
   double estimatedDistance_m(double signal) const;
 
+  /// The parameters, each declared once: bind() gives both the schema and the reading.
   struct Settings {
-    double period_s, half_angle_rad, falloff_m, threshold, diffuse_rho, metal_rho, glass_rho,
-        assumed_rho, noise_counts;
-    int window;
+    double period_s = 0.01, half_angle_rad = 0.26, falloff_m = 0.005, threshold = 0.02,
+           diffuse_rho = 0.5, metal_rho = 0.6, glass_rho = 0.04, assumed_rho = 0.5,
+           noise_counts = 40.0;
+    int window = 4;
+    double aperture_radius_m = 0.004, p_hit = 0.9, p_miss = 0.45;
+    void bind(pretouch::ParamBinder& b);
   };
 
  private:
   Settings s_;
-  double range_m_, aperture_radius_m_, p_hit_, p_miss_;
+  double range_m_;
 };
 
 }  // namespace optical_proximity

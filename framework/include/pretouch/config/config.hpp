@@ -46,7 +46,8 @@ struct LoopConfig {
   /// the planner expects the pad to meet first) or "knn_centroid" (the paper's: the centroid of
   /// the k cells the stability metric weighed). The aim then moves across the fingertip's end
   /// face onto the cells it would meet first.
-  std::string probe_target = "first_touch";
+  enum class ProbeTarget { first_touch, contact, knn_centroid };
+  ProbeTarget probe_target = ProbeTarget::first_touch;
   /// How far past a sensed cell on the sensor's axis a probe may go on (depth noise puts sensed
   /// cells up to about a cell in front of the surface they saw; the sensor reports that surface
   /// before the fingertip reaches it). Sensed cells off the axis stop the probe.
