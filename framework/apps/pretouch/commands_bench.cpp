@@ -29,6 +29,7 @@
 
 #include "commands.hpp"
 #include "pretouch/core/clock.hpp"
+#include "pretouch/core/interrupt.hpp"
 #include "pretouch/core/parallel.hpp"
 #include "pretouch/engine/trial_record.hpp"
 #include "pretouch/experiment/results_store.hpp"
@@ -39,11 +40,6 @@ namespace pretouch::cli {
 namespace {
 
 using Clock = SteadyClock;
-
-volatile std::sig_atomic_t g_interrupted = 0;
-void onInterrupt(int) {
-  g_interrupted = 1;
-}
 
 struct BenchOptions {
   std::string experiment, out, summary_json, record_failures, shard;
@@ -381,8 +377,8 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
   info.jobs = jobs;
   const std::int64_t run = store->beginRun(info);
 
-  std::signal(SIGINT, onInterrupt);
-  std::signal(SIGTERM, onInterrupt);
+  // A second Ctrl-C ends this process at once; SQLite keeps every trial committed before it.
+  const InterruptScope interrupts;
   std::signal(SIGPIPE, SIG_IGN);
   Progress progress(static_cast<int>(todo.size()), isatty(STDERR_FILENO));
   const auto t0 = Clock::now();
@@ -391,8 +387,8 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
   int stored = 0, faults = 0;
   // Interrupted (Ctrl-C, or SIGTERM as Slurm sends on scancel and at a time limit): no new
   // trials; the loop ends once the running ones are killed and reaped.
-  while ((!g_interrupted && next < todo.size()) || !running.empty()) {
-    while (!g_interrupted && next < todo.size() && static_cast<int>(running.size()) < jobs) {
+  while ((!interruptRequested() && next < todo.size()) || !running.empty()) {
+    while (!interruptRequested() && next < todo.size() && static_cast<int>(running.size()) < jobs) {
       const TrialKey k = todo[next++];
       const Config& cfg = setups[k.variant].per_scene[k.scene];
       const std::string rec =
@@ -416,7 +412,7 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
                         std::chrono::duration<double>(cfg.loop.time_budget_s + o.timeout_margin_s));
       running[pid] = std::move(w);
     }
-    if (g_interrupted)
+    if (interruptRequested())
       for (auto& [pid, w] : running) kill(pid, SIGKILL);
     // Read what the workers sent; a closed pipe means the worker is done (or dead).
     std::vector<pollfd> pfds;
@@ -465,7 +461,7 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
         // Slurm's scancel or time limit), and may reach the worker before this process has seen
         // its own.
         const int sig = WTERMSIG(status);
-        keep = !(sig == SIGINT || sig == SIGTERM || (g_interrupted && sig == SIGKILL));
+        keep = !(sig == SIGINT || sig == SIGTERM || (interruptRequested() && sig == SIGKILL));
         row.result = faultResult(w.key.seed, signalText(WTERMSIG(status)));
       } else {
         try {
@@ -496,7 +492,7 @@ int runBench(const BenchOptions& o, const PluginPolicy& policy) {
   if (!o.record_failures.empty())
     std::cout << ", failed trials recorded under " << o.record_failures;
   std::cout << "\n";
-  if (g_interrupted) {
+  if (interruptRequested()) {
     std::cerr << "bench: interrupted; " << stored << " of " << todo.size()
               << " trials stored; run again with --resume to finish\n";
     return 130;
