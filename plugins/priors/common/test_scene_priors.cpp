@@ -87,6 +87,9 @@ std::string sceneFile(const std::string& name) {
   return (std::filesystem::path(PRETOUCH_SOURCE_DIR) / "configs" / "scenes" / name).string();
 }
 
+// The default config's workspace.
+const Box kWorkspace{Vec3(0.30, -0.40, 0.60), Vec3(1.10, 0.40, 1.10)};
+
 bool haveSimAndKinect() {
   return registry().find(PluginKind::hardware, "sim") &&
          registry().find(PluginKind::depth_sensor, "kinect");
@@ -114,4 +117,63 @@ TEST(ScenePriors, JuiceBottleNeckCovered) {
   std::cout << "juice bottle surface cells covered: Kinect alone " << r.kinect_only
             << ", with priors " << r.with_priors << "\n";
   EXPECT_GT(r.with_priors, r.kinect_only);
+}
+
+// The clear tumbler is seen not at all: its hypothesis comes from its shadow alone. Where the
+// shadow's near edge is an arc, the hypothesis stands on the disc through it, so its middle is
+// the glass's (a strip as deep as the shadow is wide put it about 11 mm behind, as the shadow
+// of the rim, higher up, is wider than the foot). Measured on the true footprint: the glass's
+// bottom, found by rays up from the table.
+TEST(ScenePriors, AnUnseenTumblersHypothesisStandsWhereTheGlassDoes) {
+  if (!haveSimAndKinect()) GTEST_SKIP() << "the sim and kinect plugins are not built";
+  const std::string scene = sceneFile("clear_tumbler.yaml");
+  if (!std::filesystem::exists(scene)) GTEST_SKIP() << scene << " does not exist";
+  ParamSet hp;
+  hp.set("scene", scene);
+  auto hw = make<Hardware>(PluginKind::hardware, "sim", hp);
+  auto kinect = make<DepthSensor>(PluginKind::depth_sensor, "kinect");
+  auto transparency = make<ShapePrior>(PluginKind::shape_prior, "transparency");
+  HardwareContext ctx;
+  ctx.depth = &kinect.get();
+  ASSERT_EQ(hw->configure(ctx), HardwareStatus::ok) << hw->lastError();
+  ASSERT_EQ(hw->activate(), HardwareStatus::ok) << hw->lastError();
+  double worst_m = 0.0, sum_m = 0.0;
+  const int seeds = 6;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    ASSERT_EQ(hw->beginTrial(static_cast<std::uint64_t>(seed)), HardwareStatus::ok);
+    const DepthFrame frame = hw->captureDepth();
+    const GroundTruth* truth = hw->groundTruth();
+    ASSERT_NE(truth, nullptr);
+    // The footprint's centroid: grid points whose ray up from just above the table meets the
+    // glass's floor within 2 cm.
+    Vec3 foot = Vec3::Zero();
+    int n = 0;
+    for (double x = 0.55; x < 0.85; x += 0.002)
+      for (double y = -0.15; y < 0.15; y += 0.002)
+        if (truth->castRay(Vec3(x, y, 0.7505), Vec3::UnitZ(), 0.02).hit)
+          foot += Vec3(x, y, 0.0), ++n;
+    ASSERT_GT(n, 100);
+    foot /= n;
+    OccupancyMap map;
+    kinect->integrate(frame, kWorkspace, map);
+    transparency->apply(frame, segmentTabletop(frame), map);
+    // The hypothesis: the cells above the table's (the camera saw none of the glass; the
+    // table's depth noise reaches a cell up), by p.
+    Vec3 mid = Vec3::Zero();
+    double mass = 0.0;
+    for (const auto& p : map.probabilisticCloud().points)
+      if (p.position_m.z() > 0.76 && p.p > 0.5) {
+        mid += p.p * Vec3(p.position_m.x(), p.position_m.y(), 0.0);
+        mass += p.p;
+      }
+    ASSERT_GT(mass, 100.0) << "seed " << seed << ": no hypothesis";
+    mid /= mass;
+    const double off = (mid - foot).norm();
+    std::cout << "seed " << seed << ": the hypothesis's middle is " << 1e3 * off
+              << " mm from the glass's\n";
+    worst_m = std::max(worst_m, off), sum_m += off;
+  }
+  EXPECT_LT(sum_m / seeds, 0.005);
+  EXPECT_LT(worst_m, 0.008);
+  hw->deactivate();
 }

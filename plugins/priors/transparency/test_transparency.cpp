@@ -249,8 +249,9 @@ TEST(TransparencyPrior, TheSeedFromAShadowReachesAsFarBackAsTheShadowIsWide) {
   const double bounded = seeded(1.0, &held_bounded), whole = seeded(0.0, &held_whole);
   std::cout << "deepest seeded cell: " << bounded << " m bounded (holding " << held_bounded
             << " of the glass), " << whole << " m over the whole shadow (" << held_whole << ")\n";
-  const double depth = kTumbler.max_m.x() - kTumbler.min_m.x();
-  EXPECT_LT(bounded, kTumbler.max_m.x() + 0.3 * depth);
+  // Within two cells of the glass's back: the width is the foot's (the near edge's), not the
+  // wider shadow of the top (which put it a cell and more further back).
+  EXPECT_LT(bounded, kTumbler.max_m.x() + 0.0101);
   EXPECT_GT(whole, bounded + 0.03);
   EXPECT_GT(held_bounded, 0.8);
 }

@@ -30,8 +30,9 @@ void TransparencyPrior::Settings::bind(ParamBinder& b) {
          "(an object seen not at all); 0.5: such shadows get nothing");
   b.real("depth_per_width", depth_per_width, "", 0.0, 10.0,
          "Columns over a shadow no sensed cell explains rise only within this times the "
-         "shadow's width behind its near edge (a tall object's shadow reaches further "
-         "back than the object); 0: over the whole shadow");
+         "width of the shadow's near edge (where the object meets the table) behind it, and "
+         "over the disc through that edge when it is an arc (a round foot); 0: over the "
+         "whole shadow");
   priors::bindRule(b, rule);
 }
 
@@ -237,6 +238,98 @@ class ShadowCells {
   std::set<std::pair<long, long>> cells_;
 };
 
+/// The footprint of an object seen not at all, when its shadow's near edge is an arc: the circle
+/// through that edge in the table plane (most glassware is round). A single view cannot say how
+/// deep such an object is; a round foot says it is as deep as wide, and where its middle is,
+/// which a strip as deep as the shadow is wide does not (that strip put the widest part of a
+/// tumbler's hypothesis 20 mm behind the glass's, and probes aimed there met the glass with a
+/// fingertip's side). An edge that is no arc (a straight front: a box) gives no disc.
+class FootDisc {
+ public:
+  FootDisc(const std::vector<Vec3>& base, const Vec3& sensor, const TablePlane& table, double res) {
+    if (base.empty()) return;
+    n_ = table.normal.normalized();
+    u_ = n_.unitOrthogonal(), v_ = n_.cross(u_);
+    // The near half of a round foot lies within its radius (half the edge's width across the
+    // line of sight) of its nearest point along that line; a grid point further back (on the
+    // shadow's side, where it looked like its edge) is not part of it.
+    Vec3 mean = Vec3::Zero();
+    for (const Vec3& p : base) mean += p;
+    mean /= static_cast<double>(base.size());
+    Vec3 h = mean - sensor;
+    h -= h.dot(n_) * n_;
+    if (!(h.norm() > 1e-6)) return;
+    h.normalize();
+    const Vec3 a = n_.cross(h);
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    double h_lo = kInf, a_lo = kInf, a_hi = -kInf;
+    for (const Vec3& p : base)
+      h_lo = std::min(h_lo, p.dot(h)), a_lo = std::min(a_lo, p.dot(a)),
+      a_hi = std::max(a_hi, p.dot(a));
+    std::vector<Vec3> pts;
+    for (const Vec3& p : base)
+      if (p.dot(h) <= h_lo + 0.5 * (a_hi - a_lo) + res) pts.push_back(p);
+    // Fit, drop what lies more than a grid step off the circle, fit again.
+    double cx = 0, cy = 0, r = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      if (pts.size() < 6 || !fit(pts, &cx, &cy, &r)) return;
+      std::vector<Vec3> kept;
+      for (const Vec3& p : pts)
+        if (std::abs(planeDistance(p, cx, cy) - r) <= res) kept.push_back(p);
+      pts.swap(kept);
+    }
+    if (pts.size() < 6 || !fit(pts, &cx, &cy, &r)) return;
+    double width = 0.0, sq = 0.0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) width = std::max(width, (pts[i] - pts[j]).norm());
+      sq += std::pow(planeDistance(pts[i], cx, cy) - r, 2);
+    }
+    // A half circle seen from the front spans its diameter; a flatter arc (a larger circle) is
+    // a straight edge within the grid's steps, and a poor fit is no arc.
+    if (r < 0.4 * width || r > 0.75 * width || std::sqrt(sq / pts.size()) > 0.5 * res) return;
+    centre_ = o_ + cx * u_ + cy * v_;
+    r_ = r + 0.5 * res;  // the base points are grid points up to half a step inside the edge
+    valid_ = true;
+  }
+  bool valid() const { return valid_; }
+  /// Whether `p` (on or above the table) stands over the disc.
+  bool contains(const Vec3& p) const {
+    if (!valid_) return true;
+    const Vec3 d = p - centre_;
+    return std::hypot(d.dot(u_), d.dot(v_)) <= r_;
+  }
+
+ private:
+  /// Kasa's algebraic circle fit (x^2 + y^2 + D x + E y + F = 0 in least squares), in the
+  /// plane's coordinates about o_ (the first point).
+  bool fit(const std::vector<Vec3>& pts, double* cx, double* cy, double* r) {
+    if (!origin_set_) o_ = pts.front(), origin_set_ = true;
+    Eigen::MatrixXd A(pts.size(), 3);
+    Eigen::VectorXd b(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const Vec3 d = pts[i] - o_;
+      const double x = d.dot(u_), y = d.dot(v_);
+      A.row(static_cast<Eigen::Index>(i)) << x, y, 1.0;
+      b(static_cast<Eigen::Index>(i)) = -(x * x + y * y);
+    }
+    const Eigen::Vector3d q = A.colPivHouseholderQr().solve(b);
+    *cx = -0.5 * q(0), *cy = -0.5 * q(1);
+    const double r2 = *cx * *cx + *cy * *cy - q(2);
+    if (!(r2 > 0) || !std::isfinite(r2)) return false;
+    *r = std::sqrt(r2);
+    return true;
+  }
+  double planeDistance(const Vec3& p, double cx, double cy) const {
+    const Vec3 d = p - o_;
+    return std::hypot(d.dot(u_) - cx, d.dot(v_) - cy);
+  }
+
+  bool valid_ = false, origin_set_ = false;
+  Vec3 n_ = Vec3::UnitZ(), u_ = Vec3::UnitX(), v_ = Vec3::UnitY(), o_ = Vec3::Zero(),
+       centre_ = Vec3::Zero();
+  double r_ = 0.0;
+};
+
 }  // namespace
 
 std::vector<Vec3> TransparencyPrior::shadowBase(const DepthFrame& frame,
@@ -351,12 +444,18 @@ PriorStats TransparencyPrior::apply(const DepthFrame& frame, const TabletopSegme
       // into the shadow meet these columns above the table.
       Columns unseen;
       const double above = scene.table.height(origin);
-      if (!shadowBase(frame, scene, shadow, res).empty()) {
+      const std::vector<Vec3> base = shadowBase(frame, scene, shadow, res);
+      if (!base.empty()) {
         const ShadowCells in_shadow(scene, shadow, res);
-        const priors::DepthBound bound(shadow, origin, scene.table, s_.depth_per_width, res,
+        // The object's width is its shadow's where it meets the table, the near edge: the far
+        // part is its top's shadow, widened by the top's height toward the sensor (a 70 mm rim
+        // 95 mm up casts about 80 mm from the PR2's head), and bounding the depth by that
+        // width put the columns a rim's magnification behind the object.
+        const priors::DepthBound bound(base, origin, scene.table, s_.depth_per_width, res,
                                        /*points_on_object=*/false);
+        const FootDisc foot(base, origin, scene.table, res);
         for (const Vec3& b : shadow)
-          for (int s = 0; s <= steps && bound.contains(b); ++s) {
+          for (int s = 0; s <= steps && bound.contains(b) && foot.contains(b); ++s) {
             const double x = (s + 0.5) * res;  // the cells from the table up
             if (x > s_.extent_m || x >= above) break;
             const double p = s_.shadow_seed_p * std::exp(-s_.decay_per_m * x);
