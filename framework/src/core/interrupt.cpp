@@ -40,11 +40,11 @@ void clearInterrupt() {
 }
 
 struct InterruptScope::Saved {
-  struct sigaction sigint {
-  }, sigterm{};
+  struct sigaction sigint;
+  struct sigaction sigterm;
 };
 
-InterruptScope::InterruptScope() : saved_(new Saved) {
+InterruptScope::InterruptScope() : saved_(new Saved{}) {
   struct sigaction a {};
   a.sa_handler = onStopSignal;
   sigemptyset(&a.sa_mask);

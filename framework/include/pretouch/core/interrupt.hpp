@@ -4,26 +4,28 @@
 // where it is and ends the trial as a fault instead of being killed mid-motion. The host owns the
 // signals; plugins only read the flag.
 
+#include "pretouch/core/export.hpp"
+
 namespace pretouch {
 
 /// Whether a stop was requested since the process started (or since clearInterrupt()).
 /// Async-signal-safe to set, cheap to read: plugins may poll it every control tick.
-bool interruptRequested();
+PRETOUCH_API bool interruptRequested();
 
 /// What asked, for messages: "SIGINT", "SIGTERM", or "a stop request" (requestInterrupt()).
-const char* interruptName();
+PRETOUCH_API const char* interruptName();
 
 /// Requests a stop without a signal (a test, an embedding application's own stop button).
-void requestInterrupt();
+PRETOUCH_API void requestInterrupt();
 
 /// Forgets a request (a test running several trials in one process).
-void clearInterrupt();
+PRETOUCH_API void clearInterrupt();
 
 /// While alive, SIGINT and SIGTERM request a stop instead of killing the process; the first
 /// signal also restores the default action, so a second Ctrl-C kills at once. A signal ignored
 /// when it starts (nohup, a shell's background job) stays ignored. The previous handlers come
 /// back when it ends.
-class InterruptScope {
+class PRETOUCH_API InterruptScope {
  public:
   InterruptScope();
   ~InterruptScope();
