@@ -291,8 +291,7 @@ class FootDisc {
     r_ = r + 0.5 * res;  // the base points are grid points up to half a step inside the edge
     valid_ = true;
   }
-  bool valid() const { return valid_; }
-  /// Whether `p` (on or above the table) stands over the disc.
+  /// Whether `p` (on or above the table) stands over the disc (anywhere, without one).
   bool contains(const Vec3& p) const {
     if (!valid_) return true;
     const Vec3 d = p - centre_;
