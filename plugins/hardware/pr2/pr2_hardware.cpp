@@ -103,10 +103,6 @@ ParamSchema Pr2Hardware::schema() {
   return schemaOf<Pr2Params>();
 }
 
-Pr2Params Pr2Params::fromParams(const ParamSet& s) {
-  return pretouch::fromParams<Pr2Params>(s);
-}
-
 /// The roscpp side: one node, one spinner thread feeding the latest messages to the caller.
 struct Pr2Hardware::Ros {
   const Pr2Params& p;
@@ -327,7 +323,8 @@ struct Pr2Hardware::Ros {
   double gap_m_now() const { return gap_m; }
 };
 
-Pr2Hardware::Pr2Hardware(const ParamSet& params) : Pr2Hardware(Pr2Params::fromParams(params)) {}
+Pr2Hardware::Pr2Hardware(const ParamSet& params)
+    : Pr2Hardware(pretouch::fromParams<Pr2Params>(params)) {}
 Pr2Hardware::Pr2Hardware(Pr2Params params) : p_(std::move(params)) {}
 Pr2Hardware::~Pr2Hardware() {
   deactivate();

@@ -42,7 +42,6 @@ struct Pr2Params {
 
   /// Every parameter, bound to its field (the schema and the reading; see ParamBinder).
   void bind(ParamBinder& b);
-  static Pr2Params fromParams(const ParamSet& params);
 };
 
 class Pr2Hardware final : public Hardware {

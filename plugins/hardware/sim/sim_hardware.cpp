@@ -82,16 +82,12 @@ ParamSchema SimHardware::schema() {
   return schemaOf<Settings>();
 }
 
-SimHardware::SimHardware(const ParamSet& params) {
-  const Settings s = fromParams<Settings>(params);
-  judge_ = s.judge;
-  judge_mode_ = s.mode;
-  physics_params_ = s.physics;
-  scene_ = loadScene(s.scene.empty() ? defaultScenePath() : s.scene);
+SimHardware::SimHardware(const ParamSet& params) : s_(fromParams<Settings>(params)) {
+  scene_ = loadScene(s_.scene.empty() ? defaultScenePath() : s_.scene);
 #ifndef PRETOUCH_SIM_HAS_PHYSICS
-  if (judge_mode_ != JudgeMode::geometric)
+  if (s_.mode != JudgeMode::geometric)
     throw Error(std::string("sim hardware: judge '") +
-                (judge_mode_ == JudgeMode::both ? "both" : "physics") +
+                (s_.mode == JudgeMode::both ? "both" : "physics") +
                 "' needs the physics judge, which this build lacks (MuJoCo was not found when it "
                 "was configured); install libmujoco-dev and reconfigure, or use judge: geometric");
 #endif
@@ -116,9 +112,9 @@ HardwareStatus SimHardware::configure(const HardwareContext& context) {
   for (const std::string& w : workspaceWarnings(scene_, context.workspace))
     std::fprintf(stderr, "warning: %s\n", w.c_str());
 #ifdef PRETOUCH_SIM_HAS_PHYSICS
-  if (judge_mode_ != JudgeMode::geometric) {
+  if (s_.mode != JudgeMode::geometric) {
     try {
-      physics_ = std::make_unique<PhysicsJudge>(scene_, context.gripper, physics_params_);
+      physics_ = std::make_unique<PhysicsJudge>(scene_, context.gripper, s_.physics);
     } catch (const Error& e) {
       last_error_ = e.what();
       return HardwareStatus::fault;
@@ -245,12 +241,12 @@ ProbeResult SimHardware::probe(const ProbeMotion& motion,
 
 GraspOutcome SimHardware::executeGrasp(const GraspCandidate& grasp) {
   requireTrial("executeGrasp()");
-  last_judgement_ = judgeGrasp(*world_, context_.gripper, grasp, judge_);
+  last_judgement_ = judgeGrasp(*world_, context_.gripper, grasp, s_.judge);
   last_physics_.reset();
   if (last_judgement_.outcome.disturbed) ++disturbances_;
   // The physics judge lifts what the geometric checks let reach the close: the approach is
   // theirs (a disturbance or the table ends the grasp before any lift).
-  if (judge_mode_ == JudgeMode::geometric || !physics_ || !last_judgement_.approach_clear)
+  if (s_.mode == JudgeMode::geometric || !physics_ || !last_judgement_.approach_clear)
     return last_judgement_.outcome;
   std::vector<Pose> poses;
   for (const auto& o : world_->objects()) poses.push_back(o.world_T_object);
@@ -263,7 +259,7 @@ GraspOutcome SimHardware::executeGrasp(const GraspCandidate& grasp) {
   phys.numbers = {{"lift_mm", 1e3 * pj.object_rise_m}, {"slip_mm", 1e3 * pj.slip_m},
                   {"drift_mm", 1e3 * pj.drift_m},      {"tilt_deg", pj.tilt_deg},
                   {"force_left_n", pj.pad_force_n[0]}, {"force_right_n", pj.pad_force_n[1]}};
-  if (judge_mode_ == JudgeMode::both)
+  if (s_.mode == JudgeMode::both)
     out.verdicts.push_back(
         {"geometric", last_judgement_.outcome.success, last_judgement_.outcome.reason, {}});
   out.verdicts.push_back(std::move(phys));

@@ -65,9 +65,7 @@ class SimHardware final : public Hardware {
     PhysicsJudgeParams physics;
     void bind(ParamBinder& b);
   };
-  GraspJudgeParams judge_;
-  JudgeMode judge_mode_ = JudgeMode::geometric;
-  PhysicsJudgeParams physics_params_;
+  Settings s_;
   std::unique_ptr<PhysicsJudge> physics_;  ///< Built at configure() (it needs the gripper).
   std::optional<PhysicsJudgement> last_physics_;
   HardwareContext context_;

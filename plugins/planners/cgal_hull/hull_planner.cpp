@@ -144,12 +144,8 @@ ParamSchema HullPlannerOptions::schema() {
   return schemaOf<HullPlannerOptions>();
 }
 
-HullPlannerOptions HullPlannerOptions::fromParams(const ParamSet& p) {
-  return pretouch::fromParams<HullPlannerOptions>(p);
-}
-
 HullGraspPlanner::HullGraspPlanner(const ParamSet& params)
-    : options_(HullPlannerOptions::fromParams(params)) {}
+    : options_(pretouch::fromParams<HullPlannerOptions>(params)) {}
 HullGraspPlanner::~HullGraspPlanner() = default;
 
 GraspCandidates HullGraspPlanner::plan(const ProbabilisticCloud& cloud, const GripperModel& g,

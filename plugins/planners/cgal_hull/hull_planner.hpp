@@ -27,7 +27,6 @@ struct HullPlannerOptions {
   /// Every parameter, bound to its field (the schema and the reading; see ParamBinder).
   void bind(ParamBinder& b);
   static ParamSchema schema();
-  static HullPlannerOptions fromParams(const ParamSet& params);
 };
 
 /// Where one plan() call spent its time (seconds).

@@ -231,12 +231,8 @@ ParamSchema SurfacePlannerOptions::schema() {
   return schemaOf<SurfacePlannerOptions>();
 }
 
-SurfacePlannerOptions SurfacePlannerOptions::fromParams(const ParamSet& p) {
-  return pretouch::fromParams<SurfacePlannerOptions>(p);
-}
-
 SurfaceGraspPlanner::SurfaceGraspPlanner(const ParamSet& params)
-    : options_(SurfacePlannerOptions::fromParams(params)) {}
+    : options_(pretouch::fromParams<SurfacePlannerOptions>(params)) {}
 SurfaceGraspPlanner::~SurfaceGraspPlanner() = default;
 
 GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const GripperModel& g,

@@ -59,7 +59,6 @@ struct SurfacePlannerOptions {
   /// Every parameter, bound to its field (the schema and the reading; see ParamBinder).
   void bind(ParamBinder& b);
   static ParamSchema schema();
-  static SurfacePlannerOptions fromParams(const ParamSet& params);
 };
 
 /// What one plan() call looked at and where it spent its time (seconds).

@@ -248,8 +248,9 @@ class FootDisc {
  public:
   FootDisc(const std::vector<Vec3>& base, const Vec3& sensor, const TablePlane& table, double res) {
     if (base.empty()) return;
-    n_ = table.normal.normalized();
-    u_ = n_.unitOrthogonal(), v_ = n_.cross(u_);
+    const Vec3 n = table.normal.normalized();
+    u_ = n.unitOrthogonal(), v_ = n.cross(u_);
+    o_ = base.front();
     // The near half of a round foot lies within its radius (half the edge's width across the
     // line of sight) of its nearest point along that line; a grid point further back (on the
     // shadow's side, where it looked like its edge) is not part of it.
@@ -257,10 +258,10 @@ class FootDisc {
     for (const Vec3& p : base) mean += p;
     mean /= static_cast<double>(base.size());
     Vec3 h = mean - sensor;
-    h -= h.dot(n_) * n_;
+    h -= h.dot(n) * n;
     if (!(h.norm() > 1e-6)) return;
     h.normalize();
-    const Vec3 a = n_.cross(h);
+    const Vec3 a = n.cross(h);
     constexpr double kInf = std::numeric_limits<double>::infinity();
     double h_lo = kInf, a_lo = kInf, a_hi = -kInf;
     for (const Vec3& p : base)
@@ -300,9 +301,8 @@ class FootDisc {
 
  private:
   /// Kasa's algebraic circle fit (x^2 + y^2 + D x + E y + F = 0 in least squares), in the
-  /// plane's coordinates about o_ (the first point).
-  bool fit(const std::vector<Vec3>& pts, double* cx, double* cy, double* r) {
-    if (!origin_set_) o_ = pts.front(), origin_set_ = true;
+  /// plane's coordinates about o_ (the first base point).
+  bool fit(const std::vector<Vec3>& pts, double* cx, double* cy, double* r) const {
     Eigen::MatrixXd A(pts.size(), 3);
     Eigen::VectorXd b(pts.size());
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -323,9 +323,8 @@ class FootDisc {
     return std::hypot(d.dot(u_) - cx, d.dot(v_) - cy);
   }
 
-  bool valid_ = false, origin_set_ = false;
-  Vec3 n_ = Vec3::UnitZ(), u_ = Vec3::UnitX(), v_ = Vec3::UnitY(), o_ = Vec3::Zero(),
-       centre_ = Vec3::Zero();
+  bool valid_ = false;
+  Vec3 u_ = Vec3::UnitX(), v_ = Vec3::UnitY(), o_ = Vec3::Zero(), centre_ = Vec3::Zero();
   double r_ = 0.0;
 };
 
