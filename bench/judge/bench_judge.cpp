@@ -39,7 +39,6 @@ GraspCandidate sideGrasp(const TablePose& p, double table_m, double z_m, double 
                          double opening_m, const GripperModel& g) {
   const double depth = std::max(g.pad_centre_x_m, g.finger_start_x_m + half_depth_m + 0.002);
   GraspCandidate c;
-  const Eigen::Matrix3d r = Eigen::AngleAxisd(p.yaw_rad, Vec3::UnitZ()).toRotationMatrix();
   c.world_T_tool = Pose::Identity();
   c.world_T_tool.translation() = Vec3(p.x_m - depth, p.y_m, table_m + z_m);
   c.world_T_pregrasp = c.world_T_tool;

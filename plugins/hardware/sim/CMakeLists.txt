@@ -19,7 +19,8 @@ add_library(pretouch_sim_core STATIC
   sim_world.cpp
   grasp_judge.cpp
   sim_hardware.cpp
-  convex_pieces.cpp)
+  convex_pieces.cpp
+  voxel_pieces.cpp)
 if(TARGET mujoco::mujoco)
   target_sources(pretouch_sim_core PRIVATE physics_judge.cpp)
   message(STATUS "sim: physics judge with MuJoCo ${mujoco_VERSION}")

@@ -328,6 +328,49 @@ Material readMaterial(const ConfigNode& n, const std::string& name, const std::s
 using Materials = std::map<std::string, Material>;
 using MaterialsPhysics = std::map<std::string, MaterialPhysics>;
 
+/// How a mesh part collides in the physics judge (`collision`): as its hull when it is convex
+/// (exact), else as boxes of voxels (`collision_voxel_m`), which keep a mug's opening and a
+/// handle's hole open; `hull` or `voxels` forces one. The mesh is in the part's frame, before
+/// its offset.
+std::vector<ConvexPiece> meshPieces(const YamlMap& y, const TriMesh& mesh,
+                                    const std::string& default_material, int body) {
+  const std::string mode = y.string("collision", "auto");
+  if (mode != "auto" && mode != "hull" && mode != "voxels")
+    y.fail("collision", "collision '" + mode +
+                            "' is not one of auto (the hull of a convex mesh, voxel boxes "
+                            "otherwise), hull or voxels");
+  const double voxel_m = y.realIn("collision_voxel_m", 0.002, 0.0002, 0.05);
+  // A face off its neighbours' plane by a hundredth of a millimetre is a flat face's rounding.
+  const bool hull = mode == "hull" || (mode == "auto" && isConvex(mesh, 1e-5));
+  std::vector<ConvexPiece> pieces;
+  if (hull) {
+    ConvexPiece p;
+    p.material = default_material;
+    p.body = body;
+    p.vertices_m = mesh.vertices;
+    pieces.push_back(std::move(p));
+    return pieces;
+  }
+  VoxelBoxes v;
+  try {
+    v = cachedVoxelBoxes(mesh, voxel_m);
+  } catch (const Error& e) {
+    y.fail("collision_voxel_m", e.what());
+  }
+  for (std::size_t i = 0; i < v.boxes.size(); ++i) {
+    ConvexPiece p;
+    p.shape = ConvexPiece::Shape::box;
+    p.object_T_shape = Pose::Identity();
+    p.object_T_shape.translation() = v.boxes[i].centre();
+    p.half_size_m = 0.5 * v.boxes[i].size();
+    p.material = v.material[i] >= 0 ? mesh.materials[static_cast<std::size_t>(v.material[i])].name
+                                    : default_material;
+    p.body = body;
+    pieces.push_back(std::move(p));
+  }
+  return pieces;
+}
+
 /// The pieces of a primitive part, with their materials' physics.
 ConvexPiece primitivePiece(ConvexPiece::Shape shape, const Pose& T, const Vec3& half,
                            const std::string& material, int body) {
@@ -528,7 +571,8 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
     }
   } else if (type == "mesh") {
     y.onlyKeys({"type", "file", "scale", "up_axis", "origin", "transparent_below_opacity",
-                "default_material", "materials", "body", "offset_m", "yaw_rad"});
+                "default_material", "materials", "body", "offset_m", "yaw_rad", "collision",
+                "collision_voxel_m"});
     MeshImportOptions o;
     if (y.has("scale")) {
       const ConfigNode& s = y.node("scale");
@@ -564,12 +608,7 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
       }
     }
     out.closed = mesh.closed();
-    // No decomposition of a file's mesh: it collides as its convex hull (docs/simulation.md).
-    ConvexPiece p;
-    p.material = o.default_material.name;
-    p.body = body;
-    p.vertices_m = mesh.vertices;
-    out.pieces.push_back(std::move(p));
+    out.pieces = meshPieces(y, mesh, o.default_material.name, body);
   } else {
     y.fail("type", "unknown part type '" + type + "'; one of lathe, box, cylinder, torus, mesh");
   }

@@ -34,7 +34,7 @@ MaterialPhysics defaultMaterialPhysics(const std::string& material_name);
 /// A convex piece of an object, for a physics engine that collides convex shapes only: the
 /// convex hull of `vertices_m` (object frame), made of one material and belonging to one body.
 /// Lathes are split by construction into exact pieces (see latheConvexPieces); a mesh part is
-/// one piece, its hull.
+/// one piece, its hull, when it is convex, and boxes (voxelBoxes) otherwise.
 struct ConvexPiece {
   enum class Shape { hull, box, cylinder };
   Shape shape = Shape::hull;
@@ -56,6 +56,30 @@ struct ConvexPiece {
 std::vector<ConvexPiece> latheConvexPieces(const std::vector<std::pair<double, double>>& profile,
                                            const std::vector<std::string>& band_material,
                                            const std::vector<int>& band_body, int segments);
+
+/// The solid a mesh bounds, as axis-aligned boxes (object frame) for the physics judge. The mesh
+/// is voxelised at `voxel_m`: a voxel is solid when a triangle passes through it or when no path
+/// of free voxels leads from it out of the mesh's bounds. Solid voxels are merged greedily into
+/// boxes. Conservative: the boxes cover the surface and reach at most one voxel beyond it; a
+/// hole in an open mesh wider than a voxel leaves that part a one-voxel shell.
+struct VoxelBoxes {
+  std::vector<Box> boxes;
+  /// Per box: the index into the mesh's materials most of its surface voxels came from, or -1
+  /// when no triangle touched it.
+  std::vector<int> material;
+  std::size_t solid_voxels = 0;
+};
+/// Throws pretouch::Error when the mesh is empty, `voxel_m` is not positive or the grid would be
+/// too large (the message names the size and what to change).
+VoxelBoxes voxelBoxes(const TriMesh& mesh, double voxel_m);
+/// voxelBoxes(), kept on disk by the mesh's hash (vertices, triangles, materials, voxel size) in
+/// $PRETOUCH_CACHE_DIR, else $XDG_CACHE_HOME/pretouch, else ~/.cache/pretouch (under
+/// voxel-pieces/); a cache that is missing, stale, garbled or unwritable only costs the time.
+/// `from_cache` (optional) says whether the file was used.
+VoxelBoxes cachedVoxelBoxes(const TriMesh& mesh, double voxel_m, bool* from_cache = nullptr);
+/// A closed mesh with every vertex on one side of each face's plane (within `tolerance_m`):
+/// its convex hull is itself.
+bool isConvex(const TriMesh& mesh, double tolerance_m);
 
 /// One object as `configs/objects/*.yaml` describes it, tessellated. Object frame: z up, origin
 /// at the centre of the object's footprint on the table (so placing it means setting x, y, yaw

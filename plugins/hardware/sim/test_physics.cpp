@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 
 #include "grasp_judge.hpp"
 #include "physics_judge.hpp"
@@ -62,6 +63,58 @@ void print(const char* what, const PhysicsJudgement& j) {
       "opening %.1f mm, %d steps\n",
       what, j.reason.c_str(), 1e3 * j.object_rise_m, 1e3 * j.slip_m, 1e3 * j.drift_m, j.tilt_deg,
       j.pad_force_n[0], j.pad_force_n[1], 1e3 * j.final_opening_m, j.steps);
+}
+
+// The mug's wall pinched at its rim from above, on the side away from the handle (on +x): tool
+// x down, tool y (closing) along world +x, the left finger inside the wall, the right outside,
+// the pads' centre 8 mm below the rim.
+GraspCandidate rimGrasp(const TablePose& pose) {
+  const GripperModel gm;
+  GraspCandidate g;
+  g.world_T_tool = Pose::Identity();
+  g.world_T_tool.linear().col(0) = -Vec3::UnitZ();
+  g.world_T_tool.linear().col(1) = Vec3::UnitX();
+  g.world_T_tool.linear().col(2) = -Vec3::UnitY();
+  const double rim_z = kTable + 0.095, wall_r = 0.038;
+  g.world_T_tool.translation() =
+      Vec3(pose.x_m - wall_r, pose.y_m, rim_z - 0.008 + gm.pad_centre_x_m);
+  g.world_T_pregrasp = g.world_T_tool;
+  g.world_T_pregrasp.translation().z() += 0.10;
+  g.approach_dir = -Vec3::UnitZ();
+  g.closing_axis = Vec3::UnitX();
+  g.opening_m = 0.03;
+  return g;
+}
+
+// The shipped mug's surface as one OBJ file (object frame) and an object file that reads it with
+// `collision` (auto, hull or voxels).
+struct MugMesh {
+  TempDir dir;
+  std::string object(const std::string& collision) const {
+    const ObjectModel mug = loadObjectModel(sourceConfig("objects/mug.yaml"));
+    std::ostringstream obj;
+    obj.precision(17);
+    for (const Vec3& v : mug.mesh.vertices)
+      obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+    for (const auto& t : mug.mesh.triangles)
+      obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    dir.write("mug.obj", obj.str());
+    return dir.write("mug_" + collision + ".yaml",
+                     "name: mug_mesh\nmaterials:\n  ceramic: {}\nparts:\n  - type: mesh\n"
+                     "    file: mug.obj\n    origin: as_is\n    default_material: ceramic\n"
+                     "    collision: " +
+                         collision + "\n");
+  }
+};
+
+Scene sceneOfFile(const std::string& object_yaml) {
+  Scene s;
+  s.name = "mesh";
+  s.table.height_m = kTable;
+  SceneObject o;
+  o.model = loadObjectModel(object_yaml);
+  s.objects.push_back(o);
+  return s;
 }
 
 }  // namespace
@@ -173,28 +226,13 @@ TEST(PhysicsJudge, APinchAtTheTopOfTheTallBottle) {
   EXPECT_TRUE(std::isfinite(top.tilt_deg) && std::isfinite(top.slip_m));
 }
 
-// The mug's wall pinched at its rim from above, one finger inside: the pieces leave the mug
-// open (a convex hull of the whole mug would fill it, and the inner finger would start inside).
+// The pieces leave the mug open (a convex hull of the whole mug would fill it, and the inner
+// finger would start inside it).
 TEST(PhysicsJudge, AGraspOnTheMugsRimHolds) {
   const Scene s = sceneOf("mug");
   const TablePose pose{0.7, 0.0, 0.0};
   const GripperModel gm;
-  GraspCandidate g;
-  // Tool x down, tool y (closing) along world +x, over the wall on the side away from the
-  // handle (the handle is on +x): the left finger inside, the right outside.
-  g.world_T_tool = Pose::Identity();
-  g.world_T_tool.linear().col(0) = -Vec3::UnitZ();
-  g.world_T_tool.linear().col(1) = Vec3::UnitX();
-  g.world_T_tool.linear().col(2) = -Vec3::UnitY();
-  const double rim_z = kTable + 0.095, wall_r = 0.038;
-  // The pads' centre 8 mm below the rim.
-  g.world_T_tool.translation() =
-      Vec3(pose.x_m - wall_r, pose.y_m, rim_z - 0.008 + gm.pad_centre_x_m);
-  g.world_T_pregrasp = g.world_T_tool;
-  g.world_T_pregrasp.translation().z() += 0.10;
-  g.approach_dir = -Vec3::UnitZ();
-  g.closing_axis = Vec3::UnitX();
-  g.opening_m = 0.03;
+  const GraspCandidate g = rimGrasp(pose);
   const GraspJudgement geo = judgeGrasp(worldOf(s, pose), gm, g, GraspJudgeParams{});
   EXPECT_TRUE(geo.approach_clear) << geo.outcome.reason;
   PhysicsJudge judge(s, gm, PhysicsJudgeParams{});
@@ -206,6 +244,42 @@ TEST(PhysicsJudge, AGraspOnTheMugsRimHolds) {
   EXPECT_GT(j.final_opening_m, 0.0035);
   EXPECT_LT(j.final_opening_m, 0.008);
   EXPECT_NEAR(j.object_rise_m, 0.10, 0.01);
+}
+
+// The same mug read from a mesh file: as voxel boxes (what `auto` picks for a non-convex mesh)
+// the rim grasp holds as on the shipped mug; as its hull, the opening is filled and it does not.
+TEST(PhysicsJudge, AGraspOnAMugMeshsRimHoldsUnlessItCollidesAsItsHull) {
+  TempDir cache;
+  ::setenv("PRETOUCH_CACHE_DIR", cache.path.c_str(), 1);
+  const MugMesh mesh;
+  const TablePose pose{0.7, 0.0, 0.0};
+  const GripperModel gm;
+  const GraspCandidate g = rimGrasp(pose);
+  const Scene voxels = sceneOfFile(mesh.object("auto"));
+  ASSERT_GT(voxels.objects[0].model.pieces.size(), 10u);
+  EXPECT_EQ(voxels.objects[0].model.pieces[0].shape, ConvexPiece::Shape::box);
+  const PhysicsJudgement j =
+      PhysicsJudge(voxels, gm, PhysicsJudgeParams{}).judge({placed(pose)}, g);
+  print("mug mesh rim, voxel boxes", j);
+  EXPECT_TRUE(j.success) << j.reason;
+  EXPECT_NEAR(j.object_rise_m, 0.10, 0.01);
+  // The 4 mm wall, grown by at most a 2 mm voxel on each side.
+  EXPECT_GT(j.final_opening_m, 0.0035);
+  EXPECT_LT(j.final_opening_m, 0.012);
+
+  const Scene hull = sceneOfFile(mesh.object("hull"));
+  ASSERT_EQ(hull.objects[0].model.pieces.size(), 1u);
+  bool held = false;
+  try {
+    const PhysicsJudgement h =
+        PhysicsJudge(hull, gm, PhysicsJudgeParams{}).judge({placed(pose)}, g);
+    print("mug mesh rim, hull", h);
+    held = h.success;
+  } catch (const Error& e) {
+    std::printf("mug mesh rim, hull: %s\n", e.what());  // a fault is no hold either
+  }
+  EXPECT_FALSE(held);
+  ::unsetenv("PRETOUCH_CACHE_DIR");
 }
 
 TEST(PhysicsJudge, TheSameGraspGivesTheSameNumbersBitForBit) {
@@ -343,4 +417,93 @@ TEST(ConvexPieces, TheMugsWallIsRingSegmentsAndItsOpeningStaysOpen) {
   for (const ConvexPiece& p : press.pieces) plunger += p.body == 1;
   EXPECT_GE(plunger, 2);
   EXPECT_LT(plunger, static_cast<int>(press.pieces.size()));
+}
+
+// The voxel boxes of the mug read from a file: they cover its wall and floor, leave its opening
+// and the handle's hole empty, weigh what the mug does give or take the one-voxel skin, and come
+// from the disk cache the second time (a garbled cache file is made again, the same).
+TEST(ConvexPieces, AMeshFilesMugIsBoxesThatLeaveItsOpeningOpen) {
+  TempDir cache;
+  ::setenv("PRETOUCH_CACHE_DIR", cache.path.c_str(), 1);
+  const ObjectModel mug = loadObjectModel(sourceConfig("objects/mug.yaml"));
+  const double h = 0.002;
+  bool cached = true;
+  const VoxelBoxes v = cachedVoxelBoxes(mug.mesh, h, &cached);
+  EXPECT_FALSE(cached);
+  ASSERT_EQ(v.boxes.size(), v.material.size());
+  const auto inside = [&](const Vec3& x) {
+    for (const Box& b : v.boxes)
+      if (b.contains(x)) return true;
+    return false;
+  };
+  int opening = 0, wall_missed = 0;
+  for (int k = 0; k < 36; ++k) {
+    const double a = 2.0 * M_PI * k / 36.0;
+    const Vec3 dir(std::cos(a), std::sin(a), 0.0);
+    for (double z = 0.010; z < 0.094; z += 0.004) {
+      for (double r = 0.0; r < 0.036 - h; r += 0.003) opening += inside(r * dir + Vec3(0, 0, z));
+      wall_missed += !inside(0.038 * dir + Vec3(0, 0, z));
+    }
+  }
+  EXPECT_EQ(opening, 0);
+  EXPECT_EQ(wall_missed, 0);
+  // The handle's hole: 22 mm of clear space between the wall and the tube, at mid-height.
+  EXPECT_FALSE(inside(Vec3(0.040 + 0.011, 0.0, 0.050)));
+  EXPECT_TRUE(inside(Vec3(0.040 + 0.027, 0.0, 0.050)));  // the tube itself
+  EXPECT_TRUE(inside(Vec3(0.0, 0.0, 0.003)));            // the floor
+  // Volume: the mug's ceramic (wall, floor, handle) is about 1.2e-4 m3; a 2 mm skin on a surface
+  // of about 0.06 m2 adds up to half as much again.
+  double volume = 0.0;
+  for (const Box& b : v.boxes) volume += b.size().prod();
+  EXPECT_NEAR(volume, static_cast<double>(v.solid_voxels) * h * h * h, 1e-9);
+  const double ceramic = M_PI * (0.040 * 0.040 - 0.036 * 0.036) * 0.089 +
+                         M_PI * 0.040 * 0.040 * 0.006 + M_PI * 0.005 * 0.005 * 0.027 * 3.34;
+  EXPECT_GT(volume, ceramic);
+  EXPECT_LT(volume, 2.5 * ceramic);
+  std::printf("mug mesh: %zu triangles, %zu boxes, %zu voxels, %.1f cm3 (ceramic %.1f cm3)\n",
+              mug.mesh.size(), v.boxes.size(), v.solid_voxels, 1e6 * volume, 1e6 * ceramic);
+
+  const VoxelBoxes again = cachedVoxelBoxes(mug.mesh, h, &cached);
+  EXPECT_TRUE(cached);
+  ASSERT_EQ(again.boxes.size(), v.boxes.size());
+  for (std::size_t i = 0; i < v.boxes.size(); ++i) {
+    EXPECT_EQ(again.boxes[i].min_m, v.boxes[i].min_m);
+    EXPECT_EQ(again.boxes[i].max_m, v.boxes[i].max_m);
+  }
+  for (const auto& f : std::filesystem::recursive_directory_iterator(cache.path))
+    if (f.is_regular_file()) std::ofstream(f.path()) << "pretouch-voxel-boxes 1 zz\n";
+  const VoxelBoxes remade = cachedVoxelBoxes(mug.mesh, h, &cached);
+  EXPECT_FALSE(cached);
+  EXPECT_EQ(remade.boxes.size(), v.boxes.size());
+  ::unsetenv("PRETOUCH_CACHE_DIR");
+}
+
+// A convex mesh (a box read from a file) keeps colliding as its hull, exactly; `voxels` forces
+// boxes, and a voxel size that would make a huge grid is refused with its place.
+TEST(ConvexPieces, AConvexMeshIsItsHullAndAHugeGridIsRefused) {
+  TempDir dir;
+  const TriMesh box = boxMesh(Vec3(0.06, 0.08, 0.12), Material{});
+  std::ostringstream obj;
+  for (const Vec3& p : box.vertices) obj << "v " << p.x() << " " << p.y() << " " << p.z() << "\n";
+  for (const auto& t : box.triangles)
+    obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  dir.write("box.obj", obj.str());
+  const auto object = [&](const std::string& extra) {
+    return dir.write("box.yaml", "name: b\nparts:\n  - type: mesh\n    file: box.obj\n" + extra);
+  };
+  EXPECT_TRUE(isConvex(box, 1e-5));
+  const ObjectModel hull = loadObjectModel(object(""));
+  ASSERT_EQ(hull.pieces.size(), 1u);
+  EXPECT_EQ(hull.pieces[0].shape, ConvexPiece::Shape::hull);
+  ::setenv("PRETOUCH_CACHE_DIR", (dir.path / "cache").c_str(), 1);
+  const ObjectModel boxes = loadObjectModel(object("    collision: voxels\n"));
+  EXPECT_EQ(boxes.pieces.size(), 1u);  // an axis-aligned box is one box of voxels
+  EXPECT_EQ(boxes.pieces[0].shape, ConvexPiece::Shape::box);
+  const std::string e = errorOf(
+      [&] { loadObjectModel(object("    collision: voxels\n    collision_voxel_m: 0.0002\n")); });
+  EXPECT_NE(e.find("box.yaml:6:"), std::string::npos) << e;
+  EXPECT_NE(e.find("raise collision_voxel_m"), std::string::npos) << e;
+  const std::string bad = errorOf([&] { loadObjectModel(object("    collision: vhacd\n")); });
+  EXPECT_NE(bad.find("box.yaml:5:"), std::string::npos) << bad;
+  ::unsetenv("PRETOUCH_CACHE_DIR");
 }
