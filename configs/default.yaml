@@ -30,6 +30,13 @@ depth_sensor:
 # says why this one is the default).
 planner:
   name: surface_grasp
+  params:
+    # Cells the gripper must keep clear of, here and in the motion checker below (the two
+    # agree). 0.66 lies between a cell seen once and missed once (0.61, mostly depth noise in
+    # front of a surface) with the far tail of the occlusion prior's smear, and one Kinect hit
+    # (0.7). Blocking on every cell (0.5) kept the palm 5 - 10 mm off round glass, whose widest
+    # point the pads then could not reach (docs/architecture.md has the measurements).
+    collision_min_p: 0.66
 
 stability:
   name: knn_mean
@@ -38,6 +45,8 @@ stability:
 
 motion:
   name: ompl_fcl         # OMPL RRTConnect in SE(3), FCL against the map's octree and the table
+  params:
+    obstacle_min_p: 0.66 # the planner's collision_min_p
 
 loop:
   max_iterations: 10

@@ -31,6 +31,8 @@ TrialRun runScene(const std::string& scene, std::uint64_t seed,
   // The loop's tests are pinned to the paper's planner, whose plans on these seeds they read
   // (seed 11 probes the glass, then plans on the knob); a test may set another.
   setByPath(tree, "planner", "{name: weighted_pca}", "test", kSource);
+  // ...and to the motion checker's threshold they were written with (every cell an obstacle).
+  setByPath(tree, "motion.params.obstacle_min_p", "0.5", "test", kSource);
   for (const auto& s : sets) {
     const auto eq = s.find('=');
     setByPath(tree, s.substr(0, eq), s.substr(eq + 1), "test", kSource);

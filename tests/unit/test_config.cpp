@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "pretouch/config/config.hpp"
 #include "pretouch/engine/engine.hpp"
 #include "test_helpers.hpp"
@@ -117,6 +119,33 @@ TEST(Config, IncludeMergesAndOverrides) {
   EXPECT_DOUBLE_EQ(c.map.resolution_m, 0.01);  // from the included file
   EXPECT_DOUBLE_EQ(c.map.p_hit, 0.9);          // overridden
   EXPECT_EQ(c.loop.max_probes, 7);
+}
+
+// A preset that includes a config and names another plugin in a section starts that section
+// without the replaced plugin's parameters (the new plugin would refuse them); naming the same
+// plugin keeps them. `--set section.name=...` does the same.
+TEST(Config, NamingAnotherPluginDropsTheIncludedParamsOfTheOldOne) {
+  TempDir t;
+  t.file("base.yaml",
+         "planner:\n  name: surface_grasp\n  params:\n    collision_min_p: 0.66\n"
+         "stability:\n  name: test_echo\n  params:\n    value: 0.8\n");
+  const auto other = t.file("other.yaml", "include: base.yaml\nplanner:\n  name: pca_baseline\n");
+  ConfigNode tree = loadYamlFile(other);
+  const ConfigNode* planner = tree.find("planner");
+  ASSERT_NE(planner, nullptr);
+  EXPECT_EQ(planner->find("name")->scalar, "pca_baseline");
+  EXPECT_EQ(planner->find("params"), nullptr);
+  EXPECT_NE(tree.find("stability")->find("params"), nullptr);  // untouched section
+
+  const auto same = t.file("same.yaml", "include: base.yaml\nstability:\n  name: test_echo\n");
+  EXPECT_NE(loadYamlFile(same).find("stability")->find("params"), nullptr);  // same plugin
+
+  setByPath(tree, "stability.name", "test_other", "--set", t.path());
+  EXPECT_EQ(tree.find("stability")->find("params"), nullptr);
+  EXPECT_EQ(tree.find("stability")->find("name")->scalar, "test_other");
+  setByPath(tree, "planner.params.k", "3", "--set", t.path());
+  setByPath(tree, "planner.name", "pca_baseline", "--set", t.path());  // same name
+  EXPECT_NE(tree.find("planner")->find("params"), nullptr);
 }
 
 TEST(Config, ErrorsInIncludedFileNameThatFile) {

@@ -28,8 +28,8 @@ void printText(const std::vector<PluginInfo>& plugins, std::ostream& os) {
        << "\n    " << p.library_path << "\n";
     for (const auto& s : p.schema) {
       os << "    - " << std::left << std::setw(24) << s.name << std::setw(10) << toString(s.type)
-         << std::setw(6) << (s.unit.empty() ? "-" : s.unit) << std::setw(22) << rangeOf(s)
-         << "default " << formatValue(s.default_value) << "\n        " << s.doc << "\n";
+         << std::setw(6) << (s.unit.empty() ? "-" : s.unit) << std::setw(21) << rangeOf(s)
+         << " default " << formatValue(s.default_value) << "\n        " << s.doc << "\n";
     }
     if (p.schema.empty()) os << "    (no parameters)\n";
   }

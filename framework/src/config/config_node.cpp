@@ -255,7 +255,26 @@ ConfigNode loadYamlFile(const std::string& path) {
   return loadRecursive(path, stack, SourceMark{});
 }
 
+namespace {
+
+// A plugin section ({name, params}) that an override gives another plugin's name starts without
+// the parameters it had: they were the replaced plugin's, which the new one would refuse (a
+// preset that includes default.yaml and names another planner).
+void dropParamsOfAnotherPlugin(ConfigNode& section, const ConfigNode& new_name) {
+  const ConfigNode* old = section.find("name");
+  if (!section.isMap() || !old || !old->isScalar() || !new_name.isScalar() ||
+      old->scalar == new_name.scalar)
+    return;
+  auto& e = section.entries;
+  e.erase(std::remove_if(e.begin(), e.end(), [](const auto& kv) { return kv.first == "params"; }),
+          e.end());
+}
+
+}  // namespace
+
 void mergeInto(ConfigNode& base, const ConfigNode& over) {
+  if (base.isMap() && over.isMap())
+    if (const ConfigNode* name = over.find("name")) dropParamsOfAnotherPlugin(base, *name);
   if (!base.isMap() || !over.isMap()) {
     const SourceMark key_mark = base.key_mark.line ? base.key_mark : over.key_mark;
     base = over;
@@ -287,6 +306,7 @@ void setByPath(ConfigNode& tree, const std::string& key_path, const std::string&
     throw ConfigError({{SourceMark{origin, 0, 0}, key_path,
                         "include cannot be set from outside a file (it is resolved when the file "
                         "is read); write a config that includes both instead"}});
+  ConfigNode* parent = nullptr;
   for (std::size_t i = 0; i < keys.size(); ++i) {
     walked += (i ? "." : "") + keys[i];
     if (node->isNull()) {
@@ -311,7 +331,12 @@ void setByPath(ConfigNode& tree, const std::string& key_path, const std::string&
       child = &node->entries.back().second;
       child->mark = child->key_mark = SourceMark{pseudo_file, 0, 0};
     }
+    parent = node;
     node = child;
+  }
+  if (parent && keys.back() == "name") {
+    dropParamsOfAnotherPlugin(*parent, value);
+    node = parent->find("name");  // the erase may have moved it
   }
   const SourceMark key_mark = node->key_mark;
   *node = value;

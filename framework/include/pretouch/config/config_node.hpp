@@ -64,11 +64,13 @@ PRETOUCH_API ConfigNode parseYaml(const std::string& text, const std::string& fi
 
 /// Reads a YAML file and resolves `include:` (a path or list of paths, relative to the including
 /// file): the included documents are merged first, in order, then this file's keys override them
-/// (maps merge key by key; scalars and sequences replace). Throws ConfigError on unreadable files,
+/// (maps merge key by key; scalars and sequences replace; a plugin section whose `name` the
+/// override changes loses the replaced plugin's `params`). Throws ConfigError on unreadable files,
 /// syntax errors and include loops.
 PRETOUCH_API ConfigNode loadYamlFile(const std::string& path);
 
-/// Merges `over` into `base` (maps key by key, everything else replaces).
+/// Merges `over` into `base` (maps key by key, everything else replaces). A map with a `name`
+/// that `over` changes (a plugin section naming another plugin) drops its `params` first.
 PRETOUCH_API void mergeInto(ConfigNode& base, const ConfigNode& over);
 
 /// Sets `key.path` (dots between map keys) in `tree` to the YAML value `yaml_value`, creating maps
