@@ -331,9 +331,11 @@ using MaterialsPhysics = std::map<std::string, MaterialPhysics>;
 /// How a mesh part collides in the physics judge (`collision`): as its hull when it is convex
 /// (exact), else as boxes of voxels (`collision_voxel_m`), which keep a mug's opening and a
 /// handle's hole open; `hull` or `voxels` forces one. The mesh is in the part's frame, before
-/// its offset.
+/// its offset. A box takes the material most of its surface came from, by the declared name
+/// `declared` maps the file's name to (for its density and friction).
 std::vector<ConvexPiece> meshPieces(const YamlMap& y, const TriMesh& mesh,
-                                    const std::string& default_material, int body) {
+                                    const std::string& default_material,
+                                    const std::map<std::string, std::string>& declared, int body) {
   const std::string mode = y.string("collision", "auto");
   if (mode != "auto" && mode != "hull" && mode != "voxels")
     y.fail("collision", "collision '" + mode +
@@ -363,8 +365,13 @@ std::vector<ConvexPiece> meshPieces(const YamlMap& y, const TriMesh& mesh,
     p.object_T_shape = Pose::Identity();
     p.object_T_shape.translation() = v.boxes[i].centre();
     p.half_size_m = 0.5 * v.boxes[i].size();
-    p.material = v.material[i] >= 0 ? mesh.materials[static_cast<std::size_t>(v.material[i])].name
-                                    : default_material;
+    if (v.material[i] >= 0) {
+      const std::string& name = mesh.materials[static_cast<std::size_t>(v.material[i])].name;
+      const auto it = declared.find(name);
+      p.material = it != declared.end() ? it->second : name;
+    } else {
+      p.material = default_material;
+    }
     p.body = body;
     pieces.push_back(std::move(p));
   }
@@ -595,12 +602,15 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
     } catch (const Error& e) {
       failAt(y.node("file"), y.keyPath("file"), e.what());
     }
+    // The declared material each of the file's material names maps to (its physics).
+    std::map<std::string, std::string> declared;
     if (y.has("materials")) {
       // Map the file's material names onto declared materials (to set conductivity, permittivity
       // or to overrule the opacity rule).
       YamlMap map(y.node("materials"), y.keyPath("materials"));
       for (const auto& [file_name, node] : map.self().entries) {
         const Material& decl = namedMaterial(map, file_name, mats);
+        declared[file_name] = decl.name;
         bool found = false;
         for (Material& m : mesh.materials)
           if (m.name == file_name) m = decl, m.name = file_name, found = true;
@@ -608,7 +618,7 @@ PartResult readPart(const ConfigNode& n, const std::string& path, const Material
       }
     }
     out.closed = mesh.closed();
-    out.pieces = meshPieces(y, mesh, o.default_material.name, body);
+    out.pieces = meshPieces(y, mesh, o.default_material.name, declared, body);
   } else {
     y.fail("type", "unknown part type '" + type + "'; one of lathe, box, cylinder, torus, mesh");
   }

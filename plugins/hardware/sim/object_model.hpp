@@ -78,7 +78,7 @@ VoxelBoxes voxelBoxes(const TriMesh& mesh, double voxel_m);
 /// `from_cache` (optional) says whether the file was used.
 VoxelBoxes cachedVoxelBoxes(const TriMesh& mesh, double voxel_m, bool* from_cache = nullptr);
 /// A closed mesh with every vertex on one side of each face's plane (within `tolerance_m`):
-/// its convex hull is itself.
+/// its convex hull is itself. False for a mesh too large to check (faces x vertices > 2e9).
 bool isConvex(const TriMesh& mesh, double tolerance_m);
 
 /// One object as `configs/objects/*.yaml` describes it, tessellated. Object frame: z up, origin

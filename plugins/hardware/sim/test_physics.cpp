@@ -86,23 +86,26 @@ GraspCandidate rimGrasp(const TablePose& pose) {
   return g;
 }
 
-// The shipped mug's surface as one OBJ file (object frame) and an object file that reads it with
-// `collision` (auto, hull or voxels).
+// The shipped mug's surface as one OBJ file (object frame, its faces in the file's material
+// "Glaze") and an object file that reads it with `collision` (auto, hull or voxels), mapping
+// Glaze onto a declared ceramic of 2300 kg/m3.
 struct MugMesh {
   TempDir dir;
   std::string object(const std::string& collision) const {
     const ObjectModel mug = loadObjectModel(sourceConfig("objects/mug.yaml"));
     std::ostringstream obj;
     obj.precision(17);
+    obj << "mtllib mug.mtl\nusemtl Glaze\n";
     for (const Vec3& v : mug.mesh.vertices)
       obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
     for (const auto& t : mug.mesh.triangles)
       obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+    dir.write("mug.mtl", "newmtl Glaze\nKd 0.9 0.9 0.9\nd 1.0\n");
     dir.write("mug.obj", obj.str());
     return dir.write("mug_" + collision + ".yaml",
-                     "name: mug_mesh\nmaterials:\n  ceramic: {}\nparts:\n  - type: mesh\n"
-                     "    file: mug.obj\n    origin: as_is\n    default_material: ceramic\n"
-                     "    collision: " +
+                     "name: mug_mesh\nmaterials:\n  ceramic: {density_kg_m3: 2300}\nparts:\n"
+                     "  - type: mesh\n    file: mug.obj\n    origin: as_is\n"
+                     "    materials: {Glaze: ceramic}\n    collision: " +
                          collision + "\n");
   }
 };
@@ -257,7 +260,11 @@ TEST(PhysicsJudge, AGraspOnAMugMeshsRimHoldsUnlessItCollidesAsItsHull) {
   const GraspCandidate g = rimGrasp(pose);
   const Scene voxels = sceneOfFile(mesh.object("auto"));
   ASSERT_GT(voxels.objects[0].model.pieces.size(), 10u);
-  EXPECT_EQ(voxels.objects[0].model.pieces[0].shape, ConvexPiece::Shape::box);
+  for (const ConvexPiece& p : voxels.objects[0].model.pieces) {
+    EXPECT_EQ(p.shape, ConvexPiece::Shape::box);
+    EXPECT_EQ(p.material, "ceramic");  // the declared material the file's Glaze maps to
+    EXPECT_EQ(p.physics.density_kg_m3, 2300.0);
+  }
   const PhysicsJudgement j =
       PhysicsJudge(voxels, gm, PhysicsJudgeParams{}).judge({placed(pose)}, g);
   print("mug mesh rim, voxel boxes", j);

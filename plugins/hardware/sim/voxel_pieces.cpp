@@ -166,6 +166,10 @@ void writeCache(const fs::path& file, std::uint64_t key, const VoxelBoxes& v) {
 
 bool isConvex(const TriMesh& mesh, double tolerance_m) {
   if (mesh.triangles.empty() || !mesh.closed()) return false;
+  // Every face against every vertex: a non-convex mesh fails within a few faces, a convex one
+  // costs the whole product, so a huge one is taken as not convex (voxel boxes still hold it).
+  if (static_cast<double>(mesh.triangles.size()) * static_cast<double>(mesh.vertices.size()) > 2e9)
+    return false;
   for (const auto& t : mesh.triangles) {
     const Vec3& a = mesh.vertices[static_cast<std::size_t>(t[0])];
     Vec3 n = (mesh.vertices[static_cast<std::size_t>(t[1])] - a)
@@ -200,7 +204,7 @@ VoxelBoxes voxelBoxes(const TriMesh& mesh, double voxel_m) {
     g.n[k] = std::max(g.n[k], 3);
     voxels *= g.n[k];
   }
-  constexpr double kMaxVoxels = 32e6;
+  constexpr double kMaxVoxels = 16e6;
   if (voxels > kMaxVoxels) {
     std::ostringstream m;
     m << "voxel decomposition: a " << bounds.size().x() << " x " << bounds.size().y() << " x "

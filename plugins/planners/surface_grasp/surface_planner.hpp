@@ -48,7 +48,7 @@ struct SurfacePlannerOptions {
   /// the middle of the cloud across its closing axis, each cell weighted by p - 0.5, so that
   /// the occlusion prior's smear behind a seen face draws it little).
   double weight_friction = 1.0, weight_coverage = 1.0, weight_pad_margin = 1.0,
-         weight_clearance = 0.5, weight_height = 0.5, weight_certainty = 3.0, weight_centring = 2.0;
+         weight_clearance = 0.5, weight_height = 0.5, weight_certainty = 3.0, weight_centring = 4.0;
   double outline_min_p = 0.8;  ///< Cells with p >= this give the outline's axes.
   double min_thickness_m = 0.003;
   std::size_t min_cluster_points = 10;
