@@ -37,6 +37,11 @@ planner:
     # (0.7). Blocking on every cell (0.5) kept the palm 5 - 10 mm off round glass, whose widest
     # point the pads then could not reach (docs/architecture.md has the measurements).
     collision_min_p: 0.66
+    # Cells the pad rule and the friction cone are checked on: seen in both depth frames (two
+    # Kinect hits: 0.845). A cell seen once (0.7) or a prior's guess beside a seen surface is a
+    # hypothesis, which the stability metric weighs and the probes settle (0.69 before: 193 ->
+    # 216 grasped of 300 over seeds 1-50, 192 -> 218 over 51-100; docs/architecture.md).
+    sensed_min_p: 0.80
 
 stability:
   name: knn_mean
@@ -56,7 +61,7 @@ loop:
   best_effort_grasp: false
   probe_backoff_m: 0.05
   probe_overshoot_m: 0.02
-  probe_obstacle_min_p: 0.69   # during a probe only sensed cells block (one Kinect hit = 0.7)
+  probe_obstacle_min_p: 0.69   # during a probe only cells seen at least once block (one Kinect hit = 0.7)
   probe_target: first_touch    # where the closing finger meets the cloud first; contact, knn_centroid
   probe_sensed_allowance_m: 0  # go this far past a sensed cell on the sensor's axis (depth noise)
   depth_frames: 2              # Kinect frames before the priors (66 ms; a surface seen twice: p 0.845 > s_t)

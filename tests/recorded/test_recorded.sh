@@ -136,9 +136,11 @@ cat plancheck.txt
 check "plan --record writes the first iteration's map and cloud" test -s rec/iter_01_map.bt -a -s rec/iter_01_cloud.pcd
 
 # With a scene and a seed, plan weighs what the trial with that seed weighs first.
-"$PRETOUCH" plan --scene "$press" --seed 7 >plan7.txt 2>&1
+# The glass-only jug: its first plan probes on most seeds (the press is mostly grasped at once).
+jug="$SRC/configs/scenes/press_jug.yaml"
+"$PRETOUCH" plan --scene "$jug" --seed 7 >plan7.txt 2>&1
 check "plan --scene --seed exits 0" test $? -eq 0
-"$PRETOUCH" run "$SRC/configs/default.yaml" --scene "$press" --seed 7 --set loop.max_iterations=1 >run7.txt 2>&1
+"$PRETOUCH" run "$SRC/configs/default.yaml" --scene "$jug" --seed 7 --set loop.max_iterations=1 >run7.txt 2>&1
 first_probe=$(grep -m1 -o "iteration 1: candidate #[0-9]* [a-z_]*, s_[a-z]* [0-9.]* < [0-9.]*: probe toward ([-0-9, ]*) mm" run7.txt)
 target=$(grep -o "toward ([-0-9, ]*) mm" <<<"$first_probe")
 cells=$(grep -o "iteration 1: [0-9]* cloud points" run7.txt | grep -o "[0-9]* cloud" | grep -o "[0-9]*")

@@ -19,7 +19,10 @@ check() {
 # The paper's planner (about 2 ms a plan, where surface_grasp under the sanitizers takes
 # seconds): the fault cases time the plugin's own waits, and the trial seeds below were chosen
 # with it.
-sed "s|^  name: surface_grasp$|  name: weighted_pca|" "$SRC/configs/default.yaml" >"$ros_tmp/default.yaml"
+# The whole planner section is replaced: default.yaml's planner params are surface_grasp's.
+awk '/^planner:/ { print "planner:\n  name: weighted_pca"; skip = 1; next }
+     skip && /^[^ #]/ { skip = 0 }
+     !skip { print }' "$SRC/configs/default.yaml" >"$ros_tmp/default.yaml"
 grep -q "^  name: weighted_pca$" "$ros_tmp/default.yaml" || { echo "no planner line in default.yaml"; exit 1; }
 sed -i "s|^\(    scene: \)\(scenes/.*\)|\1$SRC/configs/\2|" "$ros_tmp/default.yaml"
 cfg="$ros_tmp/default.yaml"
