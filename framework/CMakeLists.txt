@@ -2,6 +2,7 @@ add_library(pretouch SHARED
   src/core/core.cpp
   src/core/params.cpp
   src/core/interrupt.cpp
+  src/core/hash.cpp
   src/core/parallel.cpp
   src/config/config_node.cpp
   src/config/config.cpp

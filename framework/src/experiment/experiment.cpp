@@ -163,20 +163,6 @@ std::string pluginList(const Config& c, const PluginRegistry& registry) {
 
 }  // namespace
 
-std::uint64_t fnv1a64(const std::string& bytes, std::uint64_t h) {
-  for (const unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
-
-std::string hashText(std::uint64_t h) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 std::string canonicalText(const ConfigNode& n) {
   auto quote = [](const std::string& s) {
     std::string q = "\"";

@@ -86,22 +86,36 @@ GraspCandidate rimGrasp(const TablePose& pose) {
   return g;
 }
 
+/// `mesh` as OBJ text, its faces in `material` when one is named (a file's `usemtl`).
+std::string objText(const TriMesh& mesh, const std::string& mtllib = "",
+                    const std::string& material = "") {
+  std::ostringstream obj;
+  obj.precision(17);
+  if (!mtllib.empty()) obj << "mtllib " << mtllib << "\nusemtl " << material << "\n";
+  for (const Vec3& v : mesh.vertices) obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
+  for (const auto& t : mesh.triangles)
+    obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  return obj.str();
+}
+
+/// PRETOUCH_CACHE_DIR set to a fresh directory while alive (the voxel boxes' cache).
+struct CacheDir {
+  TempDir dir;
+  CacheDir() { ::setenv("PRETOUCH_CACHE_DIR", dir.path.c_str(), 1); }
+  ~CacheDir() { ::unsetenv("PRETOUCH_CACHE_DIR"); }
+};
+
 // The shipped mug's surface as one OBJ file (object frame, its faces in the file's material
-// "Glaze") and an object file that reads it with `collision` (auto, hull or voxels), mapping
+// "Glaze") and object files that read it with `collision` (auto, hull or voxels), mapping
 // Glaze onto a declared ceramic of 2300 kg/m3.
 struct MugMesh {
   TempDir dir;
-  std::string object(const std::string& collision) const {
-    const ObjectModel mug = loadObjectModel(sourceConfig("objects/mug.yaml"));
-    std::ostringstream obj;
-    obj.precision(17);
-    obj << "mtllib mug.mtl\nusemtl Glaze\n";
-    for (const Vec3& v : mug.mesh.vertices)
-      obj << "v " << v.x() << " " << v.y() << " " << v.z() << "\n";
-    for (const auto& t : mug.mesh.triangles)
-      obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
+  MugMesh() {
     dir.write("mug.mtl", "newmtl Glaze\nKd 0.9 0.9 0.9\nd 1.0\n");
-    dir.write("mug.obj", obj.str());
+    dir.write("mug.obj",
+              objText(loadObjectModel(sourceConfig("objects/mug.yaml")).mesh, "mug.mtl", "Glaze"));
+  }
+  std::string object(const std::string& collision) const {
     return dir.write("mug_" + collision + ".yaml",
                      "name: mug_mesh\nmaterials:\n  ceramic: {density_kg_m3: 2300}\nparts:\n"
                      "  - type: mesh\n    file: mug.obj\n    origin: as_is\n"
@@ -252,8 +266,7 @@ TEST(PhysicsJudge, AGraspOnTheMugsRimHolds) {
 // The same mug read from a mesh file: as voxel boxes (what `auto` picks for a non-convex mesh)
 // the rim grasp holds as on the shipped mug; as its hull, the opening is filled and it does not.
 TEST(PhysicsJudge, AGraspOnAMugMeshsRimHoldsUnlessItCollidesAsItsHull) {
-  TempDir cache;
-  ::setenv("PRETOUCH_CACHE_DIR", cache.path.c_str(), 1);
+  const CacheDir cache;
   const MugMesh mesh;
   const TablePose pose{0.7, 0.0, 0.0};
   const GripperModel gm;
@@ -286,7 +299,6 @@ TEST(PhysicsJudge, AGraspOnAMugMeshsRimHoldsUnlessItCollidesAsItsHull) {
     std::printf("mug mesh rim, hull: %s\n", e.what());  // a fault is no hold either
   }
   EXPECT_FALSE(held);
-  ::unsetenv("PRETOUCH_CACHE_DIR");
 }
 
 TEST(PhysicsJudge, TheSameGraspGivesTheSameNumbersBitForBit) {
@@ -430,8 +442,7 @@ TEST(ConvexPieces, TheMugsWallIsRingSegmentsAndItsOpeningStaysOpen) {
 // and the handle's hole empty, weigh what the mug does give or take the one-voxel skin, and come
 // from the disk cache the second time (a garbled cache file is made again, the same).
 TEST(ConvexPieces, AMeshFilesMugIsBoxesThatLeaveItsOpeningOpen) {
-  TempDir cache;
-  ::setenv("PRETOUCH_CACHE_DIR", cache.path.c_str(), 1);
+  const CacheDir cache;
   const ObjectModel mug = loadObjectModel(sourceConfig("objects/mug.yaml"));
   const double h = 0.002;
   bool cached = true;
@@ -477,12 +488,11 @@ TEST(ConvexPieces, AMeshFilesMugIsBoxesThatLeaveItsOpeningOpen) {
     EXPECT_EQ(again.boxes[i].min_m, v.boxes[i].min_m);
     EXPECT_EQ(again.boxes[i].max_m, v.boxes[i].max_m);
   }
-  for (const auto& f : std::filesystem::recursive_directory_iterator(cache.path))
+  for (const auto& f : std::filesystem::recursive_directory_iterator(cache.dir.path))
     if (f.is_regular_file()) std::ofstream(f.path()) << "pretouch-voxel-boxes 1 zz\n";
   const VoxelBoxes remade = cachedVoxelBoxes(mug.mesh, h, &cached);
   EXPECT_FALSE(cached);
   EXPECT_EQ(remade.boxes.size(), v.boxes.size());
-  ::unsetenv("PRETOUCH_CACHE_DIR");
 }
 
 // A convex mesh (a box read from a file) keeps colliding as its hull, exactly; `voxels` forces
@@ -490,11 +500,7 @@ TEST(ConvexPieces, AMeshFilesMugIsBoxesThatLeaveItsOpeningOpen) {
 TEST(ConvexPieces, AConvexMeshIsItsHullAndAHugeGridIsRefused) {
   TempDir dir;
   const TriMesh box = boxMesh(Vec3(0.06, 0.08, 0.12), Material{});
-  std::ostringstream obj;
-  for (const Vec3& p : box.vertices) obj << "v " << p.x() << " " << p.y() << " " << p.z() << "\n";
-  for (const auto& t : box.triangles)
-    obj << "f " << t[0] + 1 << " " << t[1] + 1 << " " << t[2] + 1 << "\n";
-  dir.write("box.obj", obj.str());
+  dir.write("box.obj", objText(box));
   const auto object = [&](const std::string& extra) {
     return dir.write("box.yaml", "name: b\nparts:\n  - type: mesh\n    file: box.obj\n" + extra);
   };
@@ -502,7 +508,7 @@ TEST(ConvexPieces, AConvexMeshIsItsHullAndAHugeGridIsRefused) {
   const ObjectModel hull = loadObjectModel(object(""));
   ASSERT_EQ(hull.pieces.size(), 1u);
   EXPECT_EQ(hull.pieces[0].shape, ConvexPiece::Shape::hull);
-  ::setenv("PRETOUCH_CACHE_DIR", (dir.path / "cache").c_str(), 1);
+  const CacheDir cache;
   const ObjectModel boxes = loadObjectModel(object("    collision: voxels\n"));
   EXPECT_EQ(boxes.pieces.size(), 1u);  // an axis-aligned box is one box of voxels
   EXPECT_EQ(boxes.pieces[0].shape, ConvexPiece::Shape::box);
@@ -512,5 +518,4 @@ TEST(ConvexPieces, AConvexMeshIsItsHullAndAHugeGridIsRefused) {
   EXPECT_NE(e.find("raise collision_voxel_m"), std::string::npos) << e;
   const std::string bad = errorOf([&] { loadObjectModel(object("    collision: vhacd\n")); });
   EXPECT_NE(bad.find("box.yaml:5:"), std::string::npos) << bad;
-  ::unsetenv("PRETOUCH_CACHE_DIR");
 }

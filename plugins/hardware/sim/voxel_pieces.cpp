@@ -20,6 +20,7 @@
 
 #include "object_model.hpp"
 #include "pretouch/core/error.hpp"
+#include "pretouch/core/hash.hpp"
 
 namespace pretouch::sim {
 
@@ -59,30 +60,16 @@ struct Grid {
   std::size_t size() const { return static_cast<std::size_t>(n[0]) * n[1] * n[2]; }
 };
 
-// FNV-1a over the bytes that decide the result.
-struct Hash {
-  std::uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* c = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
-  }
-  template <class T>
-  void value(const T& v) {
-    bytes(&v, sizeof v);
-  }
-};
-
 // Bump when the algorithm changes what it makes, so old cache files are not read.
 constexpr int kCacheVersion = 1;
 
+// Over what decides the result: the algorithm's version, the voxel size, the mesh.
 std::uint64_t meshHash(const TriMesh& mesh, double voxel_m) {
-  Hash h;
-  h.value(kCacheVersion);
-  h.value(voxel_m);
-  for (const Vec3& v : mesh.vertices) h.bytes(v.data(), 3 * sizeof(double));
-  for (const auto& t : mesh.triangles) h.bytes(t.data(), 3 * sizeof(int));
-  for (const int m : mesh.triangle_material) h.value(m);
-  return h.h;
+  std::uint64_t h = fnv1a64(&kCacheVersion, sizeof kCacheVersion);
+  h = fnv1a64(&voxel_m, sizeof voxel_m, h);
+  h = fnv1a64(mesh.vertices.data(), mesh.vertices.size() * sizeof(Vec3), h);
+  h = fnv1a64(mesh.triangles.data(), mesh.triangles.size() * sizeof(mesh.triangles[0]), h);
+  return fnv1a64(mesh.triangle_material.data(), mesh.triangle_material.size() * sizeof(int), h);
 }
 
 fs::path cacheDirectory() {
@@ -95,9 +82,7 @@ fs::path cacheDirectory() {
 fs::path cacheFile(std::uint64_t key) {
   const fs::path dir = cacheDirectory();
   if (dir.empty()) return {};
-  char name[40];
-  std::snprintf(name, sizeof name, "%016llx.boxes", static_cast<unsigned long long>(key));
-  return dir / "voxel-pieces" / name;
+  return dir / "voxel-pieces" / (hashText(key) + ".boxes");
 }
 
 // A cache file is a header line and one box per line; anything unexpected (another version,
@@ -144,9 +129,8 @@ void writeCache(const fs::path& file, std::uint64_t key, const VoxelBoxes& v) {
     std::ofstream out(tmp);
     if (!out) return;
     char line[256];
-    std::snprintf(line, sizeof line, "pretouch-voxel-boxes %d %016llx %zu %zu\n", kCacheVersion,
-                  static_cast<unsigned long long>(key), v.boxes.size(), v.solid_voxels);
-    out << line;
+    out << "pretouch-voxel-boxes " << kCacheVersion << " " << hashText(key) << " " << v.boxes.size()
+        << " " << v.solid_voxels << "\n";
     for (std::size_t i = 0; i < v.boxes.size(); ++i) {
       const Box& b = v.boxes[i];
       std::snprintf(line, sizeof line, "%.17g %.17g %.17g %.17g %.17g %.17g %d\n", b.min_m.x(),
@@ -270,6 +254,7 @@ VoxelBoxes voxelBoxes(const TriMesh& mesh, double voxel_m) {
   // Greedy merge: the first free solid voxel in z-y-x order grows along x, then row by row
   // along y, then slab by slab along z, as far as every voxel it takes is solid and free.
   std::vector<std::uint8_t> taken(g.size(), 0);
+  std::vector<int> votes(mesh.materials.size());
   const auto free_solid = [&](int x, int y, int z) {
     const std::size_t i = g.index(x, y, z);
     return state[i] != 2 && !taken[i];
@@ -293,7 +278,7 @@ VoxelBoxes voxelBoxes(const TriMesh& mesh, double voxel_m) {
         };
         while (z1 + 1 < g.n[2] && slab_free(z1 + 1)) ++z1;
         // The box's material: the most common among its surface voxels (-1: none touched).
-        std::vector<int> votes(mesh.materials.size(), 0);
+        std::fill(votes.begin(), votes.end(), 0);
         for (int zz = z; zz <= z1; ++zz)
           for (int yy = y; yy <= y1; ++yy)
             for (int xx = x; xx <= x1; ++xx) {

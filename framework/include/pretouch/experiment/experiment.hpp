@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pretouch/config/config.hpp"
+#include "pretouch/core/hash.hpp"
 #include "pretouch/engine/engine.hpp"
 
 namespace pretouch {
@@ -90,10 +91,6 @@ PRETOUCH_API std::vector<TrialKey> experimentTrials(const Experiment& experiment
 PRETOUCH_API std::vector<TrialKey> shardTrials(const std::vector<TrialKey>& all, int shard,
                                                int shards);
 
-/// A stable 64-bit FNV-1a hash, printed as 16 hex digits by hashText.
-PRETOUCH_API std::uint64_t fnv1a64(const std::string& bytes,
-                                   std::uint64_t h = 0xcbf29ce484222325ULL);
-PRETOUCH_API std::string hashText(std::uint64_t h);
 /// A config tree as canonical text (no marks): equal trees give equal text.
 PRETOUCH_API std::string canonicalText(const ConfigNode& node);
 

@@ -36,12 +36,17 @@ PY
   done
   echo "rosmaster did not come up on $ROS_MASTER_URI"; cat "$ros_tmp/master.log"; return 1
 }
+# IN with its top-level SECTION replaced by SECTION: TEXT (awk escapes such as \n in TEXT).
+replace_section() {  # replace_section IN OUT SECTION TEXT
+  awk -v section="$3" -v text="$4" '
+    $0 ~ "^" section ":" { print section ":\n" text; skip = 1; next }
+    skip && /^[^ #]/ { skip = 0 }
+    !skip { print }' "$1" >"$2"
+}
+
 # A config with the pr2 hardware in place of the sim (the rest as in $1).
 pr2_config() {  # pr2_config IN OUT [hardware params YAML]
   local params='{}'
   [ $# -ge 3 ] && params=$3
-  awk -v params="$params" '
-    /^hardware:/ { print "hardware:\n  name: pr2\n  params: " params; skip = 1; next }
-    skip && /^[^ #]/ { skip = 0 }
-    !skip { print }' "$1" >"$2"
+  replace_section "$1" "$2" hardware "  name: pr2\\n  params: $params"
 }

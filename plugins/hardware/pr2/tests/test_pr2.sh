@@ -20,9 +20,7 @@ check() {
 # seconds): the fault cases time the plugin's own waits, and the trial seeds below were chosen
 # with it.
 # The whole planner section is replaced: default.yaml's planner params are surface_grasp's.
-awk '/^planner:/ { print "planner:\n  name: weighted_pca"; skip = 1; next }
-     skip && /^[^ #]/ { skip = 0 }
-     !skip { print }' "$SRC/configs/default.yaml" >"$ros_tmp/default.yaml"
+replace_section "$SRC/configs/default.yaml" "$ros_tmp/default.yaml" planner "  name: weighted_pca"
 grep -q "^  name: weighted_pca$" "$ros_tmp/default.yaml" || { echo "no planner line in default.yaml"; exit 1; }
 sed -i "s|^\(    scene: \)\(scenes/.*\)|\1$SRC/configs/\2|" "$ros_tmp/default.yaml"
 cfg="$ros_tmp/default.yaml"
