@@ -21,6 +21,11 @@ void OcclusionPrior::Settings::bind(ParamBinder& b) {
          "No cell further behind the object's nearest point, along the line of sight, "
          "than this times its width across it (or than what was seen of its top): "
          "objects about as deep as wide; 0: no such bound (the paper's)");
+  b.choice("depth_shape", depth_shape,
+           {{"mirror", priors::DepthBound::Shape::mirror}, {"box", priors::DepthBound::Shape::box}},
+           "mirror: the back is the seen front reflected through the object's centre (a box "
+           "turned 45 deg is a diamond), as deep as wide when the front gives no depth; box: "
+           "always as deep as wide, the rectangle along the line of sight");
   b.real("free_tolerance_m", free_tolerance_m, "m", 0.0, 1.0,
          "A cell sensed free this far behind the surface ends the ray (nearer ones are "
          "skipped as noise)");
@@ -68,7 +73,7 @@ PriorStats OcclusionPrior::apply(const DepthFrame& frame, const TabletopSegmenta
       ++a.n;
     }
     bounds.emplace_back(seen, origin, scene.table, s_.depth_per_width, map.resolution(),
-                        /*points_on_object=*/true);
+                        /*points_on_object=*/true, s_.depth_shape);
   }
 
   // One ray per surface cell; each half of the cells on its own thread, the cells found joined

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "pretouch/plugin/shape_prior.hpp"
+#include "pretouch/priors/depth_bound.hpp"
 
 namespace pretouch::plugins {
 
@@ -14,6 +15,10 @@ namespace pretouch::plugins {
 /// about as deep as it is wide (`depth_per_width`, see priors::DepthBound): without that bound
 /// the hypothesis runs on behind a jug for as far as the decay allows (13 cm from a surface
 /// seen twice), and a grasp planned on it closes on the back of a smear instead of the jug.
+/// `depth_shape: mirror` (the default) reflects the seen front through the object's centre:
+/// the line-of-sight rectangle (`box`) around a box turned 45 degrees filled the corners behind
+/// it with hypothesis that side and top grasps then closed on (the box scene's 20 failed
+/// grasps of 50 went to 7; docs/architecture.md).
 ///
 /// How it combines with the sensor (`rule`):
 ///  - `set` (default, the paper): a cell takes p unless the sensor's value is further from 0.5.
@@ -42,6 +47,7 @@ class OcclusionPrior final : public ShapePrior {
     double decay_per_m = 4.0;
     double max_depth_m = 0.30;
     double depth_per_width = 1.0;
+    priors::DepthBound::Shape depth_shape = priors::DepthBound::Shape::mirror;
     double min_p = 0.5;
     double free_tolerance_m = 0.01;
     PriorRule rule = PriorRule::set;
