@@ -42,6 +42,10 @@ planner:
     # hypothesis, which the stability metric weighs and the probes settle (0.69 before: 193 ->
     # 216 grasped of 300 over seeds 1-50, 192 -> 218 over 51-100; docs/architecture.md).
     sensed_min_p: 0.80
+    # The palm as near as the cells let it, never backed off: standing off 5 mm more put a
+    # round object's widest point beyond the pads, and the fingertips met it first (227 -> 230
+    # grasped of 300 over seeds 1-50, 224 -> 232 over 51-100; docs/architecture.md).
+    depth_steps: 0
 
 stability:
   name: knn_mean
