@@ -11,8 +11,10 @@ struct HullPlannerOptions {
   double face_merge_deg =
       3.0;  ///< Hull triangles closer than this in normal (and coplanar) form one face.
   double finger_clearance_m =
-      0.01;               ///< Opening = face distance + 2 x this, within the gripper's range.
-  double step_m = 0.005;  ///< Inward step of the palm.
+      0.01;  ///< Opening = face distance + 2 x this, within the gripper's range.
+  /// Inward step of the palm: the deepest free pose is found to within it, and a palm 5 mm
+  /// further off than the cells allow left a round object's widest point beyond the pads.
+  double step_m = 0.002;
   double approach_margin_m =
       0.01;  ///< Approaches start with the fingertips this far outside the cloud.
   double table_clearance_m = 0.005;  ///< Least height of any gripper corner above the table.
