@@ -6,6 +6,7 @@ add_library(pretouch SHARED
   src/core/parallel.cpp
   src/config/config_node.cpp
   src/config/config.cpp
+  src/config/sections.cpp
   src/map/occupancy_map.cpp
   src/map/aperture.cpp
   src/plugin/interfaces.cpp

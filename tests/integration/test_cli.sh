@@ -153,6 +153,18 @@ refused "prior_rule at the top" "prior_rule: has no effect here" validate "$tmp/
 printf 'include: %s\nworkspace: {min_m: [0.3, -0.4, 0.6], max_m: [0.3, 0.4, 1.1]}\n' \
   "$SRC/configs/default.yaml" >"$tmp/flat.yaml"
 refused "a zero-volume workspace" "workspace: has no volume" validate "$tmp/flat.yaml"
+# The framework's own sections are declared like plugin parameters: a bad value is still
+# refused at its file, line and column, and the reference lists their keys.
+printf 'include: %s\nloop: {probe_target: contac}\n' "$SRC/configs/default.yaml" >"$tmp/target.yaml"
+refused "a loop.probe_target that is not a choice" \
+  "target.yaml:2:22: loop.probe_target: 'contac' is not one of: first_touch, contact, knn_centroid; did you mean 'contact'?" \
+  validate "$tmp/target.yaml"
+printf 'include: %s\ngripper:\n  palm_min_m: [0.04, 0.1]\n' "$SRC/configs/default.yaml" >"$tmp/palm.yaml"
+refused "a gripper corner of two numbers" \
+  "palm.yaml:3:15: gripper.palm_min_m: expected 3 numbers [x, y, z]" validate "$tmp/palm.yaml"
+"$PRETOUCH" plugins --markdown >"$tmp/reference.md" 2>/dev/null
+check "the reference lists the loop section's keys" \
+  grep -qF '| `probe_target` | string |  | first_touch \| contact \| knn_centroid | `"first_touch"` |' "$tmp/reference.md"
 "$PRETOUCH" validate "$SRC/configs/default.yaml" --set planner=cgal_hull \
   --set planner.params.max_candidates=5 >"$tmp/short.out" 2>&1
 check "a planner shorthand takes --set params (got $?)" grep -q "planner: cgal_hull" "$tmp/short.out"

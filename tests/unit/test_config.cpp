@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 
 #include "pretouch/config/config.hpp"
+#include "pretouch/config/sections.hpp"
 #include "pretouch/engine/engine.hpp"
 #include "test_helpers.hpp"
 
@@ -29,6 +31,54 @@ std::vector<Diagnostic> problems(const std::string& path) {
 std::string only(const std::vector<Diagnostic>& d) {
   EXPECT_EQ(d.size(), 1u);
   return d.empty() ? "" : d[0].format();
+}
+
+/// Every key of every section with the value its struct field holds, read field by field here
+/// (not through the declarations) so that a key bound to the wrong field shows.
+std::map<std::string, ParamValue> fieldValues(const Config& c) {
+  auto list = [](const Vec3& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
+  const auto& m = c.map;
+  const auto& g = c.gripper;
+  const auto& l = c.loop;
+  const char* targets[] = {"first_touch", "contact", "knn_centroid"};
+  return {
+      {".seed", static_cast<std::int64_t>(c.seed)},
+      {"map.resolution_m", m.resolution_m},
+      {"map.p_hit", m.p_hit},
+      {"map.p_miss", m.p_miss},
+      {"map.clamp_min", m.clamp_min},
+      {"map.clamp_max", m.clamp_max},
+      {"workspace.min_m", list(c.workspace.min_m)},
+      {"workspace.max_m", list(c.workspace.max_m)},
+      {"gripper.palm_min_m", list(g.palm.min_m)},
+      {"gripper.palm_max_m", list(g.palm.max_m)},
+      {"gripper.finger_start_x_m", g.finger_start_x_m},
+      {"gripper.finger_end_x_m", g.finger_end_x_m},
+      {"gripper.finger_thickness_m", g.finger_thickness_m},
+      {"gripper.finger_height_m", g.finger_height_m},
+      {"gripper.fingertip_radius_m", g.fingertip_radius_m},
+      {"gripper.pad_centre_x_m", g.pad_centre_x_m},
+      {"gripper.pad_length_m", g.pad_length_m},
+      {"gripper.pad_height_m", g.pad_height_m},
+      {"gripper.min_opening_m", g.min_opening_m},
+      {"gripper.max_opening_m", g.max_opening_m},
+      {"gripper.tool_point_x_m", g.tool_point_x_m},
+      {"gripper.pregrasp_backoff_m", g.pregrasp_backoff_m},
+      {"loop.max_iterations", std::int64_t{l.max_iterations}},
+      {"loop.max_probes", std::int64_t{l.max_probes}},
+      {"loop.time_budget_s", l.time_budget_s},
+      {"loop.stability_threshold", l.stability_threshold},
+      {"loop.best_effort_grasp", l.best_effort_grasp},
+      {"loop.probe_backoff_m", l.probe_backoff_m},
+      {"loop.probe_overshoot_m", l.probe_overshoot_m},
+      {"loop.probe_speed_m_per_s", l.probe_speed_m_per_s},
+      {"loop.probe_obstacle_min_p", l.probe_obstacle_min_p},
+      {"loop.probe_face_min_p", l.probe_face_min_p},
+      {"loop.probe_target", std::string(targets[static_cast<int>(l.probe_target)])},
+      {"loop.probe_sensed_allowance_m", l.probe_sensed_allowance_m},
+      {"loop.max_candidates", std::int64_t{l.max_candidates}},
+      {"loop.depth_frames", std::int64_t{l.depth_frames}},
+  };
 }
 
 }  // namespace
@@ -217,4 +267,131 @@ TEST(Config, PluginDirsOutsideTrustedAreRefused) {
   // Allowed when the user trusts it on the command line.
   const auto dirs = pluginDirsFor(tree, f, PluginPolicy{{"/tmp/elsewhere"}, false});
   EXPECT_EQ(dirs.back(), "/tmp/elsewhere");
+}
+
+// The framework's own sections as declared (pretouch/config/sections.hpp): declared defaults are
+// the structs' own, a config reads every key into its field, and a bad value still names its
+// file, line and column.
+TEST(FrameworkSections, DeclaredDefaultsAreTheStructDefaults) {
+  const auto fields = fieldValues(Config{});
+  std::size_t declared = 0;
+  for (const auto& section : frameworkSections()) {
+    for (const auto& spec : section.schema) {
+      const std::string key = section.name + "." + spec.name;
+      ++declared;
+      const auto it = fields.find(key);
+      ASSERT_NE(it, fields.end()) << key << " is declared but not checked here";
+      EXPECT_EQ(spec.default_value, it->second) << key;
+      EXPECT_FALSE(spec.doc.empty()) << key;
+      if (spec.type == ParamType::real || spec.type == ParamType::integer) {
+        const double v = spec.type == ParamType::real
+                             ? std::get<double>(spec.default_value)
+                             : static_cast<double>(std::get<std::int64_t>(spec.default_value));
+        EXPECT_TRUE(v >= spec.min && v <= spec.max) << key << " default out of its own range";
+      }
+    }
+  }
+  EXPECT_EQ(declared, fields.size()) << "a field of a framework section is not declared";
+}
+
+TEST(FrameworkSections, AConfigWithoutThemReadsToTheDefaults) {
+  TempDir t;
+  const Config c = loadConfig(t.file("c.yaml", "{}\n"), registry());
+  EXPECT_EQ(fieldValues(c), fieldValues(Config{}));
+}
+
+TEST(FrameworkSections, EveryKeyIsReadIntoItsField) {
+  TempDir t;
+  const auto f = t.file(
+      "c.yaml",
+      "seed: 77\n"
+      "map: {resolution_m: 0.004, p_hit: 0.8, p_miss: 0.3, clamp_min: 0.2, clamp_max: 0.9}\n"
+      "workspace: {min_m: [0.1, -0.2, 0.3], max_m: [1.1, 0.4, 1.5]}\n"
+      "gripper: {palm_min_m: [0.03, -0.07, -0.02], palm_max_m: [0.13, 0.07, 0.02], "
+      "finger_start_x_m: 0.13, finger_end_x_m: 0.19, finger_thickness_m: 0.03, "
+      "finger_height_m: 0.02, fingertip_radius_m: 0.01, pad_centre_x_m: 0.16, "
+      "pad_length_m: 0.027, pad_height_m: 0.016, min_opening_m: 0.01, max_opening_m: 0.08, "
+      "tool_point_x_m: 0.17, pregrasp_backoff_m: 0.11}\n"
+      "loop: {max_iterations: 7, max_probes: 6, time_budget_s: 300, stability_threshold: 0.6, "
+      "best_effort_grasp: true, probe_backoff_m: 0.04, probe_overshoot_m: 0.01, "
+      "probe_speed_m_per_s: 0.005, probe_obstacle_min_p: 0.6, probe_face_min_p: 0.55, "
+      "probe_target: knn_centroid, probe_sensed_allowance_m: 0.003, max_candidates: 4, "
+      "depth_frames: 3}\n");
+  const auto read = fieldValues(loadConfig(f, registry()));
+  const auto defaults = fieldValues(Config{});
+  const std::map<std::string, ParamValue> expected = {
+      {".seed", std::int64_t{77}},
+      {"map.resolution_m", 0.004},
+      {"map.p_hit", 0.8},
+      {"map.p_miss", 0.3},
+      {"map.clamp_min", 0.2},
+      {"map.clamp_max", 0.9},
+      {"workspace.min_m", std::vector<double>{0.1, -0.2, 0.3}},
+      {"workspace.max_m", std::vector<double>{1.1, 0.4, 1.5}},
+      {"gripper.palm_min_m", std::vector<double>{0.03, -0.07, -0.02}},
+      {"gripper.palm_max_m", std::vector<double>{0.13, 0.07, 0.02}},
+      {"gripper.finger_start_x_m", 0.13},
+      {"gripper.finger_end_x_m", 0.19},
+      {"gripper.finger_thickness_m", 0.03},
+      {"gripper.finger_height_m", 0.02},
+      {"gripper.fingertip_radius_m", 0.01},
+      {"gripper.pad_centre_x_m", 0.16},
+      {"gripper.pad_length_m", 0.027},
+      {"gripper.pad_height_m", 0.016},
+      {"gripper.min_opening_m", 0.01},
+      {"gripper.max_opening_m", 0.08},
+      {"gripper.tool_point_x_m", 0.17},
+      {"gripper.pregrasp_backoff_m", 0.11},
+      {"loop.max_iterations", std::int64_t{7}},
+      {"loop.max_probes", std::int64_t{6}},
+      {"loop.time_budget_s", 300.0},
+      {"loop.stability_threshold", 0.6},
+      {"loop.best_effort_grasp", true},
+      {"loop.probe_backoff_m", 0.04},
+      {"loop.probe_overshoot_m", 0.01},
+      {"loop.probe_speed_m_per_s", 0.005},
+      {"loop.probe_obstacle_min_p", 0.6},
+      {"loop.probe_face_min_p", 0.55},
+      {"loop.probe_target", std::string("knn_centroid")},
+      {"loop.probe_sensed_allowance_m", 0.003},
+      {"loop.max_candidates", std::int64_t{4}},
+      {"loop.depth_frames", std::int64_t{3}},
+  };
+  EXPECT_EQ(read, expected);
+  for (const auto& [key, value] : expected)  // the file sets every key away from its default
+    EXPECT_NE(value, defaults.at(key)) << key;
+}
+
+TEST(FrameworkSections, BadValuesNameFileLineAndColumn) {
+  TempDir t;
+  const auto f = t.file("c.yaml",
+                        "seed: -4\n"
+                        "workspace:\n  min_m: [0.1, -0.2]\n  max_m: [1, 1, x]\n"
+                        "gripper:\n  palm_min_m: 3\n  pad_length_m: 0.5\n"
+                        "loop:\n  probe_target: contac\n  best_effort_grasp: yes\n"
+                        "  depth_frames: 1.5\n  maxprobes: 3\n");
+  const auto d = problems(f);
+  std::vector<std::string> got;
+  for (const auto& x : d) got.push_back(x.format());
+  const std::vector<std::string> want = {
+      f + ":1:7: seed: -4 is out of range [0, 9e+15]",
+      f + ":3:10: workspace.min_m: expected 3 numbers [x, y, z]",
+      f + ":4:17: workspace.max_m: expected a real number in the list (m)",
+      f + ":2:1: workspace: has no volume (min_m equals max_m in some coordinate); give a box "
+          "around the table, or remove the section to crop nothing",
+      f + ":6:15: gripper.palm_min_m: expected a list of real numbers (m)",
+      f + ":7:17: gripper.pad_length_m: 0.5 is out of range [0.001, 0.2] m",
+      f + ":10:22: loop.best_effort_grasp: expected true or false, got 'yes'",
+      f + ":9:17: loop.probe_target: 'contac' is not one of: first_touch, contact, "
+          "knn_centroid; did you mean 'contact'?",
+      f + ":11:17: loop.depth_frames: expected an integer, got '1.5'",
+      f + ":12:3: loop.maxprobes: unknown key; did you mean 'max_probes'?",
+  };
+  EXPECT_EQ(got, want);
+}
+
+TEST(FrameworkSections, ASectionThatIsNotAMapIsRefused) {
+  TempDir t;
+  const auto f = t.file("c.yaml", "loop: 3\n");
+  EXPECT_EQ(only(problems(f)), f + ":1:7: loop: expected a map of keys");
 }

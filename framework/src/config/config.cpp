@@ -152,6 +152,9 @@ bool convertValue(const ConfigNode& v, const ParamSpec& spec, const std::string&
         }
         xs.push_back(x);
       }
+      if (spec.list_size != 0 && xs.size() != spec.list_size)
+        return fail("expected " + std::to_string(spec.list_size) + " numbers" +
+                    (spec.list_size == 3 ? " [x, y, z]" : ""));
       *out = xs;
       return true;
     }
@@ -242,60 +245,28 @@ PluginConfig readPlugin(const ConfigNode* node, PluginKind kind, const std::stri
 }
 
 void readMap(const ConfigNode* node, OccupancyMapParams& m, Diags& d) {
-  SectionReader r(node, "map", d);
-  r.real("resolution_m", m.resolution_m, 0.001, 0.1, "m");
-  r.real("p_hit", m.p_hit, 0.5, 1.0);
-  r.real("p_miss", m.p_miss, 0.0, 0.5);
-  r.real("clamp_min", m.clamp_min, 0.0, 0.5);
-  r.real("clamp_max", m.clamp_max, 0.5, 1.0);
-  r.finish();
+  readDeclared(node, "map", bindMap, m, d);
   if (node && (m.p_hit <= 0.5 || m.p_hit >= 1.0 || m.p_miss <= 0.0 || m.p_miss >= 0.5))
     d.push_back({node->key_mark, "map", "p_hit must lie in (0.5, 1) and p_miss in (0, 0.5)"});
 }
 
+void readWorkspace(const ConfigNode* node, Box& ws, Diags& d) {
+  readDeclared(node, "workspace", bindWorkspace, ws, d);
+  if (node && !(ws.min_m.array() <= ws.max_m.array()).all())
+    d.push_back({node->key_mark, "workspace", "min_m must not exceed max_m in any coordinate"});
+  else if (node && node->isMap() && !(ws.min_m.array() < ws.max_m.array()).all())
+    // An empty box would crop nothing at all (min == max is the "no crop" value inside).
+    d.push_back({node->key_mark, "workspace",
+                 "has no volume (min_m equals max_m in some coordinate); give a box around the "
+                 "table, or remove the section to crop nothing"});
+}
+
 void readGripper(const ConfigNode* node, GripperModel& g, Diags& d) {
-  SectionReader r(node, "gripper", d);
-  r.vec3("palm_min_m", g.palm.min_m, "m");
-  r.vec3("palm_max_m", g.palm.max_m, "m");
-  r.real("finger_start_x_m", g.finger_start_x_m, 0.0, 1.0, "m");
-  r.real("finger_end_x_m", g.finger_end_x_m, 0.0, 1.0, "m");
-  r.real("finger_thickness_m", g.finger_thickness_m, 0.001, 0.2, "m");
-  r.real("finger_height_m", g.finger_height_m, 0.001, 0.2, "m");
-  r.real("fingertip_radius_m", g.fingertip_radius_m, 0.0, 0.1, "m");
-  r.real("pad_centre_x_m", g.pad_centre_x_m, 0.0, 1.0, "m");
-  r.real("pad_length_m", g.pad_length_m, 0.001, 0.2, "m");
-  r.real("pad_height_m", g.pad_height_m, 0.001, 0.2, "m");
-  r.real("min_opening_m", g.min_opening_m, 0.0, 0.5, "m");
-  r.real("max_opening_m", g.max_opening_m, 0.001, 0.5, "m");
-  r.real("tool_point_x_m", g.tool_point_x_m, 0.0, 1.0, "m");
-  r.real("pregrasp_backoff_m", g.pregrasp_backoff_m, 0.0, 1.0, "m");
-  r.finish();
+  readDeclared(node, "gripper", bindGripper, g, d);
   if (node && g.finger_end_x_m <= g.finger_start_x_m)
     d.push_back({node->key_mark, "gripper", "finger_end_x_m must exceed finger_start_x_m"});
   if (node && g.max_opening_m <= g.min_opening_m)
     d.push_back({node->key_mark, "gripper", "max_opening_m must exceed min_opening_m"});
-}
-
-void readLoop(const ConfigNode* node, LoopConfig& l, Diags& d) {
-  SectionReader r(node, "loop", d);
-  r.integer("max_iterations", l.max_iterations, 1, 1000);
-  r.integer("max_probes", l.max_probes, 0, 1000);
-  r.real("time_budget_s", l.time_budget_s, 0.0, 86400.0, "s");
-  r.real("stability_threshold", l.stability_threshold, 0.0, 1.0);
-  r.boolean("best_effort_grasp", l.best_effort_grasp);
-  r.real("probe_backoff_m", l.probe_backoff_m, 0.0, 0.5, "m");
-  r.real("probe_overshoot_m", l.probe_overshoot_m, 0.0, 0.2, "m");
-  r.real("probe_speed_m_per_s", l.probe_speed_m_per_s, 1e-4, 1.0, "m/s");
-  r.real("probe_obstacle_min_p", l.probe_obstacle_min_p, 0.01, 0.99);
-  r.real("probe_face_min_p", l.probe_face_min_p, 0.5, 0.99);
-  r.choice("probe_target", l.probe_target,
-           {{"first_touch", LoopConfig::ProbeTarget::first_touch},
-            {"contact", LoopConfig::ProbeTarget::contact},
-            {"knn_centroid", LoopConfig::ProbeTarget::knn_centroid}});
-  r.real("probe_sensed_allowance_m", l.probe_sensed_allowance_m, 0.0, 0.05, "m");
-  r.integer("max_candidates", l.max_candidates, 1, 100);
-  r.integer("depth_frames", l.depth_frames, 1, 300);
-  r.finish();
 }
 
 }  // namespace
@@ -339,22 +310,9 @@ Config buildConfig(const ConfigNode& tree, const std::string& file,
   c.tree = tree;
   SectionReader top(&tree, "", d);
   c.plugin_dirs = readPathList(top.take("plugin_dirs"), "plugin_dirs", d);
-  top.integer("seed", c.seed, 0, 9.0e15);
+  top.declared(bindTopLevel, c);
   readMap(top.take("map"), c.map, d);
-  {
-    const ConfigNode* ws = top.take("workspace");
-    SectionReader r(ws, "workspace", d);
-    r.vec3("min_m", c.workspace.min_m, "m");
-    r.vec3("max_m", c.workspace.max_m, "m");
-    r.finish();
-    if (ws && !(c.workspace.min_m.array() <= c.workspace.max_m.array()).all())
-      d.push_back({ws->key_mark, "workspace", "min_m must not exceed max_m in any coordinate"});
-    else if (ws && ws->isMap() && !(c.workspace.min_m.array() < c.workspace.max_m.array()).all())
-      // An empty box would crop nothing at all (min == max is the "no crop" value inside).
-      d.push_back({ws->key_mark, "workspace",
-                   "has no volume (min_m equals max_m in some coordinate); give a box around the "
-                   "table, or remove the section to crop nothing"});
-  }
+  readWorkspace(top.take("workspace"), c.workspace, d);
   readGripper(top.take("gripper"), c.gripper, d);
   c.hardware = readPlugin(top.take("hardware"), PluginKind::hardware, "hardware", registry, d);
   c.depth_sensor =
@@ -378,7 +336,7 @@ Config buildConfig(const ConfigNode& tree, const std::string& file,
     d.push_back({rule->key_mark, "prior_rule",
                  "has no effect here: each prior has its own `rule` parameter (priors: - name: "
                  "occlusion, params: {rule: set}); remove this key"});
-  readLoop(top.take("loop"), c.loop, d);
+  readDeclared(top.take("loop"), "loop", bindLoop, c.loop, d);
   top.take("include");
   if (const ConfigNode* ex = top.take("experiment"))
     d.push_back({ex->key_mark, "experiment",

@@ -8,7 +8,7 @@
 
 #include "pretouch/config/config_node.hpp"
 #include "pretouch/config/params.hpp"
-#include "pretouch/core/gripper.hpp"
+#include "pretouch/config/sections.hpp"
 
 namespace pretouch::detail {
 
@@ -33,52 +33,34 @@ class SectionReader {
       node_ = nullptr;
     }
   }
+  /// The keys `bind` declares, each typed and in range as declared; a key left out or wrong
+  /// keeps the value `out` had.
+  template <class Settings>
+  void declared(void (*bind)(ParamBinder&, Settings&), Settings& out) {
+    const ParamSchema schema = sectionSchema(bind, out);
+    ParamSet set = ParamSet::defaults(schema);
+    for (const auto& spec : schema) {
+      ParamValue v;
+      if (convert(spec, &v)) set.set(spec.name, std::move(v));
+    }
+    ParamBinder read = ParamBinder::reading(set);
+    bind(read, out);
+  }
   template <class T>
   void real(const char* key, T& out, double min, double max, const char* unit = "") {
-    ParamSpec s = realParam(key, 0.0, unit, min, max, "");
     ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
+    if (convert(realParam(key, 0.0, unit, min, max, ""), &v))
       out = static_cast<T>(std::get<double>(v));
   }
   template <class T>
   void integer(const char* key, T& out, double min, double max) {
-    ParamSpec s = intParam(key, 0, min, max, "");
     ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
+    if (convert(intParam(key, 0, min, max, ""), &v))
       out = static_cast<T>(std::get<std::int64_t>(v));
   }
-  void boolean(const char* key, bool& out) {
-    ParamSpec s = boolParam(key, false, "");
-    ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
-      out = std::get<bool>(v);
-  }
   void text(const char* key, std::string& out, std::vector<std::string> choices = {}) {
-    ParamSpec s = stringParam(key, "", std::move(choices), "");
     ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v))
-      out = std::get<std::string>(v);
-  }
-  /// One of the named values (string choices mapped to an enum where they are declared).
-  template <class T>
-  void choice(const char* key, T& out, const std::vector<std::pair<const char*, T>>& names) {
-    std::vector<std::string> choices;
-    for (const auto& [n, v] : names) choices.emplace_back(n);
-    std::string s;
-    text(key, s, choices);
-    for (const auto& [n, v] : names)
-      if (s == n) out = v;
-  }
-  void vec3(const char* key, Vec3& out, const char* unit) {
-    ParamSpec s = realListParam(key, {}, unit, "");
-    ParamValue v;
-    if (const ConfigNode* n = take(key); n && convertValue(*n, s, sub(key), d_, &v)) {
-      const auto& xs = std::get<std::vector<double>>(v);
-      if (xs.size() != 3)
-        d_.push_back({n->mark, sub(key), "expected 3 numbers [x, y, z]"});
-      else
-        out = Vec3(xs[0], xs[1], xs[2]);
-    }
+    if (convert(stringParam(key, "", std::move(choices), ""), &v)) out = std::get<std::string>(v);
   }
   /// A key handled elsewhere; marks it known and returns it.
   const ConfigNode* take(const char* key) {
@@ -100,10 +82,23 @@ class SectionReader {
   }
 
  private:
+  bool convert(const ParamSpec& spec, ParamValue* out) {
+    const ConfigNode* n = take(spec.name.c_str());
+    return n && convertValue(*n, spec, sub(spec.name), d_, out);
+  }
   const ConfigNode* node_;
   std::string path_;
   Diags& d_;
   std::vector<std::string> known_;
 };
+
+/// Reads a section whose keys `bind` declares (a framework section, see sections.hpp).
+template <class Settings>
+void readDeclared(const ConfigNode* node, const std::string& path,
+                  void (*bind)(ParamBinder&, Settings&), Settings& out, Diags& d) {
+  SectionReader r(node, path, d);
+  r.declared(bind, out);
+  r.finish();
+}
 
 }  // namespace pretouch::detail

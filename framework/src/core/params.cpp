@@ -170,8 +170,11 @@ void ParamBinder::path(const char* name, std::string& field, const char* doc) {
 }
 
 void ParamBinder::realList(const char* name, std::vector<double>& field, const char* unit,
-                           const char* doc) {
-  if (out_) out_->push_back(realListParam(name, field, unit, doc));
+                           const char* doc, std::size_t list_size) {
+  if (out_) {
+    out_->push_back(realListParam(name, field, unit, doc));
+    out_->back().list_size = list_size;
+  }
   if (in_) field = in_->realList(name);
 }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -30,6 +31,7 @@ struct ParamSpec {
   double max = std::numeric_limits<double>::infinity();   ///< Inclusive; numbers only.
   std::vector<std::string> choices;                       ///< Allowed strings (empty: any).
   std::string doc;                                        ///< One line.
+  std::size_t list_size = 0;  ///< real_list: exactly this many numbers (0: any number).
 };
 
 using ParamSchema = std::vector<ParamSpec>;
@@ -106,7 +108,16 @@ class PRETOUCH_API ParamBinder {
   void string(const char* name, std::string& field, std::vector<std::string> choices,
               const char* doc);
   void path(const char* name, std::string& field, const char* doc);
-  void realList(const char* name, std::vector<double>& field, const char* unit, const char* doc);
+  void realList(const char* name, std::vector<double>& field, const char* unit, const char* doc,
+                std::size_t list_size = 0);
+  /// A fixed-size vector of numbers (an Eigen Vec3: `[x, y, z]` in YAML, exactly that many).
+  template <class Vec>
+  void realArray(const char* name, Vec& field, const char* unit, const char* doc) {
+    std::vector<double> v(field.data(), field.data() + field.size());
+    realList(name, v, unit, doc, static_cast<std::size_t>(field.size()));
+    for (std::size_t i = 0; i < v.size() && i < static_cast<std::size_t>(field.size()); ++i)
+      field[static_cast<decltype(field.size())>(i)] = v[i];
+  }
   /// One of the named values; the field's value must be one of them (its name is the default).
   template <class T>
   void choice(const char* name, T& field, const std::vector<std::pair<const char*, T>>& names,

@@ -10,9 +10,10 @@
 
 namespace pretouch {
 
-/// Bumped whenever a header under pretouch/plugin/ or pretouch/core/ changes in a way that breaks
-/// binary compatibility. The host refuses a library built against another number.
-inline constexpr std::uint32_t kPluginAbiVersion = 2;
+/// Bumped whenever a header under pretouch/plugin/ or pretouch/core/, or the schema types of
+/// pretouch/config/params.hpp, change in a way that breaks binary compatibility. The host refuses a
+/// library built against another number.
+inline constexpr std::uint32_t kPluginAbiVersion = 3;
 
 #define PRETOUCH_STRINGIFY_IMPL(x) #x
 #define PRETOUCH_STRINGIFY(x) PRETOUCH_STRINGIFY_IMPL(x)
