@@ -81,6 +81,7 @@ if(NOT PRETOUCH_WITH_ROS STREQUAL "OFF")
 endif()
 
 add_subdirectory(framework)
+add_subdirectory(tests/support)
 add_subdirectory(plugins)
 add_subdirectory(sensors)
 if(NOT PRETOUCH_FIRMWARE STREQUAL "OFF")

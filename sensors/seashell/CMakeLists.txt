@@ -19,7 +19,7 @@ target_include_directories(pretouch_seashell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
 
 pretouch_add_plugin_test(test_seashell
   SOURCES tests/test_calibration.cpp tests/test_decoder.cpp tests/test_sensor.cpp
-  LIBRARIES pretouch_seashell_core)
+  LIBRARIES pretouch_seashell_core pretouch_test_support)
 if(TARGET test_seashell)
-  target_include_directories(test_seashell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests/contract)
+  target_include_directories(test_seashell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()

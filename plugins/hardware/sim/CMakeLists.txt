@@ -43,7 +43,9 @@ pretouch_add_plugin(pretouch_sim KIND hardware SOURCES plugin.cpp LIBRARIES pret
 pretouch_add_plugin_test(test_sim
   SOURCES test_world.cpp test_triangle_index.cpp test_loaders.cpp test_judge.cpp test_render.cpp
           test_physics.cpp
-  LIBRARIES pretouch_sim_core pretouch_kinect_core Threads::Threads)
+  LIBRARIES pretouch_sim_core pretouch_test_support Threads::Threads)
 if(TARGET test_sim)
+  # test_render renders through the kinect plugin as the build ships it (loaded, not linked).
+  add_dependencies(test_sim pretouch_kinect)
   target_compile_definitions(test_sim PRIVATE PRETOUCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PRETOUCH_CMAKE_COMMAND="${CMAKE_COMMAND}")
 endif()

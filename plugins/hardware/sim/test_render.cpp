@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "pretouch/kinect/kinect_sensor.hpp"
+#include "built_plugins.hpp"
 #include "sim_hardware.hpp"
 #include "test_util.hpp"
 
@@ -17,24 +17,25 @@ using pretouch::sim::test::sourceConfig;
 
 namespace {
 
-/// The kinect model, with a record of what the sim asked it to render: the seed lets the test
-/// render a reference world with exactly the same per-pixel noise.
+/// The kinect plugin as the build ships it, with a record of what the sim asked it to render: the
+/// seed lets the test render a reference world with exactly the same per-pixel noise.
 class RecordingDepth final : public DepthSensor {
  public:
-  explicit RecordingDepth(const ParamSet& params) : kinect_(params) {}
+  explicit RecordingDepth(const ParamSet& params)
+      : kinect_(pretouch::test::makeBuiltPlugin<DepthSensor>(PluginKind::depth_sensor, "kinect",
+                                                             params)) {}
   DepthFrame render(const GroundTruth& world, const Pose& world_T_camera,
                     std::uint64_t seed) const override {
     last_seed = seed;
-    return kinect_.render(world, world_T_camera, seed);
+    return kinect_->render(world, world_T_camera, seed);
   }
   ScanStats integrate(const DepthFrame& f, const Box& ws, OccupancyMap& map) const override {
-    return kinect_.integrate(f, ws, map);
+    return kinect_->integrate(f, ws, map);
   }
-  const kinect::KinectSensor& kinect() const { return kinect_; }
   mutable std::uint64_t last_seed = 0;
 
  private:
-  kinect::KinectSensor kinect_;
+  PluginInstance<DepthSensor> kinect_;
 };
 
 /// The scene's table top alone (the objects taken away), to tell the jug's shadow from the
@@ -119,8 +120,9 @@ bool returned(const DepthFrame& f, std::size_t i) {
   return f.points_camera[i].allFinite();
 }
 
+/// Over the kinect plugin's defaults: without noise, every pixel exact.
 ParamSet kinectParams(bool noise) {
-  ParamSet p = ParamSet::defaults(kinect::KinectSensor::schema());
+  ParamSet p;
   if (!noise) {
     p.set("noise", false);
     p.set("quantise_disparity", false);

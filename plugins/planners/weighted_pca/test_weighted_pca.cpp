@@ -2,11 +2,11 @@
 
 #include <iostream>
 
+#include "built_plugins.hpp"
 #include "cluster_planner.hpp"
-#include "knn_mean.hpp"
-#include "pad_mass.hpp"
 #include "planner_geometry.hpp"
 #include "pretouch/core/error.hpp"
+#include "pretouch/plugin/stability_metric.hpp"
 #include "test_clouds.hpp"
 
 using namespace pretouch;
@@ -45,11 +45,12 @@ ProbabilisticCloud halfSensedBox() {
                   [](const Vec3& x) { return x.x() > 0.6 ? 0.97 : 0.55; });
 }
 
-plugins::KnnMeanStability knnMean() {
-  return plugins::KnnMeanStability(ParamSet::defaults(plugins::KnnMeanStability::schema()));
+// The two stability metrics as the build ships them, at their defaults.
+PluginInstance<StabilityMetric> knnMean() {
+  return pretouch::test::makeBuiltPlugin<StabilityMetric>(PluginKind::stability_metric, "knn_mean");
 }
-plugins::PadMassStability padMass() {
-  return plugins::PadMassStability(ParamSet::defaults(plugins::PadMassStability::schema()));
+PluginInstance<StabilityMetric> padMass() {
+  return pretouch::test::makeBuiltPlugin<StabilityMetric>(PluginKind::stability_metric, "pad_mass");
 }
 
 }  // namespace
@@ -200,7 +201,8 @@ TEST(WeightedPca, GraspOnSensedCellsIsStableOnHypothesisedItIsNot) {
     const auto cloud = boxCloud(0.6, 0.0, 0.75, Vec3(0.06, 0.04, 0.10), false, constantP(p));
     const auto cands = planner(true).plan(cloud, g, kTable);
     ASSERT_FALSE(cands.empty());
-    const auto a = knn.evaluate(cands.front(), g, cloud), b = pad.evaluate(cands.front(), g, cloud);
+    const auto a = knn->evaluate(cands.front(), g, cloud),
+               b = pad->evaluate(cands.front(), g, cloud);
     for (int f = 0; f < 2; ++f) {
       std::cout << "[ quantify ] p=" << p << " finger " << f << ": knn_mean " << a.finger[f].s
                 << ", pad_mass " << b.finger[f].s << "\n";
@@ -228,7 +230,7 @@ TEST(WeightedPca, OneFingerOnEvidenceTheOtherOnAPrior) {
   ASSERT_NE(across_y, nullptr);
   const int sensed = across_y->closing_axis.y() > 0 ? 0 : 1;  // the left finger sits on +closing
   for (const StabilityResult& r :
-       {knnMean().evaluate(*across_y, g, cloud), padMass().evaluate(*across_y, g, cloud)}) {
+       {knnMean()->evaluate(*across_y, g, cloud), padMass()->evaluate(*across_y, g, cloud)}) {
     EXPECT_GE(r.finger[sensed].s, 0.7);
     EXPECT_LT(r.finger[1 - sensed].s, 0.7);
   }

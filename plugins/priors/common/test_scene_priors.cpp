@@ -6,7 +6,7 @@
 
 #include <filesystem>
 
-#include "pretouch/engine/plugin_registry.hpp"
+#include "built_plugins.hpp"
 #include "pretouch/perception/tabletop.hpp"
 #include "pretouch/plugin/depth_sensor.hpp"
 #include "pretouch/plugin/hardware.hpp"
@@ -15,19 +15,6 @@
 using namespace pretouch;
 
 namespace {
-
-const PluginRegistry& registry() {
-  static PluginRegistry r({PluginRegistry::defaultPluginDir()});
-  return r;
-}
-
-template <class T>
-PluginInstance<T> make(PluginKind kind, const std::string& name, ParamSet params = {}) {
-  const PluginInfo* info = registry().find(kind, name);
-  ParamSet p = ParamSet::defaults(info->schema);
-  for (const auto& [k, v] : params.values()) p.set(k, v);
-  return registry().create<T>(kind, name, p);
-}
 
 /// Fraction of true surface cells (centres within half a cell diagonal of an object surface,
 /// inside `region`) that have a cell with p > 0.5 within one cell.
@@ -57,10 +44,10 @@ struct SceneRun {
 SceneRun runScene(const std::string& scene_file, const Box& region) {
   ParamSet hp;
   hp.set("scene", scene_file);
-  auto hw = make<Hardware>(PluginKind::hardware, "sim", hp);
-  auto kinect = make<DepthSensor>(PluginKind::depth_sensor, "kinect");
-  auto occlusion = make<ShapePrior>(PluginKind::shape_prior, "occlusion");
-  auto transparency = make<ShapePrior>(PluginKind::shape_prior, "transparency");
+  auto hw = test::makeBuiltPlugin<Hardware>(PluginKind::hardware, "sim", hp);
+  auto kinect = test::makeBuiltPlugin<DepthSensor>(PluginKind::depth_sensor, "kinect");
+  auto occlusion = test::makeBuiltPlugin<ShapePrior>(PluginKind::shape_prior, "occlusion");
+  auto transparency = test::makeBuiltPlugin<ShapePrior>(PluginKind::shape_prior, "transparency");
   HardwareContext ctx;
   ctx.depth = &kinect.get();
   ctx.seed = 1;
@@ -91,8 +78,8 @@ std::string sceneFile(const std::string& name) {
 const Box kWorkspace{Vec3(0.30, -0.40, 0.60), Vec3(1.10, 0.40, 1.10)};
 
 bool haveSimAndKinect() {
-  return registry().find(PluginKind::hardware, "sim") &&
-         registry().find(PluginKind::depth_sensor, "kinect");
+  return test::haveBuiltPlugin(PluginKind::hardware, "sim") &&
+         test::haveBuiltPlugin(PluginKind::depth_sensor, "kinect");
 }
 
 }  // namespace
@@ -130,9 +117,9 @@ TEST(ScenePriors, AnUnseenTumblersHypothesisStandsWhereTheGlassDoes) {
   if (!std::filesystem::exists(scene)) GTEST_SKIP() << scene << " does not exist";
   ParamSet hp;
   hp.set("scene", scene);
-  auto hw = make<Hardware>(PluginKind::hardware, "sim", hp);
-  auto kinect = make<DepthSensor>(PluginKind::depth_sensor, "kinect");
-  auto transparency = make<ShapePrior>(PluginKind::shape_prior, "transparency");
+  auto hw = test::makeBuiltPlugin<Hardware>(PluginKind::hardware, "sim", hp);
+  auto kinect = test::makeBuiltPlugin<DepthSensor>(PluginKind::depth_sensor, "kinect");
+  auto transparency = test::makeBuiltPlugin<ShapePrior>(PluginKind::shape_prior, "transparency");
   HardwareContext ctx;
   ctx.depth = &kinect.get();
   ASSERT_EQ(hw->configure(ctx), HardwareStatus::ok) << hw->lastError();

@@ -5,4 +5,4 @@ target_include_directories(pretouch_occlusion_core PUBLIC ${CMAKE_CURRENT_SOURCE
 
 pretouch_add_plugin(pretouch_occlusion KIND shape_prior SOURCES plugin.cpp LIBRARIES pretouch_occlusion_core)
 pretouch_add_plugin_test(test_occlusion SOURCES test_occlusion.cpp
-                         LIBRARIES pretouch_occlusion_core pretouch_priors_testing)
+                         LIBRARIES pretouch_occlusion_core pretouch_test_support)

@@ -5,4 +5,4 @@ target_include_directories(pretouch_transparency_core PUBLIC ${CMAKE_CURRENT_SOU
 
 pretouch_add_plugin(pretouch_transparency KIND shape_prior SOURCES plugin.cpp LIBRARIES pretouch_transparency_core)
 pretouch_add_plugin_test(test_transparency SOURCES test_transparency.cpp
-                         LIBRARIES pretouch_transparency_core pretouch_priors_testing)
+                         LIBRARIES pretouch_transparency_core pretouch_test_support)

@@ -46,7 +46,7 @@ class TabletopWorld final : public GroundTruth {
     Vec3 n;
     double t;
     const Material table_material{"table", false, false, 3.0};
-    if (slab(o, d, table, &t, &n)) take(t, n, table_material, -1);
+    if (rayEntersAlignedBox(o, d, table, &t, &n)) take(t, n, table_material, -1);
     if (floor && d.z() < 0) take(-o.z() / d.z(), Vec3::UnitZ(), table_material, -1);
     int id = 0;
     for (const auto& c : cylinders) {
@@ -54,7 +54,7 @@ class TabletopWorld final : public GroundTruth {
       ++id;
     }
     for (const auto& s : boxes) {
-      if (slab(o, d, s.box, &t, &n)) take(t, n, s.material, id);
+      if (rayEntersAlignedBox(o, d, s.box, &t, &n)) take(t, n, s.material, id);
       ++id;
     }
     return best;
@@ -85,36 +85,17 @@ class TabletopWorld final : public GroundTruth {
   bool boxHitsObjects(const Pose& world_T_box, const Box& box) const override {
     for (const auto& c : cylinders) {
       const Vec3 r(c.radius_m, c.radius_m, 0);
-      if (overlaps(world_T_box, box,
-                   Box{c.base_centre_m - r, c.base_centre_m + r + Vec3(0, 0, c.height_m)}))
+      if (boxOverlapsAlignedBox(
+              world_T_box, box,
+              Box{c.base_centre_m - r, c.base_centre_m + r + Vec3(0, 0, c.height_m)}))
         return true;
     }
     for (const auto& s : boxes)
-      if (overlaps(world_T_box, box, s.box)) return true;
+      if (boxOverlapsAlignedBox(world_T_box, box, s.box)) return true;
     return false;
   }
 
  private:
-  static bool slab(const Vec3& o, const Vec3& d, const Box& b, double* t_out, Vec3* n_out) {
-    double t0 = -std::numeric_limits<double>::infinity(),
-           t1 = std::numeric_limits<double>::infinity();
-    int axis = -1;
-    for (int i = 0; i < 3; ++i) {
-      if (std::abs(d[i]) < 1e-15) {
-        if (o[i] < b.min_m[i] || o[i] > b.max_m[i]) return false;
-        continue;
-      }
-      double ta = (b.min_m[i] - o[i]) / d[i], tb = (b.max_m[i] - o[i]) / d[i];
-      if (ta > tb) std::swap(ta, tb);
-      if (ta > t0) t0 = ta, axis = i;
-      t1 = std::min(t1, tb);
-    }
-    if (axis < 0 || t0 > t1 || t0 <= 0) return false;  // missed, or the origin is inside
-    *t_out = t0;
-    *n_out = Vec3::Unit(axis);
-    return true;
-  }
-
   static bool cylinder(const Vec3& o, const Vec3& d, const Cylinder& c, double* t_out,
                        Vec3* n_out) {
     const double z0 = c.base_centre_m.z(), z1 = z0 + c.height_m;
@@ -145,28 +126,6 @@ class TabletopWorld final : public GroundTruth {
     }
     if (!std::isfinite(best)) return false;
     *t_out = best;
-    return true;
-  }
-
-  // Separating-axis test of an oriented box against an axis-aligned one.
-  static bool overlaps(const Pose& world_T_box, const Box& box, const Box& aabb) {
-    const Eigen::Matrix3d r = world_T_box.linear();
-    const Vec3 a_c = world_T_box * box.centre(), a_h = 0.5 * box.size();
-    const Vec3 b_c = aabb.centre(), b_h = 0.5 * aabb.size();
-    const Vec3 t = b_c - a_c;
-    auto separated = [&](const Vec3& axis) {
-      if (axis.squaredNorm() < 1e-12) return false;
-      double ra = 0;
-      for (int i = 0; i < 3; ++i) ra += std::abs(a_h[i] * r.col(i).dot(axis));
-      const double rb = std::abs(b_h.x() * axis.x()) + std::abs(b_h.y() * axis.y()) +
-                        std::abs(b_h.z() * axis.z());
-      return std::abs(t.dot(axis)) > ra + rb;
-    };
-    for (int i = 0; i < 3; ++i) {
-      if (separated(r.col(i)) || separated(Vec3::Unit(i))) return false;
-      for (int j = 0; j < 3; ++j)
-        if (separated(r.col(i).cross(Vec3::Unit(j)))) return false;
-    }
     return true;
   }
 };
