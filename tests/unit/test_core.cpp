@@ -5,6 +5,7 @@
 #include "pretouch/core/error.hpp"
 #include "pretouch/core/gripper.hpp"
 #include "pretouch/core/pose.hpp"
+#include "pretouch/plugin/ground_truth.hpp"
 #include "pretouch/plugin/reading_order.hpp"
 
 using namespace pretouch;
@@ -233,4 +234,40 @@ TEST(ReadingOrder, AcceptsEachLaterReadingAcrossTheCounterWrapAndDropsRepeatsAnd
   EXPECT_NE(order.accept(0x00000011u, "test reading"), "");
   order.reset();
   EXPECT_EQ(order.accept(0x00000001u, "test reading"), "") << "a new probe starts afresh";
+}
+
+// The slab test the analytic worlds share: entry distance and the entered face's outward normal.
+TEST(AlignedBox, ARayEntersThroughTheFaceItMeetsFirst) {
+  const Box b{Vec3(1, -1, -1), Vec3(2, 1, 1)};
+  double t = 0;
+  Vec3 n;
+  ASSERT_TRUE(rayEntersAlignedBox(Vec3(0, 0, 0), Vec3::UnitX(), b, &t, &n));
+  EXPECT_DOUBLE_EQ(t, 1.0);
+  EXPECT_EQ(n, Vec3(-1, 0, 0));
+  ASSERT_TRUE(rayEntersAlignedBox(Vec3(1.5, 0, 5), -Vec3::UnitZ(), b, &t, &n));
+  EXPECT_DOUBLE_EQ(t, 4.0);
+  EXPECT_EQ(n, Vec3(0, 0, 1));
+  const Vec3 d = Vec3(1, 1, 0).normalized();  // enters through y = -1 at x = 1.5
+  ASSERT_TRUE(rayEntersAlignedBox(Vec3(0.5, -2, 0), d, b, &t, &n));
+  EXPECT_NEAR(t, std::sqrt(2.0), 1e-12);
+  EXPECT_EQ(n, Vec3(0, -1, 0));
+  EXPECT_FALSE(rayEntersAlignedBox(Vec3(0, 0, 0), -Vec3::UnitX(), b, &t, &n));   // away
+  EXPECT_FALSE(rayEntersAlignedBox(Vec3(0, 2, 0), Vec3::UnitX(), b, &t, &n));    // parallel, beside
+  EXPECT_FALSE(rayEntersAlignedBox(Vec3(1.5, 0, 0), Vec3::UnitX(), b, &t, &n));  // from inside
+}
+
+// The separating-axis test: a box turned 45 degrees about z reaches further along x than its
+// half size, and its own face axes separate it from a box its bounds overlap.
+TEST(AlignedBox, OverlapOfATurnedBoxIsDecidedOnEveryAxis) {
+  const Box unit{Vec3(-0.5, -0.5, -0.5), Vec3(0.5, 0.5, 0.5)};
+  const Box aligned{Vec3(1.0, -0.5, -0.5), Vec3(2.0, 0.5, 0.5)};
+  EXPECT_FALSE(boxOverlapsAlignedBox(makePose(Vec3(0.4, 0, 0)), unit, aligned));
+  EXPECT_TRUE(boxOverlapsAlignedBox(makePose(Vec3(0.4, 0, 0), 0, 0, M_PI / 4), unit, aligned));
+  EXPECT_TRUE(boxOverlapsAlignedBox(makePose(Vec3(0.5, 0, 0)), unit, aligned));  // touching
+  EXPECT_TRUE(boxOverlapsAlignedBox(makePose(Vec3(1.5, 0, 0), 0.3, 0.2, 0.1), unit, aligned));
+  // Turned, the box's bounds reach 0.71 along x and y, past the corner at (0.6, 0.6); its face
+  // towards that corner stands 0.5 from its centre, the corner 0.85.
+  const Box corner{Vec3(0.6, 0.6, -0.5), Vec3(1.6, 1.6, 0.5)};
+  EXPECT_FALSE(boxOverlapsAlignedBox(makePose(Vec3(0, 0, 0), 0, 0, M_PI / 4), unit, corner));
+  EXPECT_TRUE(boxOverlapsAlignedBox(makePose(Vec3(0.3, 0.3, 0), 0, 0, M_PI / 4), unit, corner));
 }
