@@ -6,8 +6,9 @@
 
 namespace pretouch::test {
 
-/// A minimal ground truth for contract tests: a horizontal table top at `table_z_m` and one
-/// axis-aligned box object standing on it. Exact ray casts, no meshes.
+/// A minimal ground truth for tests (the contract harness, the seashell's, SyntheticScene's
+/// frames): a horizontal table top at `table_z_m` and one axis-aligned box object standing on it.
+/// Exact ray casts, no meshes.
 class BoxWorld final : public GroundTruth {
  public:
   BoxWorld(double table_z_m, const Box& object, bool transparent = false)

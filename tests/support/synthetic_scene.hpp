@@ -1,8 +1,8 @@
 #pragma once
 
-// Synthetic depth frames for the priors' tests and benchmark: a pinhole camera ray-cast against
-// tables and boxes (the contract harness's BoxWorld), Kinect-like axial noise, transparent
-// surfaces returning nothing; and a reference inverse model with OctoMap's semantics.
+// Synthetic depth frames for the tabletop and prior tests and the priors benchmark: a pinhole
+// camera ray-cast against tables and boxes (BoxWorld, beside this file), Kinect-like axial noise,
+// transparent surfaces returning nothing; and a reference inverse model with OctoMap's semantics.
 
 #include <cmath>
 #include <limits>
