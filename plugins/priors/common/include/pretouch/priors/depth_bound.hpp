@@ -27,8 +27,8 @@ namespace pretouch::priors {
 ///    a cylinder's silhouette). A box turned 45 degrees is a diamond, not the square around it;
 ///    a box whose lid was seen ends where the lid does. The centre is never nearer than half of
 ///    Shape::box's depth behind the nearest point: a cylinder is as deep as wide, and a flat
-///    face seen head-on gives no depth of its own. So the mirror is Shape::box's rectangle
-///    with the corners the front says are empty cut off.
+///    face seen head-on gives no depth of its own. So a face seen head-on gets Shape::box's
+///    rectangle, and a turned box that rectangle without the corners behind it.
 /// With `points_on_object` (points the sensor saw on the object, not a shadow on the table), never
 /// short of the farthest point (Shape::box) or of the farthest point at each `a` (Shape::mirror):
 /// what it saw of the top (a box's lid, a jug's rim) reaches as far back as the object does. An
@@ -58,8 +58,11 @@ class DepthBound {
       h_lo = std::min(h_lo, d.dot(h_));
       a_lo = std::min(a_lo, d.dot(a_)), a_hi = std::max(a_hi, d.dot(a_));
     }
-    // Per strip across the line of sight, one margin wide: the nearest and farthest point.
-    bin_m_ = margin_m;
+    const double width = a_hi - a_lo;
+    if (!std::isfinite(width) || !std::isfinite(h_lo)) return;
+    // Per strip across the line of sight, one margin wide (at most kMaxStrips of them): the
+    // nearest and farthest point.
+    bin_m_ = std::max(margin_m, width / kMaxStrips);
     a_lo_ = a_lo;
     const std::size_t bins = static_cast<std::size_t>((a_hi - a_lo) / bin_m_) + 1;
     std::vector<double> near(bins, kInf), far(bins, -kInf);
@@ -69,7 +72,6 @@ class DepthBound {
       near[i] = std::min(near[i], d.dot(h_)), far[i] = std::max(far[i], d.dot(h_));
     }
     fillGaps(near), fillGaps(far);
-    const double width = a_hi - a_lo;
     back_.assign(bins, h_lo + depth_per_width * width);
     if (shape == Shape::mirror) {
       // The centre: midway between the outermost strips (each the middle of its near and far).
@@ -108,6 +110,7 @@ class DepthBound {
 
  private:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr double kMaxStrips = 4096;
 
   std::size_t binOf(double a, std::size_t bins) const {
     const double i = std::floor((a - a_lo_) / bin_m_);
