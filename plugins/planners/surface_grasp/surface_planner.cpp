@@ -177,6 +177,9 @@ void SurfacePlannerOptions::bind(ParamBinder& b) {
   b.real("finger_clearance_m", finger_clearance_m, "m", 0.0, 0.05,
          "Each finger opens this far beyond the segment it holds, within the gripper's "
          "range");
+  b.real("hypothesis_clearance_m", hypothesis_clearance_m, "m", 0.0, 0.05,
+         "Each finger opens this far beyond a segment whose end the camera did not see (its "
+         "width is the hypothesis's), within the gripper's range");
   b.real("yaw_step_deg", yaw_step_deg, "deg", 1.0, 90.0,
          "Spacing of the approach yaws of side grasps and the closing yaws of top grasps "
          "(world-aligned, plus the outline's axes)");
@@ -477,25 +480,44 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       // with what lies behind it, out of the fingers' reach once the palm meets the part.
       struct Span {
         double a, b, u;
+        bool sensed;
+      };
+      struct Run {
+        double a, b;
+        bool sensed_a, sensed_b;  ///< the cells that end the run are sensed
       };
       std::vector<std::pair<double, double>> tried;
       for (const double reach : {fe - fs + res, 0.5 * (fe - fs)}) {
         std::vector<Span> iv;
         for (int i : band) {
           const Vec3& x = oc.q(i);
-          if (x.x() <= u_first + reach) iv.push_back({x.y() - h.y(), x.y() + h.y(), x.x()});
+          if (x.x() <= u_first + reach)
+            iv.push_back(
+                {x.y() - h.y(), x.y() + h.y(), x.x(), sensed[static_cast<std::size_t>(i)] != 0});
         }
         std::sort(iv.begin(), iv.end(), [](const Span& l, const Span& r) { return l.a < r.a; });
         // Runs of cells along v; a gap a finger cannot enter belongs to the run around it.
-        std::vector<std::pair<double, double>> runs;
+        std::vector<Run> runs;
         for (const Span& r : iv)
-          if (!runs.empty() && r.a < runs.back().second + ft + o.finger_clearance_m)
-            runs.back().second = std::max(runs.back().second, r.b);
-          else
-            runs.push_back({r.a, r.b});
+          if (!runs.empty() && r.a < runs.back().b + ft + o.finger_clearance_m) {
+            Run& last = runs.back();
+            if (r.b > last.b)
+              last.b = r.b, last.sensed_b = r.sensed;
+            else if (r.b == last.b)
+              last.sensed_b = last.sensed_b || r.sensed;
+          } else {
+            runs.push_back({r.a, r.b, r.sensed, r.sensed});
+          }
         for (std::size_t i = 0; i < runs.size(); ++i)
           for (std::size_t j = i; j < runs.size(); ++j) {
-            const double a0 = runs[i].first, b0 = runs[j].second, width = b0 - a0;
+            const double a0 = runs[i].a, b0 = runs[j].b, width = b0 - a0;
+            // Where the camera did not see an end of the segment, its width is a guess: open
+            // wider there, within the gripper's range. Not for a rim grasp: its finger inside
+            // the container has the room the opening gives, whatever the wall's width.
+            const bool rim = top && !(i == 0 && j + 1 == runs.size());
+            const double clearance = (runs[i].sensed_a && runs[j].sensed_b) || rim
+                                         ? o.finger_clearance_m
+                                         : std::max(o.finger_clearance_m, o.hypothesis_clearance_m);
             if (width > g.max_opening_m - 0.002) break;
             bool seen = false;
             for (const auto& t : tried)
@@ -515,7 +537,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
                 all_lo = std::min(all_lo, x.x()), all_hi = std::max(all_hi, x.x());
             }
             const double opening =
-                std::clamp(width + 2.0 * o.finger_clearance_m, g.min_opening_m, g.max_opening_m);
+                std::clamp(width + 2.0 * clearance, g.min_opening_m, g.max_opening_m);
             ++st.segments;
             const bool whole = i == 0 && j + 1 == runs.size();
             const char* family = !top ? "side" : (whole ? "top" : "rim");

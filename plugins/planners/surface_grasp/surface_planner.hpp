@@ -30,6 +30,8 @@ struct SurfacePlannerOptions {
   /// A finger's first touch may be at most this much nearer than its pad's (the judge's rule).
   double pad_tolerance_m = 0.0015;
   double finger_clearance_m = 0.008;  ///< Each finger opens this far beyond the held segment.
+  /// ...and this far where an end of the segment is a hypothesis (its width is a guess).
+  double hypothesis_clearance_m = 0.02;
   double yaw_step_deg = 15.0;         ///< Spacing of approach (side) and closing (top) yaws.
   double side_height_step_m = 0.012;  ///< Spacing of side grasp heights.
   double top_lateral_step_m = 0.008;  ///< Spacing of top grasps across the closing axis.

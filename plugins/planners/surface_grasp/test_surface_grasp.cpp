@@ -172,6 +172,31 @@ TEST(SurfaceGrasp, AContactOnTheHypothesisIsPlannedForTheProbesAndRanksBelowASen
   EXPECT_LT(hypothesised, sensed);
 }
 
+TEST(SurfaceGrasp, AnEndTheCameraDidNotSeeGetsTheWiderClearance) {
+  // Across the box's 60 mm (x), the fingers open finger_clearance_m beyond each seen face, and
+  // hypothesis_clearance_m beyond both when the +x face is a guess (p 0.6, below
+  // sensed_min_p): the segment's width is then the hypothesis's, and a narrower real object
+  // would meet a finger on the way in.
+  const GripperModel g;
+  auto openingAcrossX = [&](double p_face) {
+    ProbabilisticCloud cloud = boxShell(0.0);
+    for (auto& pt : cloud.points)
+      if (pt.position_m.x() > 0.7 + 0.027) pt.p = p_face;
+    SurfacePlannerOptions o;
+    o.max_candidates = 1000;
+    o.finger_clearance_m = 0.008;
+    o.hypothesis_clearance_m = 0.012;
+    for (const auto& k : SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable)))
+      if (std::abs(k.closing_axis.x()) > 0.99 && k.family == "side") return k.opening_m;
+    return -1.0;
+  };
+  const double seen = openingAcrossX(0.971), guessed = openingAcrossX(0.6);
+  ASSERT_GT(seen, 0.0);
+  ASSERT_GT(guessed, 0.0);
+  EXPECT_NEAR(seen, 0.060 + 2 * 0.008, 1e-6);
+  EXPECT_NEAR(guessed, 0.060 + 2 * 0.012, 1e-6);
+}
+
 TEST(SurfaceGrasp, WithProvenanceACellAPriorRaisedIsAHypothesisWhateverItsP) {
   // The box's +x face at the p of a seen face, but not seen (a prior raised it): with
   // sensed_cells = provenance the grasp across x stands on a hypothesis there and ranks below
