@@ -514,7 +514,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
             // Where the camera did not see an end of the segment, its width is a guess: open
             // wider there, within the gripper's range. Not for a rim grasp: its finger inside
             // the container has the room the opening gives, whatever the wall's width.
-            const bool rim = top && !(i == 0 && j + 1 == runs.size());
+            const bool whole = i == 0 && j + 1 == runs.size(), rim = top && !whole;
             const double clearance = (runs[i].sensed_a && runs[j].sensed_b) || rim
                                          ? o.finger_clearance_m
                                          : std::max(o.finger_clearance_m, o.hypothesis_clearance_m);
@@ -539,8 +539,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
             const double opening =
                 std::clamp(width + 2.0 * clearance, g.min_opening_m, g.max_opening_m);
             ++st.segments;
-            const bool whole = i == 0 && j + 1 == runs.size();
-            const char* family = !top ? "side" : (whole ? "top" : "rim");
+            const char* family = !top ? "side" : (rim ? "rim" : "top");
             Pose3 p{0.0, 0.5 * (a0 + b0), w, opening};
             const double deepest = deepestFree(p);
             if (!std::isfinite(deepest)) continue;
