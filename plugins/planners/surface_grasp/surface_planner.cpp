@@ -145,6 +145,7 @@ struct FingerTouch {
   double angle_rad = 0.0;                   // contact normal to the closing axis
   double coverage = 0.0;                    // fraction of the pad's area on the surface
   bool hypothesised = false;                // only hypothesised cells under the finger
+  double first_any = -kInf;                 // first touch of any cell, hypothesised or sensed
   double p = 0.0;                           // mean occupancy of the cells the pad meets first
   int contact = -1;                         // the point the pad meets
 };
@@ -180,6 +181,10 @@ void SurfacePlannerOptions::bind(ParamBinder& b) {
   b.real("hypothesis_clearance_m", hypothesis_clearance_m, "m", 0.0, 0.05,
          "Each finger opens this far beyond a segment whose end the camera did not see (its "
          "width is the hypothesis's), within the gripper's range");
+  b.real("hypothesis_margin_m", hypothesis_margin_m, "m", 0.0, 0.05,
+         "A hypothesised contact's pad margin is measured on the hypothesis's cells, falling "
+         "to 0 where a finger meets them this much nearer than its pad, and counts as far as "
+         "the map is sure of them ((p - 0.5) / 0.5; the rest is 0.5); 0: always 0.5");
   b.real("yaw_step_deg", yaw_step_deg, "deg", 1.0, 90.0,
          "Spacing of the approach yaws of side grasps and the closing yaws of top grasps "
          "(world-aligned, plus the outline's axes)");
@@ -395,6 +400,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
         if (l.sensed) first_sensed = std::max(first_sensed, l.lead);
         if (l.pad) first_pad_any = std::max(first_pad_any, l.lead);
         if (l.pad && l.sensed) first_pad_sensed = std::max(first_pad_sensed, l.lead);
+        t.first_any = std::max(t.first_any, l.lead);
       }
       if (!std::isfinite(first_pad_any)) return t;
       t.hypothesised = first_pad_sensed < first_pad_any - o.pad_tolerance_m;
@@ -564,12 +570,23 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
                 continue;
               }
               // A hypothesised contact's normal and pad margin are unknown until a probe: it
-              // is not refused on them, and counts half on each.
+              // is not refused on them. Its normal counts half. Its pad margin is the
+              // hypothesis's own (where a finger would meet those cells first) as far as the map
+              // is sure of them, and half otherwise: under a seen lid the hypothesis has the
+              // jug's shape within a few millimetres, and a palm held 9 mm off by it leaves the
+              // fingertips, not the pads, on the glass.
               auto fric = [&](const FingerTouch& t) {
                 return t.hypothesised ? 0.5 : 1.0 - t.angle_rad / cone;
               };
               auto padMargin = [&](const FingerTouch& t) {
-                if (t.hypothesised) return 0.5;
+                if (t.hypothesised) {
+                  if (!(o.hypothesis_margin_m > 0)) return 0.5;
+                  const double sure = std::clamp((t.p - 0.5) / 0.5, 0.0, 1.0);
+                  const double own =
+                      1.0 -
+                      std::clamp((t.first_any - t.first_pad) / o.hypothesis_margin_m, 0.0, 1.0);
+                  return (1.0 - sure) * 0.5 + sure * own;
+                }
                 return o.pad_tolerance_m > 0
                            ? 1.0 - std::clamp((t.first - t.first_pad) / o.pad_tolerance_m, 0.0, 1.0)
                            : 1.0;

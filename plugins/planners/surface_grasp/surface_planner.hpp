@@ -32,6 +32,13 @@ struct SurfacePlannerOptions {
   double finger_clearance_m = 0.008;  ///< Each finger opens this far beyond the held segment.
   /// ...and this far where an end of the segment is a hypothesis (its width is a guess).
   double hypothesis_clearance_m = 0.02;
+  /// A hypothesised contact's pad margin, measured on the hypothesis's own cells: 1 where the
+  /// pad meets them first, 0 where the finger meets them this much nearer than its pad; it
+  /// counts as far as the map is sure of those cells ((p - 0.5) / 0.5), the rest is the neutral
+  /// 0.5 (0: always 0.5, as before). Over 50 paired seeds per scene: 236 -> 248 grasped of 300
+  /// (seeds 1 - 50), 239 -> 248 (51 - 100), the press jug and the coffee press gaining most
+  /// (docs/architecture.md).
+  double hypothesis_margin_m = 0.006;
   double yaw_step_deg = 15.0;         ///< Spacing of approach (side) and closing (top) yaws.
   double side_height_step_m = 0.012;  ///< Spacing of side grasp heights.
   double top_lateral_step_m = 0.008;  ///< Spacing of top grasps across the closing axis.

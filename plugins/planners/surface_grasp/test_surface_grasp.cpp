@@ -253,3 +253,39 @@ TEST(SurfaceGrasp, SideGraspsOnARoundObjectAreCentredOverItsWidestPart) {
   EXPECT_LT(centred, 0.008) << "grasp point over the axis, within the judge's window";
   EXPECT_LE(centred, plain);
 }
+
+TEST(SurfaceGrasp, AHypothesisIsWeighedByTheShapeOfItsOwnCells) {
+  // Two objects the camera did not see, each a hypothesis the map is fairly sure of (p 0.78,
+  // below sensed_min_p 0.8): the box's flat faces meet the pads flush, the 76 mm cylinder's widest
+  // part lies past the pads once the palm meets its front, so its fingertips touch first. With
+  // hypothesis_margin_m the box's side grasps gain on the neutral 0.5 and the cylinder's gain
+  // less; with 0 the margin cannot tell the two apart.
+  const GripperModel g;
+  const Vec3 c(0.7, 0.0, kTable);
+  ProbabilisticCloud box = boxShell(0.0);
+  ProbabilisticCloud round = cellsWhere(
+      [&](const Vec3& x) {
+        const double r = std::hypot(x.x() - c.x(), x.y() - c.y()), z = x.z() - kTable;
+        return z >= 0 && z <= 0.1 && r <= 0.038 && (r >= 0.034 || z >= 0.096);
+      },
+      c + Vec3(-0.040, -0.040, 0.0), c + Vec3(0.040, 0.040, 0.1));
+  for (ProbabilisticCloud* cloud : {&box, &round})
+    for (auto& pt : cloud->points) pt.p = 0.78;
+  auto bestSide = [&](const ProbabilisticCloud& cloud, double margin_m) {
+    SurfacePlannerOptions o;
+    o.sensed_min_p = 0.8;
+    o.hypothesis_margin_m = margin_m;
+    double best = -1.0;
+    for (const auto& k : SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable)))
+      if (k.family == "side") best = std::max(best, k.score);
+    return best;
+  };
+  const double margin = SurfacePlannerOptions{}.hypothesis_margin_m;
+  ASSERT_GT(margin, 0.0);
+  const double box_gain = bestSide(box, margin) - bestSide(box, 0.0);
+  const double round_gain = bestSide(round, margin) - bestSide(round, 0.0);
+  ASSERT_GT(bestSide(box, 0.0), 0.0);
+  ASSERT_GT(bestSide(round, 0.0), 0.0);
+  EXPECT_GT(box_gain, 0.005);
+  EXPECT_LT(round_gain, box_gain - 0.005);
+}
