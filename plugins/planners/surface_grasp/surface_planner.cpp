@@ -185,6 +185,10 @@ void SurfacePlannerOptions::bind(ParamBinder& b) {
          "A hypothesised contact's pad margin is measured on the hypothesis's cells, falling "
          "to 0 where a finger meets them this much nearer than its pad, and counts as far as "
          "the map is sure of them ((p - 0.5) / 0.5; the rest is 0.5); 0: always 0.5");
+  b.real("confirmed_palm_entry_m", confirmed_palm_entry_m, "m", 0.0, 1.0,
+         "With both contacts on sensed cells, a side grasp's palm may reach at most this far "
+         "into the believed cells (any p above 0.5) between the fingers: what the pads hold on "
+         "both sides is one object, and the faint cells between are likely its body");
   b.real("yaw_step_deg", yaw_step_deg, "deg", 1.0, 90.0,
          "Spacing of the approach yaws of side grasps and the closing yaws of top grasps "
          "(world-aligned, plus the outline's axes)");
@@ -348,6 +352,18 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       else if (m < o.table_clearance_m)
         return -kInf;
       return best;
+    };
+
+    // Where a side grasp's palm front stands along the approach, for the grasp point at u.
+    auto palmFront = [&](double u) { return u - tp + g.palm.max_m.x(); };
+    // Where the first believed cell (any p above 0.5) begins in front of the palm, between the
+    // fingers' inner faces.
+    auto firstBelievedBetweenFingers = [&](const Pose3& p) {
+      double first = kInf;
+      oc.forEach(p.v - 0.5 * p.opening, p.v + 0.5 * p.opening, p.w + g.palm.min_m.z() - h.z(),
+                 p.w + g.palm.max_m.z() + h.z(),
+                 [&](int i) { first = std::min(first, oc.q(i).x() - h.x()); });
+      return first;
     };
 
     // The judge's contact model on the cells: each finger closes until its box meets the first
@@ -567,6 +583,11 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               }
               if (!L.pad || !Rt.pad || L.contact < 0 || Rt.contact < 0) {
                 ++st.rejected_pad;
+                continue;
+              }
+              if (!top && !L.hypothesised && !Rt.hypothesised &&
+                  palmFront(u) > firstBelievedBetweenFingers(p) + o.confirmed_palm_entry_m) {
+                ++st.rejected_touch;
                 continue;
               }
               // A hypothesised contact's normal and pad margin are unknown until a probe: it

@@ -39,6 +39,13 @@ struct SurfacePlannerOptions {
   /// (seeds 1 - 50), 239 -> 248 (51 - 100), the press jug and the coffee press gaining most
   /// (docs/architecture.md).
   double hypothesis_margin_m = 0.006;
+  /// With both contacts on sensed cells, a side grasp's palm may reach at most this far into the
+  /// believed cells (any p above 0.5, blocking or not) between the fingers' inner faces: what a
+  /// sensor confirmed on both sides is one object, and the faint cells between are likely its
+  /// body. Low on the jug, where the lid's hypothesis has faded below collision_min_p, the palm
+  /// passed 10 - 20 mm into them once two probes had found the glass's sides, and touched it;
+  /// a hypothesis stands up to about 9 mm proud of the glass, so the palm may go 10 mm in.
+  double confirmed_palm_entry_m = 0.01;
   double yaw_step_deg = 15.0;         ///< Spacing of approach (side) and closing (top) yaws.
   double side_height_step_m = 0.012;  ///< Spacing of side grasp heights.
   double top_lateral_step_m = 0.008;  ///< Spacing of top grasps across the closing axis.

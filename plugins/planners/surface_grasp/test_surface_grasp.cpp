@@ -289,3 +289,45 @@ TEST(SurfaceGrasp, AHypothesisIsWeighedByTheShapeOfItsOwnCells) {
   EXPECT_GT(box_gain, 0.005);
   EXPECT_LT(round_gain, box_gain - 0.005);
 }
+
+TEST(SurfaceGrasp, APalmBetweenTwoSensedContactsStaysOutOfTheBodyBetweenThem) {
+  // A 70 mm cylinder seen only at its sides (within 30 degrees of x), its front and back a faint
+  // hypothesis (p 0.6) that does not block the gripper: a side grasp closing near x holds two
+  // sensed contacts, and its palm, approaching near y, passes through the faint front into the
+  // body. confirmed_palm_entry_m keeps it within that distance of the first faint cell's front
+  // (itself up to 6 mm proud of the surface).
+  const GripperModel g;
+  const Vec3 c(0.7, 0.0, kTable);
+  const double radius = 0.035;
+  ProbabilisticCloud cloud = cellsWhere(
+      [&](const Vec3& x) {
+        const double r = std::hypot(x.x() - c.x(), x.y() - c.y()), z = x.z() - kTable;
+        return z >= 0 && z <= 0.1 && r <= radius && (r >= radius - 0.004 || z >= 0.096);
+      },
+      c + Vec3(-0.037, -0.037, 0.0), c + Vec3(0.037, 0.037, 0.1));
+  for (auto& pt : cloud.points) {
+    const Vec3 d = pt.position_m - c;
+    const bool side = std::abs(d.y()) <= std::tan(M_PI / 6) * std::abs(d.x());
+    pt.p = side && d.z() < 0.094 ? 0.971 : 0.6;
+  }
+  auto deepestEntry = [&](double entry_m) {
+    SurfacePlannerOptions o;
+    o.collision_min_p = 0.66;
+    o.confirmed_palm_entry_m = entry_m;
+    o.max_candidates = 1000;
+    double deepest = -1.0;
+    for (const auto& k : SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable))) {
+      if (k.family != "side" || std::abs(k.closing_axis.x()) < 0.8) continue;
+      const Vec3 palm_front = k.world_T_tool.translation() + g.palm.max_m.x() * k.approach_dir;
+      // How far past the cylinder's front (the faint cells) along the approach.
+      deepest = std::max(deepest, (palm_front - c).dot(k.approach_dir) + radius);
+    }
+    return deepest;
+  };
+  const double limited = deepestEntry(SurfacePlannerOptions{}.confirmed_palm_entry_m);
+  const double free = deepestEntry(1.0);
+  ASSERT_GT(limited, -1.0) << "a grasp across x is still planned";
+  ASSERT_GT(free, 0.0) << "without the limit the palm passes the front";
+  EXPECT_LE(limited, SurfacePlannerOptions{}.confirmed_palm_entry_m + 0.5 * kRes);
+  EXPECT_GT(free, limited + 0.003);
+}
