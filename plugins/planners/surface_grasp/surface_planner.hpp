@@ -35,7 +35,7 @@ struct SurfacePlannerOptions {
   /// A hypothesised contact's pad margin, measured on the hypothesis's own cells: 1 where the
   /// pad meets them first, 0 where the finger meets them this much nearer than its pad; it
   /// counts as far as the map is sure of those cells ((p - 0.5) / 0.5), the rest is the neutral
-  /// 0.5 (0: always 0.5, as before). Over 50 paired seeds per scene: 236 -> 248 grasped of 300
+  /// 0.5 (0: always 0.5). Over 50 paired seeds per scene: 236 -> 248 grasped of 300
   /// (seeds 1 - 50), 239 -> 248 (51 - 100), the press jug and the coffee press gaining most
   /// (docs/architecture.md).
   double hypothesis_margin_m = 0.006;
