@@ -154,6 +154,17 @@ struct Pose3 {
   double u, v, w, opening;
 };
 
+/// How sure the map is of a cell of occupancy p: 0 at p = 0.5 (nothing known), 1 at p = 1.
+double certainty(double p) {
+  return std::clamp((p - 0.5) / 0.5, 0.0, 1.0);
+}
+
+/// A pad margin from `lead_m`, how much nearer than its pad a finger first touches: 1 at no lead,
+/// 0 at `scale_m` or more; 1 whatever the lead without a scale.
+double marginOver(double lead_m, double scale_m) {
+  return scale_m > 0 ? 1.0 - std::clamp(lead_m / scale_m, 0.0, 1.0) : 1.0;
+}
+
 }  // namespace
 
 void SurfacePlannerOptions::bind(ParamBinder& b) {
@@ -602,15 +613,11 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               auto padMargin = [&](const FingerTouch& t) {
                 if (t.hypothesised) {
                   if (!(o.hypothesis_margin_m > 0)) return 0.5;
-                  const double sure = std::clamp((t.p - 0.5) / 0.5, 0.0, 1.0);
-                  const double own =
-                      1.0 -
-                      std::clamp((t.first_any - t.first_pad) / o.hypothesis_margin_m, 0.0, 1.0);
-                  return (1.0 - sure) * 0.5 + sure * own;
+                  const double sure = certainty(t.p);
+                  return (1.0 - sure) * 0.5 +
+                         sure * marginOver(t.first_any - t.first_pad, o.hypothesis_margin_m);
                 }
-                return o.pad_tolerance_m > 0
-                           ? 1.0 - std::clamp((t.first - t.first_pad) / o.pad_tolerance_m, 0.0, 1.0)
-                           : 1.0;
+                return marginOver(t.first - t.first_pad, o.pad_tolerance_m);
               };
               if ((!L.hypothesised && L.angle_rad > cone) ||
                   (!Rt.hypothesised && Rt.angle_rad > cone)) {
@@ -630,7 +637,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               // How sure the map is of the surface each pad meets: 0 at p = 0.5 (nothing known),
               // 1 at p = 1. A contact on the occlusion prior's smear far behind a face, where
               // the object may well not reach, ranks below one on cells the camera saw.
-              const double q_cert = std::clamp((std::min(L.p, Rt.p) - 0.5) / 0.5, 0.0, 1.0);
+              const double q_cert = certainty(std::min(L.p, Rt.p));
               const double half_depth = 0.5 * (all_hi - all_lo) + 0.5 * res;
               // Centring: a side grasp's grasp point over the middle of what it holds along the
               // approach, a top or rim grasp over the middle of the cloud across its closing axis.
