@@ -199,6 +199,21 @@ meshscene flat.obj 'v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n'
 refused "a mesh of zero-area triangles" "flat.obj': all of its 1 triangles have zero area" \
   run "$SRC/configs/default.yaml" --scene "$tmp/mesh_scene.yaml"
 
+# The real meshes' scenes: they validate where scripts/real-meshes extracted the files, and
+# without the files the missing mesh is named with the object file's line.
+if [ -d "$SRC/configs/objects/real/meshes" ]; then
+  for scene in "$SRC"/configs/scenes/real/*.yaml; do
+    "$PRETOUCH" validate "$SRC/configs/default.yaml" --scene "$scene" >/dev/null 2>&1
+    check "$(basename "$scene") validates" test $? -eq 0
+  done
+fi
+mkdir -p "$tmp/real/objects/real" "$tmp/real/scenes/real"
+cp "$SRC/configs/objects/real/sh3d_bath_bottle.yaml" "$tmp/real/objects/real/"
+cp "$SRC/configs/scenes/real/sh3d_bath_bottle.yaml" "$tmp/real/scenes/real/"
+refused "a real-mesh scene before scripts/real-meshes" \
+  "sh3d_bath_bottle.yaml:11:11: parts[0].file: mesh file '$tmp/real/objects/real/meshes/scopia/com_bath/com_bath.obj' does not exist" \
+  validate "$SRC/configs/default.yaml" --scene "$tmp/real/scenes/real/sh3d_bath_bottle.yaml"
+
 # Scenes: an object hanging over the table's edge is refused; one that leaves the workspace warned of.
 sed "s|pose: {x_m: 0.68|pose: {x_m: 1.14|; s|\.\./objects/|$SRC/configs/objects/|" \
   "$SRC/configs/scenes/box.yaml" >"$tmp/edge_scene.yaml"

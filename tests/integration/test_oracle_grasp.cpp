@@ -3,8 +3,8 @@
 // trial samples) is written into an occupancy map as sensed cells (p at the clamp, no priors, no
 // noise), the planner plans on the map's object cloud as the trial loop builds it, and the judge
 // (plugins/hardware/sim/grasp_judge.cpp) executes the first candidate. Every shipped scene
-// (configs/scenes/*.yaml) is measured, and the real meshes docs/simulation.md names when the
-// machine has them (sweethome3d-furniture). What is measured: the planner named by
+// (configs/scenes/*.yaml) is measured, and the real meshes' scenes (configs/scenes/real/) when
+// scripts/real-meshes has extracted their files. What is measured: the planner named by
 // PRETOUCH_ORACLE_PLANNER, by default surface_grasp, the planner built to this standard (the
 // paper's weighted_pca, still the default config's, grasps the glass and the mug on 2-4 % of
 // seeds here; docs/architecture.md has the table).
@@ -15,12 +15,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <random>
-#include <sstream>
-
-#include <unistd.h>
 
 #include "grasp_judge.hpp"
 #include "pretouch/config/config.hpp"
@@ -130,38 +126,15 @@ void PrintTo(const Case& c, std::ostream* os) {
   *os << c.name;
 }
 
-std::vector<Case> cases() {
+/// The scenes of configs/scenes/ (`sub`: of that subfolder).
+std::vector<Case> cases(const std::string& sub = "") {
   std::vector<Case> out;
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(kSource + "/configs/scenes"))
+  for (const auto& e : fs::directory_iterator(kSource + "/configs/scenes/" + sub))
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   for (const auto& f : files) out.push_back({f.stem().string(), f.string()});
   return out;
-}
-
-/// The sweethome3d-furniture coffee press as docs/simulation.md extracts it, in a scene like
-/// configs/scenes/coffee_press.yaml; empty when the archive is not on this machine.
-std::string meshScene(const fs::path& dir) {
-  const std::string archive = "/usr/share/sweethome3d/furniture/BlendSwap-CC-BY.sh3f";
-  if (!fs::exists(archive)) return {};
-  const std::string cmd = "cd '" + dir.string() + "' && unzip -o -q '" + archive +
-                          "' 'blendswap-cc-by/coffeePress/*' >/dev/null 2>&1";
-  if (std::system(cmd.c_str()) != 0) return {};
-  const fs::path obj = dir / "blendswap-cc-by/coffeePress/coffeePress.obj";
-  if (!fs::exists(obj)) return {};
-  std::ofstream(dir / "mesh_coffee_press.yaml")
-      << "name: mesh_coffee_press\nparts:\n  - {type: mesh, file: " << obj.string()
-      << ", scale: 0.01, up_axis: y}\n";
-  std::ifstream in(kSource + "/configs/scenes/coffee_press.yaml");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string s = text.str();
-  const std::string from = "../objects/coffee_press.yaml";
-  s.replace(s.find(from), from.size(), (dir / "mesh_coffee_press.yaml").string());
-  const fs::path scene = dir / "mesh_coffee_press_scene.yaml";
-  std::ofstream(scene) << s;
-  return scene.string();
 }
 
 void report(const std::string& name, const Rate& r) {
@@ -191,26 +164,29 @@ TEST_P(OracleMap, TopCandidateIsJudgedASuccess) {
 INSTANTIATE_TEST_SUITE_P(Shipped, OracleMap, ::testing::ValuesIn(cases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
-TEST(OracleMapRealMesh, SweetHome3dCoffeePress) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("pretouch_oracle_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string file = meshScene(dir);
-  if (file.empty()) {
-    fs::remove_all(dir);
-    GTEST_SKIP() << "sweethome3d-furniture's coffee press is not on this machine";
-  }
+/// The real meshes' scenes (configs/scenes/real/), measured when scripts/real-meshes has
+/// extracted their files from sweethome3d-furniture (scripts/setup does).
+class OracleMapRealMesh : public ::testing::TestWithParam<Case> {};
+
+TEST_P(OracleMapRealMesh, TopCandidateIsJudgedASuccessOften) {
+  if (!fs::is_directory(kSource + "/configs/objects/real/meshes"))
+    GTEST_SKIP() << "the meshes are not extracted: run scripts/real-meshes";
+  const Scene scene = loadScene(GetParam().scene_file);
   const std::string name = plannerName();
   const PluginInfo* info = registry().find(PluginKind::grasp_planner, name);
   ASSERT_NE(info, nullptr) << name;
   const auto planner = registry().create<GraspPlanner>(PluginKind::grasp_planner, name,
                                                        ParamSet::defaults(info->schema));
-  const Rate r = measure(loadScene(file), planner.get(), kSeeds);
-  fs::remove_all(dir);
-  report("sweethome3d coffeePress.obj (" + name + ")", r);
-  // Not yet the 98 % of the shipped objects: this press's glass is 100 mm across, wider than the
-  // hand, and what is left to hold is a knob whose facets' normals the 5 mm cells do not resolve
-  // and a curved handle (docs/architecture.md). The floor is what surface_grasp reaches today
-  // (29/50), so that a planner that loses it fails here.
-  EXPECT_GE(r.success, static_cast<int>(std::ceil(kRealMeshFloor * r.total)));
+  const Rate r = measure(scene, planner.get(), kSeeds);
+  report(GetParam().name + " (" + name + ")", r);
+  // The bottle meets the shipped objects' standard. The press does not yet: its glass is 100 mm
+  // across, wider than the hand, and what is left to hold is a knob whose facets' normals the
+  // 5 mm cells do not resolve and a curved handle (docs/architecture.md); its floor is what
+  // surface_grasp reaches today, so that a planner that loses it fails here.
+  const double required = GetParam().name == "sh3d_coffee_press" ? kRealMeshFloor : kRequiredRate;
+  EXPECT_GE(r.success, static_cast<int>(std::ceil(required * r.total)))
+      << GetParam().name << ": " << r.success << "/" << r.total;
 }
+
+INSTANTIATE_TEST_SUITE_P(SweetHome3d, OracleMapRealMesh, ::testing::ValuesIn(cases("real")),
+                         [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });

@@ -200,6 +200,10 @@ void SurfacePlannerOptions::bind(ParamBinder& b) {
          "With both contacts on sensed cells, a side grasp's palm may reach at most this far "
          "into the believed cells (any p above 0.5) between the fingers: what the pads hold on "
          "both sides is one object, and the faint cells between are likely its body");
+  b.real("top_tip_below_sensed_m", top_tip_below_sensed_m, "m", -1.0, 1.0,
+         "A top grasp on a segment partly sensed reaches with its fingertips at most this far "
+         "past the deepest cell of it a sensor saw (what lies below is unseen and may be "
+         "wider); negative: no bound");
   b.real("yaw_step_deg", yaw_step_deg, "deg", 1.0, 90.0,
          "Spacing of the approach yaws of side grasps and the closing yaws of top grasps "
          "(world-aligned, plus the outline's axes)");
@@ -287,12 +291,16 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   if (!box.valid) return out;
   const double res = cloud.resolution_m;
   const std::size_t n = coords.size();
-  std::vector<char> blocking(n), sensed(n);
+  // `seen_by_sensor`: sensed, and where the cloud knows it, by a sensor rather than a prior raising
+  // a cell next to a seen one (what a top grasp's fingertips stay above).
+  std::vector<char> blocking(n), sensed(n), seen_by_sensor(n);
   double z_top = -kInf;
   for (std::size_t i = 0; i < n; ++i) {
+    const bool sure = cloud.points[i].p >= o.sensed_min_p;
+    const bool by_sensor = !cloud.provenance || cloud.points[i].sensed;
     blocking[i] = cloud.points[i].p >= o.collision_min_p;
-    sensed[i] = cloud.points[i].p >= o.sensed_min_p &&
-                (!o.sensed_needs_provenance || !cloud.provenance || cloud.points[i].sensed);
+    sensed[i] = sure && (!o.sensed_needs_provenance || by_sensor);
+    seen_by_sensor[i] = sure && by_sensor;
     z_top = std::max(z_top, coords[i].z());
   }
   z_top += 0.5 * res;
@@ -513,7 +521,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       // with what lies behind it, out of the fingers' reach once the palm meets the part.
       struct Span {
         double a, b, u;
-        bool sensed;
+        bool sensed, seen;
       };
       struct Run {
         double a, b;
@@ -525,8 +533,9 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
         for (int i : band) {
           const Vec3& x = oc.q(i);
           if (x.x() <= u_first + reach)
-            iv.push_back(
-                {x.y() - h.y(), x.y() + h.y(), x.x(), sensed[static_cast<std::size_t>(i)] != 0});
+            iv.push_back({x.y() - h.y(), x.y() + h.y(), x.x(),
+                          sensed[static_cast<std::size_t>(i)] != 0,
+                          seen_by_sensor[static_cast<std::size_t>(i)] != 0});
         }
         std::sort(iv.begin(), iv.end(), [](const Span& l, const Span& r) { return l.a < r.a; });
         // Runs of cells along v; a gap a finger cannot enter belongs to the run around it.
@@ -557,10 +566,13 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               seen = seen || (std::abs(t.first - a0) < 1e-3 && std::abs(t.second - b0) < 1e-3);
             if (seen) continue;
             tried.push_back({a0, b0});
-            double u_lo = kInf, u_hi = -kInf;
+            // The segment's cells along the approach, and the deepest of them a sensor saw.
+            double u_lo = kInf, u_hi = -kInf, seen_hi = -kInf;
             for (const Span& r : iv)
-              if (r.a >= a0 - 1e-9 && r.b <= b0 + 1e-9)
+              if (r.a >= a0 - 1e-9 && r.b <= b0 + 1e-9) {
                 u_lo = std::min(u_lo, r.u), u_hi = std::max(u_hi, r.u);
+                if (r.seen) seen_hi = std::max(seen_hi, r.u);
+              }
             // Everything the band holds between the fingers, however far back it reaches: its
             // middle along the approach is where a round object is widest.
             double all_lo = kInf, all_hi = -kInf;
@@ -574,8 +586,10 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
             ++st.segments;
             const char* family = !top ? "side" : (rim ? "rim" : "top");
             Pose3 p{0.0, 0.5 * (a0 + b0), w, opening};
-            const double deepest = deepestFree(p);
+            double deepest = deepestFree(p);
             if (!std::isfinite(deepest)) continue;
+            if (top && !rim && o.top_tip_below_sensed_m >= 0.0 && std::isfinite(seen_hi))
+              deepest = std::min(deepest, seen_hi + o.top_tip_below_sensed_m - (fe - tp));
             // Depths: the deepest free one and a few behind it, and the one that centres the pads
             // on the band's cells along the approach (the widest point of a round object).
             std::vector<double> us;

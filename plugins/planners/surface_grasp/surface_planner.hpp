@@ -46,6 +46,12 @@ struct SurfacePlannerOptions {
   /// passed 10 - 20 mm into them once two probes had found the glass's sides, and touched it;
   /// a hypothesis stands up to about 9 mm proud of the glass, so the palm may go 10 mm in.
   double confirmed_palm_entry_m = 0.01;
+  /// A top grasp on a segment the camera saw part of reaches with its fingertips at most this far
+  /// below the lowest cell of it a sensor saw (with the cloud's provenance: not a prior's cell
+  /// as sure by p): below lies what the camera did not see, which may be wider than the part
+  /// seen (a bottle's shoulder under its cap) and meet the fingertips before the pads. Negative:
+  /// no bound.
+  double top_tip_below_sensed_m = 0.0;
   double yaw_step_deg = 15.0;         ///< Spacing of approach (side) and closing (top) yaws.
   double side_height_step_m = 0.012;  ///< Spacing of side grasp heights.
   double top_lateral_step_m = 0.008;  ///< Spacing of top grasps across the closing axis.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "planner_geometry.hpp"
@@ -15,6 +16,7 @@ using namespace pretouch::planning;
 namespace {
 
 constexpr double kRes = 0.005, kTable = 0.75;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Cells (5 mm lattice, world-aligned, centres at odd multiples of 2.5 mm) whose cube the
 // predicate's surface passes through, sampled finely.
@@ -330,4 +332,46 @@ TEST(SurfaceGrasp, APalmBetweenTwoSensedContactsStaysOutOfTheBodyBetweenThem) {
   ASSERT_GT(free, 0.0) << "without the limit the palm passes the front";
   EXPECT_LE(limited, SurfacePlannerOptions{}.confirmed_palm_entry_m + 0.5 * kRes);
   EXPECT_GT(free, limited + 0.003);
+}
+
+TEST(SurfaceGrasp, ATopGraspsFingertipsStayAboveTheUnseenBodyUnderASensedTop) {
+  // Of a 60 x 80 x 120 mm box the camera saw only the top 30 mm (an opaque band over clear
+  // plastic); below stands the column the transparency prior raises, where the real object may
+  // be wider than the part seen (a bottle's shoulder under its cap): for 15 mm as sure as a
+  // sensed cell by p (0.81) but raised by the prior, then faint (p 0.6, not blocking). Top grasps
+  // keep their fingertips above the deepest cell a sensor saw with top_tip_below_sensed_m;
+  // without the bound they reach down into the column.
+  const GripperModel g;
+  ProbabilisticCloud cloud = boxShell(0.0);
+  cloud.provenance = true;
+  double lowest_sensed = kInf;
+  for (auto& pt : cloud.points) {
+    const double z = pt.position_m.z() - kTable;
+    pt.sensed = z >= 0.09;
+    pt.p = pt.sensed ? 0.971 : z >= 0.075 ? 0.81 : 0.6;
+    if (pt.sensed) lowest_sensed = std::min(lowest_sensed, pt.position_m.z());
+  }
+  auto lowestTip = [&](double bound_m) {
+    SurfacePlannerOptions o;
+    o.collision_min_p = 0.66;
+    o.top_tip_below_sensed_m = bound_m;
+    o.mu = 2.0;  // the pads then hold the band's top edge, where the cells' normals turn
+    o.max_candidates = 1000;
+    double lowest = kInf;
+    for (const auto& k : SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable)))
+      if (k.family == "top")
+        lowest = std::min(lowest,
+                          (k.world_T_tool.translation() + g.finger_end_x_m * k.approach_dir).z());
+    return lowest;
+  };
+  const double bound = SurfacePlannerOptions{}.top_tip_below_sensed_m;
+  ASSERT_GE(bound, 0.0) << "the bound is on by default";
+  // Bounded, no fingertip goes below the band (the prior's sure cells under it do not count).
+  const double bounded = lowestTip(bound);
+  ASSERT_LT(bounded, kInf) << "top grasps on the band are still planned";
+  EXPECT_GE(bounded, lowest_sensed + bound - 1e-6);
+  EXPECT_LT(lowestTip(-1.0), lowest_sensed - 0.01);
+  // Seen whole, the box keeps its top grasps: the bound takes only the unseen part's.
+  for (auto& pt : cloud.points) pt.p = 0.971, pt.sensed = true;
+  EXPECT_LT(lowestTip(bound), kInf);
 }
