@@ -23,7 +23,9 @@ TrialResult sampleTrial() {
   r.reason = "a reason with \"quotes\" and a newline\n";
   r.probes = 2;
   r.grasp_executed = true;
-  r.grasp = {false, true, "the palm met the knob"};
+  r.grasp.success = false;
+  r.grasp.disturbed = true;
+  r.grasp.reason = "the palm met the knob";
   r.disturbances = 1;
   r.frame_returns = 291000;
   r.cells_after_depth = 1234, r.cells_after_priors = 5678;
