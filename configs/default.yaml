@@ -46,6 +46,11 @@ planner:
     # round object's widest point beyond the pads, and the fingertips met it first (227 -> 230
     # grasped of 300 over seeds 1-50, 224 -> 232 over 51-100; docs/architecture.md).
     depth_steps: 0
+    # A top grasp centred over the part it holds (a cap, a neck), not over the whole cloud,
+    # which the occlusion prior's smear behind a seen face pulls aside: the part's axis then
+    # stays under the pads (249 -> 250 grasped of 300 over seeds 1-50, 245 -> 251 over 51-100;
+    # the real bath bottle 33 -> 36 and 29 -> 35 of 50; docs/architecture.md).
+    top_centring: held
 
 stability:
   name: knn_mean

@@ -159,6 +159,13 @@ double certainty(double p) {
   return std::clamp((p - 0.5) / 0.5, 0.0, 1.0);
 }
 
+/// A cell's weight in a middle the centring term aims at: how far p stands above 0.5, so that a
+/// hypothesis smeared behind a seen face draws it little (never quite 0: a cloud of 0.5s has a
+/// middle too).
+double middleWeight(double p) {
+  return std::max(1e-3, p - 0.5);
+}
+
 /// A pad margin from `lead_m`, how much nearer than its pad a finger first touches: 1 at no lead,
 /// 0 at `scale_m` or more; 1 whatever the lead without a scale.
 double marginOver(double lead_m, double scale_m) {
@@ -240,6 +247,10 @@ void SurfacePlannerOptions::bind(ParamBinder& b) {
          "Weight of centring: a side grasp's grasp point over the middle of the cells it "
          "holds along the approach (a round object is widest there), a top or rim grasp's "
          "over the middle of the cloud across its closing axis (cells weighted by p - 0.5)");
+  b.choice("top_centring", centre_top_on_held, {{"cloud", false}, {"held", true}},
+           "What a top grasp's centring term puts it over across its closing axis: the whole "
+           "cloud's middle, or the middle of the part between its fingers within a finger's "
+           "length of that part's top");
   b.real("outline_min_p", outline_min_p, "", 0.0, 1.0,
          "Cells with p at least this give the outline's axes (two Kinect hits: 0.845)");
   b.real("min_thickness_m", min_thickness_m, "m", 0.0, 0.1,
@@ -488,7 +499,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
     double w_lo = kInf, w_hi = -kInf, w_sum = 0.0, w_weight = 0.0;
     for (std::size_t i = 0; i < oc.size(); ++i) {
       const double wi = oc.q(static_cast<int>(i)).z();
-      const double sure = std::max(1e-3, cloud.points[i].p - 0.5);
+      const double sure = middleWeight(cloud.points[i].p);
       w_lo = std::min(w_lo, wi), w_hi = std::max(w_hi, wi);
       w_sum += sure * wi, w_weight += sure;
     }
@@ -581,6 +592,20 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               if (x.y() >= a0 && x.y() <= b0)
                 all_lo = std::min(all_lo, x.x()), all_hi = std::max(all_hi, x.x());
             }
+            // What a top grasp holds across its closing axis: the cells between its fingers
+            // within a finger's length of the segment's top, wherever they lie across.
+            double held_mid = w_mid, held_half = w_half;
+            if (top && !rim && o.centre_top_on_held) {
+              double lo = kInf, hi = -kInf, sum = 0.0, weight = 0.0;
+              oc.forEach(a0, b0, -kInf, kInf, [&](int i) {
+                const Vec3& x = oc.q(i);
+                if (x.x() > u_lo + (fe - fs)) return;
+                const double sure = middleWeight(cloud.points[static_cast<std::size_t>(i)].p);
+                lo = std::min(lo, x.z()), hi = std::max(hi, x.z());
+                sum += sure * x.z(), weight += sure;
+              });
+              if (weight > 0.0) held_mid = sum / weight, held_half = std::max(res, 0.5 * (hi - lo));
+            }
             const double opening =
                 std::clamp(width + 2.0 * clearance, g.min_opening_m, g.max_opening_m);
             ++st.segments;
@@ -654,9 +679,10 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
               const double q_cert = certainty(std::min(L.p, Rt.p));
               const double half_depth = 0.5 * (all_hi - all_lo) + 0.5 * res;
               // Centring: a side grasp's grasp point over the middle of what it holds along the
-              // approach, a top or rim grasp over the middle of the cloud across its closing axis.
+              // approach, a top or rim grasp over the middle of the cloud across its closing axis
+              // (a top grasp over that of the part it holds, with top_centring: held).
               const double q_centre =
-                  top ? 1.0 - std::clamp(std::abs(w - w_mid) / w_half, 0.0, 1.0)
+                  top ? 1.0 - std::clamp(std::abs(w - held_mid) / held_half, 0.0, 1.0)
                       : 1.0 - std::clamp(std::abs(u - 0.5 * (all_lo + all_hi)) / half_depth, 0.0,
                                          1.0);
               const double wsum = o.weight_friction + o.weight_coverage + o.weight_pad_margin +

@@ -71,6 +71,10 @@ struct SurfacePlannerOptions {
   /// the occlusion prior's smear behind a seen face draws it little).
   double weight_friction = 1.0, weight_coverage = 1.0, weight_pad_margin = 1.0,
          weight_clearance = 0.5, weight_height = 0.5, weight_certainty = 3.0, weight_centring = 4.0;
+  /// What a top grasp (not a rim grasp) is centred over across its closing axis: the whole
+  /// cloud's middle (false) or the middle of the part it holds (true: the cells between its
+  /// fingers within a finger's length of the part's top, each weighted by p - 0.5).
+  bool centre_top_on_held = false;
   double outline_min_p = 0.8;  ///< Cells with p >= this give the outline's axes.
   double min_thickness_m = 0.003;
   std::size_t min_cluster_points = 10;

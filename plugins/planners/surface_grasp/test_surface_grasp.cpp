@@ -375,3 +375,44 @@ TEST(SurfaceGrasp, ATopGraspsFingertipsStayAboveTheUnseenBodyUnderASensedTop) {
   for (auto& pt : cloud.points) pt.p = 0.971, pt.sensed = true;
   EXPECT_LT(lowestTip(bound), kInf);
 }
+
+TEST(SurfaceGrasp, ATopGraspIsCentredOverThePartItHoldsNotOverTheCloud) {
+  // A bottle: a body 60 mm across and 100 mm tall under a neck 22 mm across and 40 mm tall, and
+  // behind the body (toward +x, away from the camera) the occlusion prior's faint smear, which
+  // pulls the whole cloud's middle 20 - 30 mm off the neck. A top grasp holds the neck; centred
+  // over the cloud it leans toward the smear, where the neck's rounded side falls away under its
+  // pads, centred over what it holds it stands over the neck's axis.
+  const GripperModel g;
+  const Vec3 c(0.7, 0.0, kTable);
+  ProbabilisticCloud cloud = cellsWhere(
+      [&](const Vec3& x) {
+        const double r = std::hypot(x.x() - c.x(), x.y() - c.y()), z = x.z() - kTable;
+        if (z < 0.1) return r <= 0.03 && (r > 0.029 || z > 0.099);
+        return z <= 0.14 && r <= 0.011 && (r > 0.010 || z > 0.139);
+      },
+      c + Vec3(-0.032, -0.032, 0.0), c + Vec3(0.032, 0.032, 0.141));
+  for (double x = c.x() + 0.0325; x <= c.x() + 0.09; x += kRes)
+    for (double y = -0.0275; y <= 0.0275 + 1e-9; y += kRes)
+      for (double z = kTable + 0.0125; z <= kTable + 0.0975 + 1e-9; z += kRes)
+        cloud.points.push_back({Vec3(x, y, z), 0.6});
+  auto neckOffset = [&](bool held) {
+    SurfacePlannerOptions o;
+    o.centre_top_on_held = held;
+    o.mu = 2.0;  // the pads then hold the neck's top edge, where the cells' normals turn
+    o.max_candidates = 1000;
+    o.top_lateral_step_m = 0.002;  // fine enough that both can stand where they would
+    o.distinct_distance_m = 0.0;   // the ranking itself, not its first of each kind
+    for (const auto& k : SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable)))
+      if (k.family == "top" && k.opening_m < 0.05) {
+        const Vec3 d = k.world_T_tool.translation() + g.tool_point_x_m * k.approach_dir - c;
+        return std::abs(d.cross(k.closing_axis).z());  // across the closing axis, horizontally
+      }
+    return kInf;
+  };
+  // Under the pad (17 mm tall) or not: beside it the finger's edge meets the neck's widest part
+  // first (the judge's "at its side, beside the pad").
+  const double on_cloud = neckOffset(false), on_held = neckOffset(true);
+  ASSERT_LT(on_held, kInf) << "the neck is held from above";
+  EXPECT_LT(on_held, 0.5 * g.pad_height_m);
+  EXPECT_GT(on_cloud, 0.5 * g.pad_height_m);
+}
