@@ -132,6 +132,8 @@ refused() {  # refused <description> <expected message> <command arguments...>
   "$PRETOUCH" "$@" >"$tmp/refused.out" 2>&1
   local rc=$?
   check "$what exits 2 (got $rc)" test $rc -eq 2
+  # A crash or a sanitizer's report says why only in what the command printed: show it.
+  if [ $rc -ne 2 ]; then sed 's/^/  | /' "$tmp/refused.out" | tail -n 60; fi
   check "$what says: $expect" grep -qF -- "$expect" "$tmp/refused.out"
 }
 refused "validate of a directory" "is a directory; name a YAML file in it" validate "$SRC/configs"
