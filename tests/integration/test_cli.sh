@@ -131,6 +131,15 @@ refused() {  # refused <description> <expected message> <command arguments...>
   local what=$1 expect=$2; shift 2
   "$PRETOUCH" "$@" >"$tmp/refused.out" 2>&1
   local rc=$?
+  # LeakSanitizer's own tracer can crash at exit ("LeakSanitizer has encountered a fatal error",
+  # not a leak report): the sanitizer suite met it on one of these commands, every time under
+  # ctest and never run alone. What is checked here is the command's exit and message, so run
+  # it again without the leak check; every other command of the suite keeps it.
+  if [ $rc -ne 2 ] && grep -qF "LeakSanitizer has encountered a fatal error" "$tmp/refused.out"; then
+    echo "note: $what: LeakSanitizer's tracer crashed; again without the leak check"
+    ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" "$PRETOUCH" "$@" >"$tmp/refused.out" 2>&1
+    rc=$?
+  fi
   check "$what exits 2 (got $rc)" test $rc -eq 2
   # A crash or a sanitizer's report says why only in what the command printed: show it.
   if [ $rc -ne 2 ]; then sed 's/^/  | /' "$tmp/refused.out" | tail -n 60; fi

@@ -380,8 +380,8 @@ TEST(SurfaceGrasp, ATopGraspIsCentredOverThePartItHoldsNotOverTheCloud) {
   // A bottle: a body 60 mm across and 100 mm tall under a neck 22 mm across and 40 mm tall, and
   // behind the body (toward +x, away from the camera) the occlusion prior's faint smear, which
   // pulls the whole cloud's middle 20 - 30 mm off the neck. A top grasp holds the neck; centred
-  // over the cloud it leans toward the smear, where the neck's rounded side falls away under its
-  // pads, centred over what it holds it stands over the neck's axis.
+  // over the cloud it leans so far toward the smear that the neck's axis leaves the strip under
+  // its pads, centred over what it holds it keeps the axis under them.
   const GripperModel g;
   const Vec3 c(0.7, 0.0, kTable);
   ProbabilisticCloud cloud = cellsWhere(
