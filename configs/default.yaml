@@ -51,6 +51,12 @@ planner:
     # stays under the pads (249 -> 250 grasped of 300 over seeds 1-50, 245 -> 251 over 51-100;
     # the real bath bottle 33 -> 36 and 29 -> 35 of 50; docs/architecture.md).
     top_centring: held
+    # A side grasp's palm may stand up to a cell's centre (half a 5 mm cell's diagonal) inside
+    # a faint cell under a seen one: the transparency prior's column under a lid stands where
+    # the lid's rim cells stand, up to a cell wider than the lid, and a palm stopped at its face
+    # left a jug's widest point beyond the pads (250 -> 270 grasped of 300 over seeds 1-50,
+    # 251 -> 270 over 51-100; docs/architecture.md). The motion checker allows as much.
+    hypothesis_inset_m: 0.0035
 
 stability:
   name: knn_mean
@@ -61,6 +67,7 @@ motion:
   name: ompl_fcl         # OMPL RRTConnect in SE(3), FCL against the map's octree and the table
   params:
     obstacle_min_p: 0.66 # the planner's collision_min_p
+    palm_inset_m: 0.0035 # the planner's hypothesis_inset_m
 
 loop:
   max_iterations: 10

@@ -51,11 +51,17 @@ struct CollisionScene::Impl {
   bool ready = false;
   std::shared_ptr<const octomap::OcTree> tree;        // the map's own tree, read in place
   std::unique_ptr<fcl::CollisionObjectd> octree_obj;  // null when the map holds no cells
+  // The cells that stop the palm at their face when it may reach into fainter ones (null
+  // otherwise: octree_obj stops every part).
+  std::unique_ptr<fcl::CollisionObjectd> firm_obj;
   std::unique_ptr<fcl::CollisionObjectd> table_obj;
   double occupied_log_odds = 0.0;  // cells at or above this collide (FCL's rule)
   // Gripper parts: palm, left finger, right finger; shapes rebuilt when the opening changes.
   std::array<std::unique_ptr<fcl::CollisionObjectd>, 3> parts;
   std::array<Pose, 3> tool_T_part;
+  // The palm with its front face palm_inset_m further back, against the fainter cells.
+  std::unique_ptr<fcl::CollisionObjectd> palm_inset;
+  Pose tool_T_palm_inset = Pose::Identity();
   // One box around all three parts: when it touches nothing, neither do they (one octree query
   // instead of three in free space).
   std::unique_ptr<fcl::CollisionObjectd> envelope;
@@ -76,6 +82,10 @@ struct CollisionScene::Impl {
       all.min_m = all.min_m.cwiseMin(b.min_m);
       all.max_m = all.max_m.cwiseMax(b.max_m);
     }
+    Box inset = gripper.palm;
+    inset.max_m.x() = std::max(inset.min_m.x() + 1e-4, inset.max_m.x() - opt.palm_inset_m);
+    palm_inset = std::make_unique<fcl::CollisionObjectd>(boxShape(inset, opt.clearance_m));
+    tool_T_palm_inset = boxOffset(inset);
     envelope = std::make_unique<fcl::CollisionObjectd>(boxShape(all, opt.clearance_m));
     tool_T_envelope = boxOffset(all);
     parts_opening_m = opening_m;
@@ -86,6 +96,15 @@ struct CollisionScene::Impl {
       parts[i]->setTransform(world_T_tool * tool_T_part[i]);
       parts[i]->computeAABB();
     }
+    palm_inset->setTransform(world_T_tool * tool_T_palm_inset);
+    palm_inset->computeAABB();
+  }
+
+  /// Whether part i touches a map obstacle (the parts placed).
+  bool partHitsMap(std::size_t i) const {
+    if (i == 0 && firm_obj)
+      return collides(*palm_inset, *octree_obj) || collides(*parts[0], *firm_obj);
+    return collides(*parts[i], *octree_obj);
   }
 
   static bool collides(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
@@ -121,16 +140,27 @@ std::size_t CollisionScene::poseChecks() const {
 
 namespace {
 // FCL's OcTree over the live map tree with the current obstacle threshold.
+// FCL's OcTree over the live tree: cells with p above `above_p` are obstacles.
+std::unique_ptr<fcl::CollisionObjectd> octreeAbove(
+    const std::shared_ptr<const octomap::OcTree>& tree, double above_p) {
+  auto octree = std::make_shared<fcl::OcTreed>(tree);
+  octree->setFreeThres(above_p);
+  octree->setOccupancyThres(std::min(above_p + 1e-9, 1.0 - 1e-12));
+  auto obj = std::make_unique<fcl::CollisionObjectd>(octree);
+  obj->computeAABB();
+  return obj;
+}
+
 void rebuildOctree(CollisionScene::Impl& s) {
   s.octree_obj.reset();
+  s.firm_obj.reset();
   if (s.tree && s.tree->size() > 0) {
-    auto octree = std::make_shared<fcl::OcTreed>(s.tree);
     const double p = s.opt.obstacle_min_p;
-    octree->setFreeThres(p);
-    octree->setOccupancyThres(std::min(p + 1e-9, 1.0 - 1e-12));
-    s.occupied_log_odds = octomap::logodds(octree->getOccupancyThres());
-    s.octree_obj = std::make_unique<fcl::CollisionObjectd>(octree);
-    s.octree_obj->computeAABB();
+    s.octree_obj = octreeAbove(s.tree, p);
+    s.occupied_log_odds = octomap::logodds(std::min(p + 1e-9, 1.0 - 1e-12));
+    // Just under the firm p, so that a cell of exactly that p is firm.
+    const double firm = s.opt.palm_firm_min_p - 1e-9;
+    if (s.opt.palm_inset_m > 0.0 && firm > p) s.firm_obj = octreeAbove(s.tree, firm);
   }
 }
 }  // namespace
@@ -207,8 +237,8 @@ bool CollisionScene::poseFree(const Pose& world_T_tool, double opening_m) {
     for (const auto& part : s.parts)
       if (Impl::collides(*part, *s.table_obj)) return false;
   if (near_map)
-    for (const auto& part : s.parts)
-      if (Impl::collides(*part, *s.octree_obj)) return false;
+    for (std::size_t i = 0; i < s.parts.size(); ++i)
+      if (s.partHitsMap(i)) return false;
   return true;
 }
 
@@ -232,7 +262,7 @@ std::string CollisionScene::explain(const Pose& world_T_tool, double opening_m) 
   if (s.octree_obj) {
     for (std::size_t i = 0; i < 3; ++i) {
       const auto& part = *s.parts[i];
-      if (!Impl::collides(part, *s.octree_obj)) continue;
+      if (!s.partHitsMap(i)) continue;
       // Name the cell: test the obstacle leaves inside the part's bounding box one by one.
       const auto& bb = part.getAABB();
       const double r = s.tree->getResolution();
@@ -250,7 +280,8 @@ std::string CollisionScene::explain(const Pose& world_T_tool, double opening_m) 
         cell_pose.translation() = c;
         fcl::CollisionObjectd cell(std::make_shared<fcl::Boxd>(size, size, size), cell_pose);
         cell.computeAABB();
-        if (!Impl::collides(part, cell)) continue;
+        const bool firm = !s.firm_obj || it->getOccupancy() >= s.opt.palm_firm_min_p - 1e-9;
+        if (!Impl::collides(i == 0 && !firm ? *s.palm_inset : part, cell)) continue;
         if (hits++ == 0) {
           first_at = c;
           first_p = it->getOccupancy();

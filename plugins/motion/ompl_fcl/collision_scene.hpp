@@ -14,6 +14,11 @@ namespace pretouch::plugins {
 struct CollisionSceneOptions {
   /// Map cells with p above this are obstacles (0.5: hypothesised prior cells too).
   double obstacle_min_p = 0.5;
+  /// The palm may reach this far past the face of an obstacle cell fainter than
+  /// `palm_firm_min_p` (a hypothesis, whose surface lies somewhere in its cell); cells at least
+  /// that sure stop it at their face, as they stop the fingers. 0: every cell stops it.
+  double palm_inset_m = 0.0;
+  double palm_firm_min_p = 0.84;
   double table_thickness_m = 0.05;
   /// Table size used along an axis whose extent the segmentation left at 0 (unknown).
   double table_default_extent_m = 4.0;

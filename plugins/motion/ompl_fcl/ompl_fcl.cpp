@@ -162,6 +162,13 @@ void OmplFclMotionChecker::Settings::bind(ParamBinder& b) {
   b.real("obstacle_min_p", obstacle_min_p, "", 0.01, 0.99,
          "Map cells with occupancy above this are obstacles (0.5 avoids hypothesised prior "
          "cells too)");
+  b.real("palm_inset_m", palm_inset_m, "m", 0.0, 0.05,
+         "The palm may reach this far into obstacle cells fainter than palm_firm_min_p (at "
+         "least the planner's hypothesis_inset_m, which grants it to a side grasp's palm under "
+         "a firm cell only); 0: every obstacle cell stops the palm at its face");
+  b.real("palm_firm_min_p", palm_firm_min_p, "", 0.01, 1.0,
+         "Obstacle cells at least this sure stop the palm at their face (the planner's "
+         "firm_min_p)");
   b.real("table_thickness_m", table_thickness_m, "m", 0.001, 2.0,
          "Thickness of the table box below the table plane");
   b.real("table_default_extent_m", table_default_extent_m, "m", 0.01, 100.0,
@@ -176,6 +183,8 @@ void OmplFclMotionChecker::Settings::bind(ParamBinder& b) {
 CollisionSceneOptions OmplFclMotionChecker::Settings::sceneOptions() const {
   CollisionSceneOptions o;
   o.obstacle_min_p = obstacle_min_p;
+  o.palm_inset_m = palm_inset_m;
+  o.palm_firm_min_p = palm_firm_min_p;
   o.table_thickness_m = table_thickness_m;
   o.table_default_extent_m = table_default_extent_m;
   o.clearance_m = clearance_m;

@@ -144,6 +144,25 @@ TEST(OmplFcl, HypothesisedCellsBlockOnlyWhenAboveTheObstacleThreshold) {
   EXPECT_EQ(bold->scene().obstacleCells(), 0u);
 }
 
+TEST(OmplFcl, ThePalmReachesIntoFaintCellsOnlyByItsInset) {
+  // Cells between the fingers whose cubes begin at world x = 0.640; the palm's front (tool x
+  // 0.138) stands 2 mm into them with the tool at x = 0.504, 3.5 mm with it at x = 0.5055.
+  const Pose two_mm_in = makePose(Vec3(0.504, 0.0, 1.0)), deeper = makePose(Vec3(0.5055, 0.0, 1.0));
+  auto freeAt = [](double p, double inset_m, const Pose& pose) {
+    OccupancyMap map;
+    addCells(map, Vec3(0.6425, -0.0125, 0.9875), Vec3(0.6425, 0.0125, 1.0125), p);
+    auto m = checker({{"obstacle_min_p", 0.66}, {"palm_inset_m", inset_m}});
+    m->setEnvironment(map, TablePlane::horizontal(kTableZ), GripperModel{});
+    std::string why;
+    return m->segmentFree(pose, pose, kOpening, &why);
+  };
+  EXPECT_TRUE(freeAt(0.75, 0.0025, two_mm_in));  // a hypothesis: its surface is a guess
+  EXPECT_FALSE(freeAt(0.75, 0.0, two_mm_in));    // no inset: every cell stops it at its face
+  EXPECT_FALSE(freeAt(0.9, 0.0025, two_mm_in));  // a firm cell stops it at its face
+  EXPECT_FALSE(freeAt(0.75, 0.0025, deeper));    // no further than the inset
+  EXPECT_TRUE(freeAt(0.75, 0.0, makePose(Vec3(0.5015, 0.0, 1.0))));  // short of the face
+}
+
 TEST(OmplFcl, TheFingersAreWhereTheOpeningPutsThem) {
   OccupancyMap map;
   // One column of cells on the closing axis between the pads (tool x = 0.16 at the pose below).

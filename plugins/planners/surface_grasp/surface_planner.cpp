@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <utility>
 
 #include "cluster_box.hpp"
 #include "planner_geometry.hpp"
@@ -14,6 +16,10 @@ namespace {
 
 constexpr const char* kWho = "surface_grasp planner";
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// What a cell of the cloud does to the gripper (the values of `blocking`): stops it at the
+// cell's face, or stops a side grasp's palm hypothesis_inset_m further in (a faint cell under a
+// firm one).
+constexpr char kBlocksAtFace = 1, kBlocksUnderFirm = 2;
 using Clock = SteadyClock;
 
 // The cloud seen from one gripper orientation. Coordinates (u, v, w): u along the approach, v
@@ -23,12 +29,15 @@ using Clock = SteadyClock;
 class OrientedCloud {
  public:
   OrientedCloud(const Eigen::Matrix3d& box_R, const Eigen::Matrix3d& world_R_box,
-                const std::vector<Vec3>& coords, const std::vector<char>& blocking, double res)
+                const std::vector<Vec3>& coords, const std::vector<char>& blocking, double res,
+                double hypothesis_inset_m)
       : R_(box_R), blocking_(blocking), bin_(res) {
     // The map's cells are cubes aligned with the world axes: their half extent along each of
     // this frame's axes (exact for the projection onto that axis).
     const Eigen::Matrix3d world_R = world_R_box * box_R;
     for (int k = 0; k < 3; ++k) half_[k] = 0.5 * res * world_R.col(k).cwiseAbs().sum();
+    front_[0] = half_.x();
+    front_[1] = std::max(0.0, half_.x() - hypothesis_inset_m);
     q_.resize(coords.size());
     double v_lo = kInf, v_hi = -kInf, w_lo = kInf, w_hi = -kInf;
     for (std::size_t i = 0; i < coords.size(); ++i) {
@@ -41,14 +50,16 @@ class OrientedCloud {
     nw_ = static_cast<int>(std::ceil((w_hi - w0_) / bin_)) + 2;
     const std::size_t bins = static_cast<std::size_t>(nv_) * nw_;
     start_.assign(bins + 1, 0);
-    min_u_.assign(bins, kInf);
+    for (auto& m : min_u_) m.assign(bins, kInf);
     std::vector<int> of(q_.size());
     for (std::size_t i = 0; i < q_.size(); ++i) {
       of[i] = binOf(q_[i].y(), q_[i].z());
       ++start_[static_cast<std::size_t>(of[i]) + 1];
       if (blocking_[i])
-        min_u_[static_cast<std::size_t>(of[i])] =
-            std::min(min_u_[static_cast<std::size_t>(of[i])], q_[i].x() - half_.x());
+        for (int inset = 0; inset < 2; ++inset) {
+          double& m = min_u_[inset][static_cast<std::size_t>(of[i])];
+          m = std::min(m, blockingFront(i, inset));
+        }
     }
     for (std::size_t b = 0; b < bins; ++b) start_[b + 1] += start_[b];
     items_.resize(q_.size());
@@ -81,7 +92,8 @@ class OrientedCloud {
 
   /// The least u at which a blocking cell's cube begins, over the cells whose cube overlaps the
   /// footprint [va, vb] x [wa, wb] (infinity when none).
-  double firstBlockingU(double va0, double vb0, double wa0, double wb0) const {
+  /// `inset`: hypothesised cells block from hypothesis_inset_m inside their face.
+  double firstBlockingU(double va0, double vb0, double wa0, double wb0, bool inset) const {
     const double va = va0 - half_.y(), vb = vb0 + half_.y(), wa = wa0 - half_.z(),
                  wb = wb0 + half_.z();
     int i0, i1, j0, j1;
@@ -90,11 +102,11 @@ class OrientedCloud {
     for (int i = i0; i <= i1; ++i)
       for (int j = j0; j <= j1; ++j) {
         const std::size_t b = static_cast<std::size_t>(i) * nw_ + j;
-        if (!(min_u_[b] < m)) continue;
+        if (!(min_u_[inset][b] < m)) continue;
         const bool inside = v0_ + i * bin_ >= va && v0_ + (i + 1) * bin_ <= vb &&
                             w0_ + j * bin_ >= wa && w0_ + (j + 1) * bin_ <= wb;
         if (inside) {
-          m = min_u_[b];
+          m = min_u_[inset][b];
           continue;
         }
         for (int k = start_[b]; k < start_[b + 1]; ++k) {
@@ -102,13 +114,18 @@ class OrientedCloud {
           if (!blocking_[static_cast<std::size_t>(p)]) continue;
           const Vec3& x = q_[static_cast<std::size_t>(p)];
           if (x.y() >= va && x.y() <= vb && x.z() >= wa && x.z() <= wb)
-            m = std::min(m, x.x() - half_.x());
+            m = std::min(m, blockingFront(static_cast<std::size_t>(p), inset));
         }
       }
     return m;
   }
 
  private:
+  /// Where along u a blocking cell begins to block: at its cube's face, or with `inset` a
+  /// kBlocksUnderFirm one hypothesis_inset_m further in.
+  double blockingFront(std::size_t i, bool inset) const {
+    return q_[i].x() - front_[inset && blocking_[i] == kBlocksUnderFirm ? 1 : 0];
+  }
   int binOf(double v, double w) const {
     const int i = std::clamp(static_cast<int>(std::floor((v - v0_) / bin_)), 0, nv_ - 1);
     const int j = std::clamp(static_cast<int>(std::floor((w - w0_) / bin_)), 0, nw_ - 1);
@@ -131,11 +148,12 @@ class OrientedCloud {
   const std::vector<char>& blocking_;
   double bin_;
   Vec3 half_;
+  double front_[2];  // how far in front of its centre a cell blocks: at its face, inset
   std::vector<Vec3> q_;
   double v0_ = 0, w0_ = 0;
   int nv_ = 1, nw_ = 1;
   std::vector<int> start_, items_;
-  std::vector<double> min_u_;
+  std::vector<double> min_u_[2];  // per bin, the least blockingFront(), without and with inset
 };
 
 // One finger's contact as the judge would find it, from the cells.
@@ -178,6 +196,15 @@ void SurfacePlannerOptions::bind(ParamBinder& b) {
   b.real("collision_min_p", collision_min_p, "", 0.0, 1.0,
          "Cells with occupancy p at or above this block the gripper (0.5: every cell of "
          "the cloud, like the motion checker)");
+  b.real("hypothesis_inset_m", hypothesis_inset_m, "m", 0.0, 0.05,
+         "A side grasp's palm may reach this far past the face of a blocking cell fainter "
+         "than firm_min_p that stands under a firm one (a prior's column hung from a seen "
+         "part, up to a cell wider than that part); 0: every blocking cell stops it at its "
+         "face. The motion checker must allow as much (ompl_fcl's palm_inset_m)");
+  b.real("firm_min_p", firm_min_p, "", 0.5, 1.0,
+         "Blocking cells at least this sure (two Kinect hits: 0.845) stop the palm at their "
+         "face; fainter ones under a firm one stop a side grasp's palm hypothesis_inset_m inside "
+         "it");
   b.real("sensed_min_p", sensed_min_p, "", 0.5, 1.0,
          "Cells with p at least this are sensed: the pad rule and the friction cone are "
          "checked on them; a finger meeting only hypothesised cells is left to the probes");
@@ -309,12 +336,35 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   for (std::size_t i = 0; i < n; ++i) {
     const bool sure = cloud.points[i].p >= o.sensed_min_p;
     const bool by_sensor = !cloud.provenance || cloud.points[i].sensed;
-    blocking[i] = cloud.points[i].p >= o.collision_min_p;
     sensed[i] = sure && (!o.sensed_needs_provenance || by_sensor);
     seen_by_sensor[i] = sure && by_sensor;
     z_top = std::max(z_top, coords[i].z());
   }
   z_top += 0.5 * res;
+  // A blocking cell fainter than firm_min_p under a firm one is a column a prior hung from a
+  // seen part (the transparency prior's, under a lid): it stands where the seen part's cells
+  // stand, up to a cell wider than the part, and a side grasp's palm may reach into it by
+  // hypothesis_inset_m. Any other blocking cell stops the palm at its face: a faint cell the
+  // transparency prior raised over a shadow lies where the glass may well be. Columns are the
+  // world's (x, y): the map's cells are world-aligned and the table level.
+  std::map<std::pair<long, long>, double> firm_top;
+  auto columnOf = [&](const Vec3& x) {
+    return std::make_pair(std::lround(std::floor(x.x() / res)),
+                          std::lround(std::floor(x.y() / res)));
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    if (cloud.points[i].p >= o.firm_min_p) {
+      const Vec3& x = cloud.points[i].position_m;
+      auto [it, inserted] = firm_top.emplace(columnOf(x), x.z());
+      if (!inserted) it->second = std::max(it->second, x.z());
+    }
+  for (std::size_t i = 0; i < n; ++i) {
+    const ProbabilisticPoint& pt = cloud.points[i];
+    if (pt.p < o.collision_min_p) continue;
+    const auto it = pt.p < o.firm_min_p ? firm_top.find(columnOf(pt.position_m)) : firm_top.end();
+    blocking[i] =
+        it != firm_top.end() && it->second > pt.position_m.z() ? kBlocksUnderFirm : kBlocksAtFace;
+  }
 
   auto t0 = Clock::now();
   const std::vector<LocalPlane> planes = estimateLocalPlanes(coords, o.normal_radius_m);
@@ -345,7 +395,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
   auto orientation = [&](const Vec3& a, const Vec3& c, bool top) {
     Eigen::Matrix3d R;
     R.col(0) = a, R.col(1) = c, R.col(2) = a.cross(c);
-    const OrientedCloud oc(R, world_R_box, coords, blocking, res);
+    const OrientedCloud oc(R, world_R_box, coords, blocking, res, o.hypothesis_inset_m);
     ++st.orientations;
     const Vec3 h = oc.half();
 
@@ -370,9 +420,14 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
     auto deepestFree = [&](const Pose3& p) {
       double best = kInf;
       const std::array<Box, 3> boxes = gripperBoxes(g, p.opening);
-      for (const Box& b0 : boxes) {
-        const double first = oc.firstBlockingU(p.v + b0.min_m.y(), p.v + b0.max_m.y(),
-                                               p.w + b0.min_m.z(), p.w + b0.max_m.z());
+      for (std::size_t k = 0; k < boxes.size(); ++k) {
+        const Box& b0 = boxes[k];
+        // Only a side grasp's palm enters hypothesised cells: a finger meeting one is where
+        // the probes look, and they must start clear of it; a top grasp's palm comes down on
+        // what the camera saw least, the top of a glass.
+        const double first =
+            oc.firstBlockingU(p.v + b0.min_m.y(), p.v + b0.max_m.y(), p.w + b0.min_m.z(),
+                              p.w + b0.max_m.z(), k == 0 && !top);
         best = std::min(best, first - (b0.max_m.x() - tp) - 1e-4);
       }
       double slope = 0.0;

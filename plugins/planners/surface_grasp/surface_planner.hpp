@@ -39,6 +39,19 @@ struct SurfacePlannerOptions {
   /// (seeds 1 - 50), 239 -> 248 (51 - 100), the press jug and the coffee press gaining most
   /// (docs/architecture.md).
   double hypothesis_margin_m = 0.006;
+  /// A side grasp's palm may reach this far past the face of a blocking cell fainter than
+  /// `firm_min_p` that stands under a firm one, at most to its centre (the fingers never: where
+  /// a finger meets a hypothesis is where the probes look). Such a cell is a column a prior hung
+  /// from a seen part (the transparency prior's, under a lid), standing where the part's cells
+  /// stand, up to a cell wider than the part (the grid and the Kinect's edge noise); the palm
+  /// stopped at its face left a jug's widest point beyond the pads (docs/architecture.md). A
+  /// faint cell with nothing seen above (a column over a shadow) stops the palm at its face.
+  /// 0: every blocking cell does. The motion checker must allow as much (ompl_fcl's
+  /// palm_inset_m).
+  double hypothesis_inset_m = 0.0;
+  /// Blocking cells at least this sure stop the palm at their face (two Kinect hits: 0.845; the
+  /// transparency prior's columns start just below that, one cell down from the seen cell).
+  double firm_min_p = 0.84;
   /// With both contacts on sensed cells, a side grasp's palm may reach at most this far into the
   /// believed cells (any p above 0.5, blocking or not) between the fingers' inner faces: what a
   /// sensor confirmed on both sides is one object, and the faint cells between are likely its

@@ -334,6 +334,42 @@ TEST(SurfaceGrasp, APalmBetweenTwoSensedContactsStaysOutOfTheBodyBetweenThem) {
   EXPECT_GT(free, limited + 0.003);
 }
 
+TEST(SurfaceGrasp, ASideGraspsPalmReachesIntoAColumnUnderASeenTopByTheInsetOnly) {
+  // A 70 mm cylinder of cells that block the gripper, its top seen (p 0.97) and its wall below
+  // a column hung from it (faint: p 0.75), or the whole of it faint (a column raised over a
+  // shadow), or the whole of it firm (0.9). With hypothesis_inset_m a side grasp's palm stands
+  // that much further into the hung column's cubes, never into the others'.
+  const GripperModel g;
+  const Vec3 c(0.7, 0.0, kTable);
+  const double radius = 0.035, inset = 0.0025;
+  auto nearest = [&](double p_wall, double p_top, double inset_m) {
+    ProbabilisticCloud cloud = cellsWhere(
+        [&](const Vec3& x) {
+          const double r = std::hypot(x.x() - c.x(), x.y() - c.y()), z = x.z() - kTable;
+          return z >= 0 && z <= 0.1 && r <= radius && (r >= radius - 0.004 || z >= 0.096);
+        },
+        c + Vec3(-0.037, -0.037, 0.0), c + Vec3(0.037, 0.037, 0.1));
+    for (auto& pt : cloud.points) pt.p = pt.position_m.z() - kTable >= 0.095 ? p_top : p_wall;
+    SurfacePlannerOptions o;
+    o.collision_min_p = 0.66;
+    o.hypothesis_inset_m = inset_m;
+    o.max_candidates = 1000;
+    double least = kInf;  // the palm front's least distance from the axis, of the low side grasps
+    for (const auto& k : SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable))) {
+      if (k.family != "side" || k.world_T_tool.translation().z() - kTable > 0.06) continue;
+      const Vec3 palm_front = k.world_T_tool.translation() + g.palm.max_m.x() * k.approach_dir;
+      least = std::min(least, (c - palm_front).dot(k.approach_dir));
+    }
+    return least;
+  };
+  const double at_face = nearest(0.75, 0.97, 0.0), inset_in = nearest(0.75, 0.97, inset);
+  ASSERT_LT(at_face, 0.05) << "side grasps are planned";
+  EXPECT_GT(at_face - inset_in, 0.5 * inset);
+  EXPECT_LT(at_face - inset_in, inset + 1e-3);
+  EXPECT_NEAR(nearest(0.75, 0.75, inset), nearest(0.75, 0.75, 0.0), 1e-9);  // nothing seen above
+  EXPECT_NEAR(nearest(0.9, 0.97, inset), nearest(0.9, 0.97, 0.0), 1e-9);    // firm: at the face
+}
+
 TEST(SurfaceGrasp, ATopGraspsFingertipsStayAboveTheUnseenBodyUnderASensedTop) {
   // Of a 60 x 80 x 120 mm box the camera saw only the top 30 mm (an opaque band over clear
   // plastic); below stands the column the transparency prior raises, where the real object may
