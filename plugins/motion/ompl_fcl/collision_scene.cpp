@@ -139,7 +139,6 @@ std::size_t CollisionScene::poseChecks() const {
 }
 
 namespace {
-// FCL's OcTree over the live map tree with the current obstacle threshold.
 // FCL's OcTree over the live tree: cells with p above `above_p` are obstacles.
 std::unique_ptr<fcl::CollisionObjectd> octreeAbove(
     const std::shared_ptr<const octomap::OcTree>& tree, double above_p) {
@@ -151,6 +150,7 @@ std::unique_ptr<fcl::CollisionObjectd> octreeAbove(
   return obj;
 }
 
+// The octrees for the current obstacle threshold (and the firm one the palm may not enter).
 void rebuildOctree(CollisionScene::Impl& s) {
   s.octree_obj.reset();
   s.firm_obj.reset();

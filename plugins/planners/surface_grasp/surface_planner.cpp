@@ -92,7 +92,7 @@ class OrientedCloud {
 
   /// The least u at which a blocking cell's cube begins, over the cells whose cube overlaps the
   /// footprint [va, vb] x [wa, wb] (infinity when none).
-  /// `inset`: hypothesised cells block from hypothesis_inset_m inside their face.
+  /// With `inset`, kBlocksUnderFirm cells begin hypothesis_inset_m inside their face.
   double firstBlockingU(double va0, double vb0, double wa0, double wb0, bool inset) const {
     const double va = va0 - half_.y(), vb = vb0 + half_.y(), wa = wa0 - half_.z(),
                  wb = wb0 + half_.z();
@@ -422,9 +422,9 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       const std::array<Box, 3> boxes = gripperBoxes(g, p.opening);
       for (std::size_t k = 0; k < boxes.size(); ++k) {
         const Box& b0 = boxes[k];
-        // Only a side grasp's palm enters hypothesised cells: a finger meeting one is where
-        // the probes look, and they must start clear of it; a top grasp's palm comes down on
-        // what the camera saw least, the top of a glass.
+        // Only a side grasp's palm enters the faint cells under firm ones: a finger meeting
+        // one is where the probes look, and they must start clear of it; a top grasp's palm
+        // comes down on what the camera saw least, the top of a glass.
         const double first =
             oc.firstBlockingU(p.v + b0.min_m.y(), p.v + b0.max_m.y(), p.w + b0.min_m.z(),
                               p.w + b0.max_m.z(), k == 0 && !top);
