@@ -57,6 +57,11 @@ planner:
     # left a jug's widest point beyond the pads (250 -> 270 grasped of 300 over seeds 1-50,
     # 251 -> 270 over 51-100; docs/architecture.md). The motion checker allows as much.
     hypothesis_inset_m: 0.0035
+    # ...and above and below the fingers, into every cell, seen ones too: a grasp just under a
+    # lid stood its palm at the face of the lid's rim cells, up to a cell wider than the lid
+    # (270 -> 277 over seeds 1-50, 270 -> 281 over 51-100; the coffee press 42 -> 48 and
+    # 43 -> 48 of 50). The motion checker allows as much.
+    palm_outside_pads_inset: true
 
 stability:
   name: knn_mean
@@ -68,6 +73,7 @@ motion:
   params:
     obstacle_min_p: 0.66 # the planner's collision_min_p
     palm_inset_m: 0.0035 # the planner's hypothesis_inset_m
+    palm_outside_pads_inset: true  # and its palm_outside_pads_inset
 
 loop:
   max_iterations: 10

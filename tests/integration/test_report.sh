@@ -19,10 +19,11 @@ fail() {
 }
 
 # Two scenes (one with the paper's row) x two variants (one that cannot probe) x two trials;
-# seeds 7 and 8 probe on the coffee press, and neither variant grasps the box with them.
+# with seeds 1 and 2 the default probes on the coffee press in the first, which the variant that
+# cannot probe ends without a stable grasp, and neither variant grasps the box in the second.
 cat >"$tmp/small.yaml" <<EOF
 name: report_test
-seed: 7
+seed: 1
 trials: 2
 scenes:
   - file: $SRC/configs/scenes/coffee_press.yaml

@@ -136,17 +136,18 @@ cat plancheck.txt
 check "plan --record writes the first iteration's map and cloud" test -s rec/iter_01_map.bt -a -s rec/iter_01_cloud.pcd
 
 # With a scene and a seed, plan weighs what the trial with that seed weighs first.
-# The glass-only jug: its first plan probes on most seeds (the press is mostly grasped at once).
+# The glass-only jug: its first plan probes on about half the seeds (seed 1 does; the press is
+# mostly grasped at once).
 jug="$SRC/configs/scenes/press_jug.yaml"
-"$PRETOUCH" plan --scene "$jug" --seed 7 >plan7.txt 2>&1
+"$PRETOUCH" plan --scene "$jug" --seed 1 >plan1.txt 2>&1
 check "plan --scene --seed exits 0" test $? -eq 0
-"$PRETOUCH" run "$SRC/configs/default.yaml" --scene "$jug" --seed 7 --set loop.max_iterations=1 >run7.txt 2>&1
-first_probe=$(grep -m1 -o "iteration 1: candidate #[0-9]* [a-z_]*, s_[a-z]* [0-9.]* < [0-9.]*: probe toward ([-0-9, ]*) mm" run7.txt)
+"$PRETOUCH" run "$SRC/configs/default.yaml" --scene "$jug" --seed 1 --set loop.max_iterations=1 >run1.txt 2>&1
+first_probe=$(grep -m1 -o "iteration 1: candidate #[0-9]* [a-z_]*, s_[a-z]* [0-9.]* < [0-9.]*: probe toward ([-0-9, ]*) mm" run1.txt)
 target=$(grep -o "toward ([-0-9, ]*) mm" <<<"$first_probe")
-cells=$(grep -o "iteration 1: [0-9]* cloud points" run7.txt | grep -o "[0-9]* cloud" | grep -o "[0-9]*")
-check "the seed-7 trial probes in its first iteration" test -n "$target"
-check "  and plan's chosen candidate would probe there" grep -q "^\*.*would probe.*$target" plan7.txt
-check "  on the same cloud" grep -q "on $cells cells" plan7.txt
+cells=$(grep -o "iteration 1: [0-9]* cloud points" run1.txt | grep -o "[0-9]* cloud" | grep -o "[0-9]*")
+check "the seed-1 trial probes in its first iteration" test -n "$target"
+check "  and plan's chosen candidate would probe there" grep -q "^\*.*would probe.*$target" plan1.txt
+check "  on the same cloud" grep -q "on $cells cells" plan1.txt
 "$PRETOUCH" plan --cloud cam.pcd --camera-pose 0,0,5,0,0,0,1 >/dev/null 2>planempty.err
 check "plan on an empty-workspace frame exits 1 with the message" \
   bash -c "test $? -eq 1 && grep -q 'no point of the frame falls in the workspace' planempty.err"

@@ -59,9 +59,17 @@ struct CollisionScene::Impl {
   // Gripper parts: palm, left finger, right finger; shapes rebuilt when the opening changes.
   std::array<std::unique_ptr<fcl::CollisionObjectd>, 3> parts;
   std::array<Pose, 3> tool_T_part;
-  // The palm with its front face palm_inset_m further back, against the fainter cells.
-  std::unique_ptr<fcl::CollisionObjectd> palm_inset;
-  Pose tool_T_palm_inset = Pose::Identity();
+  // What the palm is checked as: boxes, each against every obstacle cell or only the firm ones
+  // (the palm itself; with palm_inset_m the palm with its front palm_inset_m further back
+  // against every cell and the whole palm against the firm ones, the part beside the fingers'
+  // height only when palm_outside_pads_inset holds, the parts above and below it shortened
+  // against every cell).
+  struct PalmCheck {
+    std::unique_ptr<fcl::CollisionObjectd> obj;
+    Pose tool_T;
+    bool firm_only;
+  };
+  std::vector<PalmCheck> palm;
   // One box around all three parts: when it touches nothing, neither do they (one octree query
   // instead of three in free space).
   std::unique_ptr<fcl::CollisionObjectd> envelope;
@@ -82,10 +90,28 @@ struct CollisionScene::Impl {
       all.min_m = all.min_m.cwiseMin(b.min_m);
       all.max_m = all.max_m.cwiseMax(b.max_m);
     }
-    Box inset = gripper.palm;
-    inset.max_m.x() = std::max(inset.min_m.x() + 1e-4, inset.max_m.x() - opt.palm_inset_m);
-    palm_inset = std::make_unique<fcl::CollisionObjectd>(boxShape(inset, opt.clearance_m));
-    tool_T_palm_inset = boxOffset(inset);
+    palm.clear();
+    auto check = [&](const Box& b, bool shortened, bool firm_only) {
+      Box c = b;
+      if (shortened) c.max_m.x() = std::max(c.min_m.x() + 1e-4, c.max_m.x() - opt.palm_inset_m);
+      palm.push_back({std::make_unique<fcl::CollisionObjectd>(boxShape(c, opt.clearance_m)),
+                      boxOffset(c), firm_only});
+    };
+    if (!(opt.palm_inset_m > 0.0)) {
+      check(gripper.palm, false, false);
+    } else {
+      Box beside = gripper.palm, above = gripper.palm, below = gripper.palm;
+      if (opt.palm_outside_pads_inset) {
+        const double half = 0.5 * gripper.finger_height_m;
+        beside.min_m.z() = std::max(beside.min_m.z(), -half);
+        beside.max_m.z() = std::min(beside.max_m.z(), half);
+        above.min_m.z() = beside.max_m.z(), below.max_m.z() = beside.min_m.z();
+        if (above.size().z() > 0) check(above, true, false);
+        if (below.size().z() > 0) check(below, true, false);
+      }
+      check(beside, true, false);
+      check(beside, false, true);
+    }
     envelope = std::make_unique<fcl::CollisionObjectd>(boxShape(all, opt.clearance_m));
     tool_T_envelope = boxOffset(all);
     parts_opening_m = opening_m;
@@ -96,15 +122,28 @@ struct CollisionScene::Impl {
       parts[i]->setTransform(world_T_tool * tool_T_part[i]);
       parts[i]->computeAABB();
     }
-    palm_inset->setTransform(world_T_tool * tool_T_palm_inset);
-    palm_inset->computeAABB();
+    for (PalmCheck& c : palm) {
+      c.obj->setTransform(world_T_tool * c.tool_T);
+      c.obj->computeAABB();
+    }
   }
 
   /// Whether part i touches a map obstacle (the parts placed).
   bool partHitsMap(std::size_t i) const {
-    if (i == 0 && firm_obj)
-      return collides(*palm_inset, *octree_obj) || collides(*parts[0], *firm_obj);
-    return collides(*parts[i], *octree_obj);
+    if (i != 0) return collides(*parts[i], *octree_obj);
+    // Without firm cells of their own (the threshold at or above palm_firm_min_p), every
+    // obstacle cell is firm.
+    const fcl::CollisionObjectd& firm = firm_obj ? *firm_obj : *octree_obj;
+    for (const PalmCheck& c : palm)
+      if (collides(*c.obj, c.firm_only ? firm : *octree_obj)) return true;
+    return false;
+  }
+
+  /// Whether the palm (placed) touches one cell, firm or not.
+  bool palmHitsCell(const fcl::CollisionObjectd& cell, bool cell_firm) const {
+    for (const PalmCheck& c : palm)
+      if ((cell_firm || !c.firm_only) && collides(*c.obj, cell)) return true;
+    return false;
   }
 
   static bool collides(const fcl::CollisionObjectd& a, const fcl::CollisionObjectd& b) {
@@ -281,7 +320,7 @@ std::string CollisionScene::explain(const Pose& world_T_tool, double opening_m) 
         fcl::CollisionObjectd cell(std::make_shared<fcl::Boxd>(size, size, size), cell_pose);
         cell.computeAABB();
         const bool firm = !s.firm_obj || it->getOccupancy() >= s.opt.palm_firm_min_p - 1e-9;
-        if (!Impl::collides(i == 0 && !firm ? *s.palm_inset : part, cell)) continue;
+        if (!(i == 0 ? s.palmHitsCell(cell, firm) : Impl::collides(part, cell))) continue;
         if (hits++ == 0) {
           first_at = c;
           first_p = it->getOccupancy();

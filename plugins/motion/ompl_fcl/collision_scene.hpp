@@ -19,6 +19,9 @@ struct CollisionSceneOptions {
   /// that sure stop it at their face, as they stop the fingers. 0: every cell stops it.
   double palm_inset_m = 0.0;
   double palm_firm_min_p = 0.84;
+  /// With palm_inset_m, the palm above and below the fingers' height may reach that far into
+  /// every obstacle cell, firm ones too.
+  bool palm_outside_pads_inset = false;
   double table_thickness_m = 0.05;
   /// Table size used along an axis whose extent the segmentation left at 0 (unknown).
   double table_default_extent_m = 4.0;

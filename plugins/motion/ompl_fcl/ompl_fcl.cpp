@@ -169,6 +169,9 @@ void OmplFclMotionChecker::Settings::bind(ParamBinder& b) {
   b.real("palm_firm_min_p", palm_firm_min_p, "", 0.01, 1.0,
          "Obstacle cells at least this sure stop the palm at their face (the planner's "
          "firm_min_p)");
+  b.boolean("palm_outside_pads_inset", palm_outside_pads_inset,
+            "The palm above and below the fingers' height may reach palm_inset_m into every "
+            "obstacle cell, firm ones too (the planner's palm_outside_pads_inset)");
   b.real("table_thickness_m", table_thickness_m, "m", 0.001, 2.0,
          "Thickness of the table box below the table plane");
   b.real("table_default_extent_m", table_default_extent_m, "m", 0.01, 100.0,
@@ -185,6 +188,7 @@ CollisionSceneOptions OmplFclMotionChecker::Settings::sceneOptions() const {
   o.obstacle_min_p = obstacle_min_p;
   o.palm_inset_m = palm_inset_m;
   o.palm_firm_min_p = palm_firm_min_p;
+  o.palm_outside_pads_inset = palm_outside_pads_inset;
   o.table_thickness_m = table_thickness_m;
   o.table_default_extent_m = table_default_extent_m;
   o.clearance_m = clearance_m;

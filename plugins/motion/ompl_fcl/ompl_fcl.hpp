@@ -52,6 +52,7 @@ class OmplFclMotionChecker final : public MotionChecker {
     double obstacle_min_p = 0.5;
     double palm_inset_m = 0.0;
     double palm_firm_min_p = 0.84;
+    bool palm_outside_pads_inset = false;
     double table_thickness_m = 0.05;
     double table_default_extent_m = 4.0;
     double clearance_m = 0.0;

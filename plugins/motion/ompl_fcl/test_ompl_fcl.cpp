@@ -163,6 +163,25 @@ TEST(OmplFcl, ThePalmReachesIntoFaintCellsOnlyByItsInset) {
   EXPECT_TRUE(freeAt(0.75, 0.0, makePose(Vec3(0.5015, 0.0, 1.0))));  // short of the face
 }
 
+TEST(OmplFcl, ThePalmAboveTheFingersReachesIntoFirmCellsWithPalmOutsidePadsInset) {
+  // Firm cells (p 0.9) whose cubes begin at world x = 0.640, between the fingers, either above
+  // the fingers' height (z 1.015 - 1.025: the palm reaches 1.026) or beside it (z 0.995 -
+  // 1.005); the palm's front stands 2 mm into them with the tool at x = 0.504.
+  const Pose two_mm_in = makePose(Vec3(0.504, 0.0, 1.0));
+  auto freeAt = [&](double z_lo, double z_hi, bool outside) {
+    OccupancyMap map;
+    addCells(map, Vec3(0.6425, -0.0125, z_lo), Vec3(0.6425, 0.0125, z_hi), 0.9);
+    auto m = checker(
+        {{"obstacle_min_p", 0.66}, {"palm_inset_m", 0.0025}, {"palm_outside_pads_inset", outside}});
+    m->setEnvironment(map, TablePlane::horizontal(kTableZ), GripperModel{});
+    std::string why;
+    return m->segmentFree(two_mm_in, two_mm_in, kOpening, &why);
+  };
+  EXPECT_TRUE(freeAt(1.0175, 1.0225, true));    // above the fingers: a lid's rim cells
+  EXPECT_FALSE(freeAt(1.0175, 1.0225, false));  // without the option firm cells stop it
+  EXPECT_FALSE(freeAt(0.9975, 1.0025, true));   // beside the fingers they always do
+}
+
 TEST(OmplFcl, TheFingersAreWhereTheOpeningPutsThem) {
   OccupancyMap map;
   // One column of cells on the closing axis between the pads (tool x = 0.16 at the pose below).

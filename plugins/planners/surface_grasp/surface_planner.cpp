@@ -20,6 +20,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // cell's face, or stops a side grasp's palm hypothesis_inset_m further in (a faint cell under a
 // firm one).
 constexpr char kBlocksAtFace = 1, kBlocksUnderFirm = 2;
+// Which blocking cells a gripper box may reach hypothesis_inset_m into (OrientedCloud's modes).
+constexpr int kInsetNone = 0, kInsetUnderFirm = 1, kInsetAll = 2, kModes = 3;
 using Clock = SteadyClock;
 
 // The cloud seen from one gripper orientation. Coordinates (u, v, w): u along the approach, v
@@ -56,9 +58,9 @@ class OrientedCloud {
       of[i] = binOf(q_[i].y(), q_[i].z());
       ++start_[static_cast<std::size_t>(of[i]) + 1];
       if (blocking_[i])
-        for (int inset = 0; inset < 2; ++inset) {
-          double& m = min_u_[inset][static_cast<std::size_t>(of[i])];
-          m = std::min(m, blockingFront(i, inset));
+        for (int mode = 0; mode < kModes; ++mode) {
+          double& m = min_u_[mode][static_cast<std::size_t>(of[i])];
+          m = std::min(m, blockingFront(i, mode));
         }
     }
     for (std::size_t b = 0; b < bins; ++b) start_[b + 1] += start_[b];
@@ -92,8 +94,8 @@ class OrientedCloud {
 
   /// The least u at which a blocking cell's cube begins, over the cells whose cube overlaps the
   /// footprint [va, vb] x [wa, wb] (infinity when none).
-  /// With `inset`, kBlocksUnderFirm cells begin hypothesis_inset_m inside their face.
-  double firstBlockingU(double va0, double vb0, double wa0, double wb0, bool inset) const {
+  /// `mode`: which cells begin hypothesis_inset_m inside their face (see blockingFront()).
+  double firstBlockingU(double va0, double vb0, double wa0, double wb0, int mode) const {
     const double va = va0 - half_.y(), vb = vb0 + half_.y(), wa = wa0 - half_.z(),
                  wb = wb0 + half_.z();
     int i0, i1, j0, j1;
@@ -102,11 +104,11 @@ class OrientedCloud {
     for (int i = i0; i <= i1; ++i)
       for (int j = j0; j <= j1; ++j) {
         const std::size_t b = static_cast<std::size_t>(i) * nw_ + j;
-        if (!(min_u_[inset][b] < m)) continue;
+        if (!(min_u_[mode][b] < m)) continue;
         const bool inside = v0_ + i * bin_ >= va && v0_ + (i + 1) * bin_ <= vb &&
                             w0_ + j * bin_ >= wa && w0_ + (j + 1) * bin_ <= wb;
         if (inside) {
-          m = min_u_[inset][b];
+          m = min_u_[mode][b];
           continue;
         }
         for (int k = start_[b]; k < start_[b + 1]; ++k) {
@@ -114,17 +116,20 @@ class OrientedCloud {
           if (!blocking_[static_cast<std::size_t>(p)]) continue;
           const Vec3& x = q_[static_cast<std::size_t>(p)];
           if (x.y() >= va && x.y() <= vb && x.z() >= wa && x.z() <= wb)
-            m = std::min(m, blockingFront(static_cast<std::size_t>(p), inset));
+            m = std::min(m, blockingFront(static_cast<std::size_t>(p), mode));
         }
       }
     return m;
   }
 
  private:
-  /// Where along u a blocking cell begins to block: at its cube's face, or with `inset` a
-  /// kBlocksUnderFirm one hypothesis_inset_m further in.
-  double blockingFront(std::size_t i, bool inset) const {
-    return q_[i].x() - front_[inset && blocking_[i] == kBlocksUnderFirm ? 1 : 0];
+  /// Where along u a blocking cell begins to block: at its cube's face (mode kInsetNone),
+  /// hypothesis_inset_m further in if it is kBlocksUnderFirm (kInsetUnderFirm), or that far in
+  /// whatever it is (kInsetAll).
+  double blockingFront(std::size_t i, int mode) const {
+    const bool in =
+        mode == kInsetAll || (mode == kInsetUnderFirm && blocking_[i] == kBlocksUnderFirm);
+    return q_[i].x() - front_[in ? 1 : 0];
   }
   int binOf(double v, double w) const {
     const int i = std::clamp(static_cast<int>(std::floor((v - v0_) / bin_)), 0, nv_ - 1);
@@ -153,7 +158,7 @@ class OrientedCloud {
   double v0_ = 0, w0_ = 0;
   int nv_ = 1, nw_ = 1;
   std::vector<int> start_, items_;
-  std::vector<double> min_u_[2];  // per bin, the least blockingFront(), without and with inset
+  std::vector<double> min_u_[kModes];  // per bin and mode, the least blockingFront()
 };
 
 // One finger's contact as the judge would find it, from the cells.
@@ -201,6 +206,9 @@ void SurfacePlannerOptions::bind(ParamBinder& b) {
          "than firm_min_p that stands under a firm one (a prior's column hung from a seen "
          "part, up to a cell wider than that part); 0: every blocking cell stops it at its "
          "face. The motion checker must allow as much (ompl_fcl's palm_inset_m)");
+  b.boolean("palm_outside_pads_inset", palm_outside_pads_inset,
+            "A side grasp's palm above and below the fingers may reach hypothesis_inset_m into "
+            "every blocking cell, firm ones too (a lid's rim cells over the glass it holds)");
   b.real("firm_min_p", firm_min_p, "", 0.5, 1.0,
          "Blocking cells at least this sure (two Kinect hits: 0.845) stop the palm at their "
          "face; fainter ones under a firm one stop a side grasp's palm hypothesis_inset_m inside "
@@ -420,14 +428,30 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
     auto deepestFree = [&](const Pose3& p) {
       double best = kInf;
       const std::array<Box, 3> boxes = gripperBoxes(g, p.opening);
-      for (std::size_t k = 0; k < boxes.size(); ++k) {
-        const Box& b0 = boxes[k];
-        // Only a side grasp's palm enters the faint cells under firm ones: a finger meeting
-        // one is where the probes look, and they must start clear of it; a top grasp's palm
-        // comes down on what the camera saw least, the top of a glass.
-        const double first =
-            oc.firstBlockingU(p.v + b0.min_m.y(), p.v + b0.max_m.y(), p.w + b0.min_m.z(),
-                              p.w + b0.max_m.z(), k == 0 && !top);
+      // Only a side grasp's palm enters the faint cells under firm ones: a finger meeting
+      // one is where the probes look, and they must start clear of it; a top grasp's palm
+      // comes down on what the camera saw least, the top of a glass. With
+      // palm_outside_pads_inset the palm above and below the fingers enters every cell so far.
+      struct Part {
+        Box box;
+        int mode;
+      };
+      std::vector<Part> parts;
+      const int palm_mode = top ? kInsetNone : kInsetUnderFirm;
+      if (!top && o.palm_outside_pads_inset) {
+        Box mid = g.palm, above = g.palm, below = g.palm;
+        mid.min_m.z() = below.max_m.z() = -0.5 * fh;
+        mid.max_m.z() = above.min_m.z() = 0.5 * fh;
+        parts = {{mid, palm_mode}, {above, kInsetAll}, {below, kInsetAll}};
+      } else {
+        parts = {{boxes[0], palm_mode}};
+      }
+      parts.push_back({boxes[1], kInsetNone});
+      parts.push_back({boxes[2], kInsetNone});
+      for (const Part& part : parts) {
+        const Box& b0 = part.box;
+        const double first = oc.firstBlockingU(p.v + b0.min_m.y(), p.v + b0.max_m.y(),
+                                               p.w + b0.min_m.z(), p.w + b0.max_m.z(), part.mode);
         best = std::min(best, first - (b0.max_m.x() - tp) - 1e-4);
       }
       double slope = 0.0;

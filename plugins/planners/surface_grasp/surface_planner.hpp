@@ -52,6 +52,11 @@ struct SurfacePlannerOptions {
   /// Blocking cells at least this sure stop the palm at their face (two Kinect hits: 0.845; the
   /// transparency prior's columns start just below that, one cell down from the seen cell).
   double firm_min_p = 0.84;
+  /// The palm of a side grasp above and below the fingers' height may reach hypothesis_inset_m
+  /// into every blocking cell, firm ones too: just under a lid the palm's top meets the lid's rim
+  /// cells, which stand up to a cell wider than the lid (the grid and the Kinect's edge noise)
+  /// over the glass the fingers hold. Beside the fingers the palm keeps the rule above.
+  bool palm_outside_pads_inset = false;
   /// With both contacts on sensed cells, a side grasp's palm may reach at most this far into the
   /// believed cells (any p above 0.5, blocking or not) between the fingers' inner faces: what a
   /// sensor confirmed on both sides is one object, and the faint cells between are likely its

@@ -370,6 +370,48 @@ TEST(SurfaceGrasp, ASideGraspsPalmReachesIntoAColumnUnderASeenTopByTheInsetOnly)
   EXPECT_NEAR(nearest(0.9, 0.97, inset), nearest(0.9, 0.97, 0.0), 1e-9);    // firm: at the face
 }
 
+TEST(SurfaceGrasp, ASideGraspsPalmAboveTheFingersReachesIntoALidByTheInset) {
+  // A 60 mm cylinder under a 72 mm lid 10 mm thick, all seen (p 0.97). A side grasp just under
+  // the lid has its palm (52 mm tall) in the lid's height and its fingers (23 mm) below: the lid
+  // stops the palm. With palm_outside_pads_inset the palm above the fingers reaches
+  // hypothesis_inset_m into the lid's cells; beside the fingers it still stops at every face.
+  const GripperModel g;
+  const Vec3 c(0.7, 0.0, kTable);
+  const double body = 0.030, lid = 0.036, lid_z = 0.1, inset = 0.0035;
+  const ProbabilisticCloud cloud = cellsWhere(
+      [&](const Vec3& x) {
+        const double r = std::hypot(x.x() - c.x(), x.y() - c.y()), z = x.z() - kTable;
+        if (z < 0 || z > lid_z + 0.01) return false;
+        if (z >= lid_z) return r <= lid;
+        return r <= body && r >= body - 0.004;
+      },
+      c + Vec3(-0.038, -0.038, 0.0), c + Vec3(0.038, 0.038, lid_z + 0.01));
+  auto nearest = [&](bool outside, double z_lo, double z_hi) {
+    SurfacePlannerOptions o;
+    o.collision_min_p = 0.66;
+    o.hypothesis_inset_m = inset;
+    o.palm_outside_pads_inset = outside;
+    o.max_candidates = 1000;
+    double least = kInf;  // the palm front's least distance from the axis, side grasps in [lo, hi]
+    for (const auto& k : SurfaceGraspPlanner(o).plan(cloud, g, TablePlane::horizontal(kTable))) {
+      const double z = k.world_T_tool.translation().z() - kTable;
+      if (k.family != "side" || z < z_lo || z > z_hi) continue;
+      const Vec3 palm_front = k.world_T_tool.translation() + g.palm.max_m.x() * k.approach_dir;
+      least = std::min(least, (c - palm_front).dot(k.approach_dir));
+    }
+    return least;
+  };
+  // Palm in the lid's height, fingers below it.
+  const double lo = lid_z - g.palm.max_m.z() + 0.003, hi = lid_z - 0.5 * g.finger_height_m - 0.003;
+  const double at_face = nearest(false, lo, hi), inset_in = nearest(true, lo, hi);
+  ASSERT_LT(at_face, 0.06) << "side grasps under the lid are planned";
+  EXPECT_GT(at_face - inset_in, 0.5 * inset);
+  // Never past the middle of the lid's outermost cells (within half a cell's diagonal of it).
+  EXPECT_GT(inset_in, lid - 0.5 * std::sqrt(2.0) * kRes - 1e-4);
+  // Low grasps, the palm below the lid: the body's seen wall stops it at its face either way.
+  EXPECT_NEAR(nearest(true, 0.03, 0.05), nearest(false, 0.03, 0.05), 1e-9);
+}
+
 TEST(SurfaceGrasp, ATopGraspsFingertipsStayAboveTheUnseenBodyUnderASensedTop) {
   // Of a 60 x 80 x 120 mm box the camera saw only the top 30 mm (an opaque band over clear
   // plastic); below stands the column the transparency prior raises, where the real object may
