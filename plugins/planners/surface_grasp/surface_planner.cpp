@@ -1,6 +1,7 @@
 #include "surface_planner.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -423,37 +424,42 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       return m;
     };
 
+    // The palm as the sweep checks it. Only a side grasp's palm enters the faint cells under
+    // firm ones (kInsetUnderFirm): a finger meeting one is where the probes look, and they must
+    // start clear of it; a top grasp's palm comes down on what the camera saw least, the top of
+    // a glass. With palm_outside_pads_inset the palm above and below the fingers' height enters
+    // every cell as far (kInsetAll).
+    struct Part {
+      Box box;
+      int mode;
+    };
+    std::array<Part, 3> palm{};
+    std::size_t palm_parts = 1;
+    palm[0] = {g.palm, top ? kInsetNone : kInsetUnderFirm};
+    if (!top && o.palm_outside_pads_inset) {
+      Box beside = g.palm, above = g.palm, below = g.palm;
+      beside.min_m.z() = std::max(beside.min_m.z(), -0.5 * fh);
+      beside.max_m.z() = std::min(beside.max_m.z(), 0.5 * fh);
+      above.min_m.z() = beside.max_m.z(), below.max_m.z() = beside.min_m.z();
+      palm = {Part{beside, kInsetUnderFirm}, Part{above, kInsetAll}, Part{below, kInsetAll}};
+      palm_parts = 3;
+    }
+
     // The deepest u of the grasp point at which the palm and both fingers, swept in from far
     // back along the approach, are still clear of every blocking cell and of the table.
     auto deepestFree = [&](const Pose3& p) {
       double best = kInf;
       const std::array<Box, 3> boxes = gripperBoxes(g, p.opening);
-      // Only a side grasp's palm enters the faint cells under firm ones: a finger meeting
-      // one is where the probes look, and they must start clear of it; a top grasp's palm
-      // comes down on what the camera saw least, the top of a glass. With
-      // palm_outside_pads_inset the palm above and below the fingers enters every cell so far.
-      struct Part {
-        Box box;
-        int mode;
+      // How far the grasp point may go before box `b` meets a cell it may not enter.
+      auto stop = [&](const Box& b, int mode) {
+        return oc.firstBlockingU(p.v + b.min_m.y(), p.v + b.max_m.y(), p.w + b.min_m.z(),
+                                 p.w + b.max_m.z(), mode) -
+               (b.max_m.x() - tp) - 1e-4;
       };
-      std::vector<Part> parts;
-      const int palm_mode = top ? kInsetNone : kInsetUnderFirm;
-      if (!top && o.palm_outside_pads_inset) {
-        Box mid = g.palm, above = g.palm, below = g.palm;
-        mid.min_m.z() = below.max_m.z() = -0.5 * fh;
-        mid.max_m.z() = above.min_m.z() = 0.5 * fh;
-        parts = {{mid, palm_mode}, {above, kInsetAll}, {below, kInsetAll}};
-      } else {
-        parts = {{boxes[0], palm_mode}};
-      }
-      parts.push_back({boxes[1], kInsetNone});
-      parts.push_back({boxes[2], kInsetNone});
-      for (const Part& part : parts) {
-        const Box& b0 = part.box;
-        const double first = oc.firstBlockingU(p.v + b0.min_m.y(), p.v + b0.max_m.y(),
-                                               p.w + b0.min_m.z(), p.w + b0.max_m.z(), part.mode);
-        best = std::min(best, first - (b0.max_m.x() - tp) - 1e-4);
-      }
+      for (std::size_t k = 0; k < palm_parts; ++k)
+        best = std::min(best, stop(palm[k].box, palm[k].mode));
+      for (std::size_t k = 1; k < boxes.size(); ++k)
+        best = std::min(best, stop(boxes[k], kInsetNone));
       double slope = 0.0;
       const double m = lowest(p, &slope);
       if (slope < -1e-9)
