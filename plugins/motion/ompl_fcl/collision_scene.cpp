@@ -59,11 +59,11 @@ struct CollisionScene::Impl {
   // Gripper parts: palm, left finger, right finger; shapes rebuilt when the opening changes.
   std::array<std::unique_ptr<fcl::CollisionObjectd>, 3> parts;
   std::array<Pose, 3> tool_T_part;
-  // What the palm is checked as: boxes, each against every obstacle cell or only the firm ones
-  // (the palm itself; with palm_inset_m the palm with its front palm_inset_m further back
-  // against every cell and the whole palm against the firm ones, the part beside the fingers'
-  // height only when palm_outside_pads_inset holds, the parts above and below it shortened
-  // against every cell).
+  // The palm as the checks see it, boxes each against every obstacle cell or only the firm
+  // ones. Without palm_inset_m, the palm. With it, the palm beside the fingers' height (all of
+  // it, unless palm_outside_pads_inset) with its front palm_inset_m further back against every
+  // cell and whole against the firm ones; with palm_outside_pads_inset also the palm above and
+  // below that height, shortened, against every cell.
   struct PalmCheck {
     std::unique_ptr<fcl::CollisionObjectd> obj;
     Pose tool_T;
