@@ -7,34 +7,16 @@ check() {  # check <description> <condition...>
   if "$@"; then echo "ok: $what"; else echo "FAILED: $what"; fail=1; fi
 }
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-exec 3>&1  # the suite's own output, beside what the commands print
-# pt <arguments...>: the command. LeakSanitizer's own tracer can crash at exit ("Tracer caught
-# signal 11", "LeakSanitizer has encountered a fatal error": not a leak report); the sanitizer
-# suite meets it on a few of these commands, every time under ctest and never run alone. What
-# the checks look at is the command's exit and output, so such a run is made again without the
-# leak check; every other run keeps it.
-pt() {
-  "$PRETOUCH" "$@" >"$tmp/pt.out" 2>"$tmp/pt.err"
-  local rc=$?
-  if [ $rc -ne 0 ] && grep -qF "LeakSanitizer has encountered a fatal error" "$tmp/pt.err"; then
-    echo "note: pretouch $*: LeakSanitizer's tracer crashed at exit; again without the leak check" >&3
-    ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" "$PRETOUCH" "$@"
-    return
-  fi
-  cat "$tmp/pt.out"
-  cat "$tmp/pt.err" >&2
-  return $rc
-}
 
-out=$(pt --version); check "--version names the ABI" grep -q "plugin ABI" <<<"$out"
+out=$("$PRETOUCH" --version); check "--version names the ABI" grep -q "plugin ABI" <<<"$out"
 
-pt plugins >"$tmp/plugins.txt" 2>"$tmp/plugins.err"
+"$PRETOUCH" plugins >"$tmp/plugins.txt" 2>"$tmp/plugins.err"
 check "plugins exits 0" test $? -eq 0
 check "plugins lists knn_mean with its k parameter" grep -q "stability_metric  knn_mean" "$tmp/plugins.txt"
 check "plugins shows parameter k" grep -qE -- "- k +int" "$tmp/plugins.txt"
-pt plugins --kind nonsense >/dev/null 2>&1; check "unknown --kind exits 2" test $? -eq 2
+"$PRETOUCH" plugins --kind nonsense >/dev/null 2>&1; check "unknown --kind exits 2" test $? -eq 2
 
-pt validate "$SRC/configs/default.yaml" >"$tmp/ok.txt" 2>&1
+"$PRETOUCH" validate "$SRC/configs/default.yaml" >"$tmp/ok.txt" 2>&1
 check "default.yaml validates" test $? -eq 0
 
 cat >"$tmp/typo.yaml" <<'YAML'
@@ -45,27 +27,27 @@ stability:
 planner:
   name: nonexistent_planner
 YAML
-pt validate "$tmp/typo.yaml" >"$tmp/out.txt" 2>"$tmp/err.txt"
+"$PRETOUCH" validate "$tmp/typo.yaml" >"$tmp/out.txt" 2>"$tmp/err.txt"
 rc=$?
 check "validate of a typo'd config exits 2" test $rc -eq 2
 check "the typo is reported at file:line:column with a suggestion" \
   grep -qF "$tmp/typo.yaml:4:5: stability.params.kk: unknown parameter of knn_mean; did you mean 'k'?" "$tmp/err.txt"
 check "an unknown plugin is reported" grep -qF "$tmp/typo.yaml:6:9: planner.name: no grasp planner 'nonexistent_planner'" "$tmp/err.txt"
 
-pt validate "$tmp/missing.yaml" >/dev/null 2>"$tmp/err2.txt"
+"$PRETOUCH" validate "$tmp/missing.yaml" >/dev/null 2>"$tmp/err2.txt"
 check "a missing file exits 2" test $? -eq 2
 check "a missing file is named" grep -q "no such file" "$tmp/err2.txt"
 
-pt run "$SRC/configs/default.yaml" --set loop.max_candidates=300 >/dev/null 2>"$tmp/err3.txt"
+"$PRETOUCH" run "$SRC/configs/default.yaml" --set loop.max_candidates=300 >/dev/null 2>"$tmp/err3.txt"
 check "a bad --set exits 2" test $? -eq 2
 check "a bad --set is named as the option, not as a file" \
   grep -qxF -- "--set: loop.max_candidates: 300 is out of range [1, 100]" "$tmp/err3.txt"
 
 # `plot`: a recorded trial drawn as DIR/trial.svg.
 rec="$tmp/rec"
-pt run "$SRC/configs/default.yaml" --seed 11 --set planner=weighted_pca --set loop.max_iterations=2 --record "$rec" >"$tmp/run.txt" 2>&1
+"$PRETOUCH" run "$SRC/configs/default.yaml" --seed 11 --set planner=weighted_pca --set loop.max_iterations=2 --record "$rec" >"$tmp/run.txt" 2>&1
 check "a recorded trial runs" test $? -eq 0
-pt plot "$rec" >"$tmp/plot.txt" 2>&1
+"$PRETOUCH" plot "$rec" >"$tmp/plot.txt" 2>&1
 check "plot of a record exits 0" test $? -eq 0
 check "plot writes trial.svg" test -s "$rec/trial.svg"
 # Well-formed XML with one panel per iteration of trial.json, and a probe arrow for each probe.
@@ -95,7 +77,7 @@ print("svg ok:", n, "panels")
 PY
 check "trial.svg is well-formed, one panel per iteration, probe arrows" test $? -eq 0
 cat "$tmp/svgcheck.txt"
-pt plot "$rec" --max-points 50 --out "$tmp/small.svg" >/dev/null 2>&1
+"$PRETOUCH" plot "$rec" --max-points 50 --out "$tmp/small.svg" >/dev/null 2>&1
 check "--max-points makes a smaller picture" test "$(stat -c %s "$tmp/small.svg")" -lt "$(stat -c %s "$rec/trial.svg")"
 
 # The marks at the probes' ends: a detection (orange dot), nothing (cross), a touch (red cross).
@@ -113,7 +95,7 @@ def probe(detected, disturbed):
 it["probes"] = [probe(True, False), probe(False, False), probe(False, True)]
 json.dump(t, open(sys.argv[1], "w"))
 PY
-pt plot "$tmp/marks" >/dev/null 2>&1
+"$PRETOUCH" plot "$tmp/marks" >/dev/null 2>&1
 check "plot of hand-made probe outcomes exits 0" test $? -eq 0
 python3 - "$tmp/marks/trial.svg" <<'PY'
 import sys, xml.dom.minidom
@@ -127,7 +109,7 @@ PY
 check "a detection, a miss and a touch are each marked in both views" test $? -eq 0
 
 plot_fails() {  # plot_fails <description> <dir> <expected message>
-  pt plot "$2" >/dev/null 2>"$tmp/plot_err.txt"
+  "$PRETOUCH" plot "$2" >/dev/null 2>"$tmp/plot_err.txt"
   local rc=$?
   check "plot of $1 exits 2 (got $rc)" test $rc -eq 2
   check "plot of $1 says: $3" grep -qF -- "$3" "$tmp/plot_err.txt"
@@ -147,7 +129,7 @@ plot_fails "a truncated cloud" "$tmp/cutpcd" "iter_01_cloud.pcd:"
 # Inputs that used to be accepted and meant nothing: each is refused with exit 2 and says why.
 refused() {  # refused <description> <expected message> <command arguments...>
   local what=$1 expect=$2; shift 2
-  pt "$@" >"$tmp/refused.out" 2>&1
+  "$PRETOUCH" "$@" >"$tmp/refused.out" 2>&1
   local rc=$?
   check "$what exits 2 (got $rc)" test $rc -eq 2
   # A crash or a sanitizer's report says why only in what the command printed: show it.
@@ -182,15 +164,15 @@ refused "a loop.probe_target that is not a choice" \
 printf 'include: %s\ngripper:\n  palm_min_m: [0.04, 0.1]\n' "$SRC/configs/default.yaml" >"$tmp/palm.yaml"
 refused "a gripper corner of two numbers" \
   "palm.yaml:3:15: gripper.palm_min_m: expected 3 numbers [x, y, z]" validate "$tmp/palm.yaml"
-pt plugins --markdown >"$tmp/reference.md" 2>/dev/null
+"$PRETOUCH" plugins --markdown >"$tmp/reference.md" 2>/dev/null
 check "the reference lists the loop section's keys" \
   grep -qF '| `probe_target` | string |  | first_touch \| contact \| knn_centroid | `"first_touch"` |' "$tmp/reference.md"
-pt validate "$SRC/configs/default.yaml" --set planner=cgal_hull \
+"$PRETOUCH" validate "$SRC/configs/default.yaml" --set planner=cgal_hull \
   --set planner.params.max_candidates=5 >"$tmp/short.out" 2>&1
 check "a planner shorthand takes --set params (got $?)" grep -q "planner: cgal_hull" "$tmp/short.out"
-pt plugins --plugin-dir "$tmp/afile" >/dev/null 2>"$tmp/pdir.err"
+"$PRETOUCH" plugins --plugin-dir "$tmp/afile" >/dev/null 2>"$tmp/pdir.err"
 check "--plugin-dir FILE says it is a file" grep -q "is a file, not a plugin directory" "$tmp/pdir.err"
-pt plugins --plugin-dir "$PLUGINS" >/dev/null 2>"$tmp/notelf.err"
+"$PRETOUCH" plugins --plugin-dir "$PLUGINS" >/dev/null 2>"$tmp/notelf.err"
 check "a file that is not a library: the loader's reason, no stray errno" \
   bash -c "grep -q 'not_elf.so: cannot load as a shared library (file too short)' '$tmp/notelf.err' && ! grep -q 'Bad file descriptor' '$tmp/notelf.err'"
 
@@ -223,7 +205,7 @@ refused "a mesh of zero-area triangles" "flat.obj': all of its 1 triangles have 
 # without the files the missing mesh is named with the object file's line.
 if [ -d "$SRC/configs/objects/real/meshes" ]; then
   for scene in "$SRC"/configs/scenes/real/*.yaml; do
-    pt validate "$SRC/configs/default.yaml" --scene "$scene" >/dev/null 2>&1
+    "$PRETOUCH" validate "$SRC/configs/default.yaml" --scene "$scene" >/dev/null 2>&1
     check "$(basename "$scene") validates" test $? -eq 0
   done
 fi
@@ -239,19 +221,19 @@ sed "s|pose: {x_m: 0.68|pose: {x_m: 1.14|; s|\.\./objects/|$SRC/configs/objects/
   "$SRC/configs/scenes/box.yaml" >"$tmp/edge_scene.yaml"
 refused "an object over the table's edge" "the object's poses reach off the table: its footprint spans x" \
   run "$SRC/configs/default.yaml" --scene "$tmp/edge_scene.yaml"
-pt run "$SRC/configs/default.yaml" --scene "$SRC/configs/scenes/box.yaml" \
+"$PRETOUCH" run "$SRC/configs/default.yaml" --scene "$SRC/configs/scenes/box.yaml" \
   --set workspace.max_m=[0.70,0.40,1.10] >"$tmp/ws.out" 2>&1
 check "an object leaving the workspace is warned of" \
   grep -qF "warning: $SRC/configs/scenes/box.yaml: objects[0] ('box') can lie outside the config's workspace" "$tmp/ws.out"
 
 # `plan --judge`: every weighed candidate with the simulator's verdict, and a count of them.
-pt plan --config "$SRC/configs/presets/surface_grasp.yaml" \
+"$PRETOUCH" plan --config "$SRC/configs/presets/surface_grasp.yaml" \
   --scene "$SRC/configs/scenes/mug.yaml" --seed 3 --top 4 --judge >"$tmp/judge.out" 2>&1
 check "plan --judge exits 0 (got $?)" test $? -eq 0
 check "plan --judge gives each of 4 candidates a verdict" \
   test "$(grep -cE '^ +sim judge: (success|fails: |disturbed: )' "$tmp/judge.out")" -eq 4
 check "plan --judge counts them" grep -qE "^sim judge: +[0-4] of 4 candidates weighed" "$tmp/judge.out"
-pt plan --cloud "$tmp/frame.pcd" --sensor-origin 0,0,1.4 \
+"$PRETOUCH" plan --cloud "$tmp/frame.pcd" --sensor-origin 0,0,1.4 \
   --judge >"$tmp/judge2.out" 2>&1
 check "plan --judge without --scene exits 2 (got $?)" test $? -eq 2
 check "plan --judge without --scene says why" grep -q "needs --scene" "$tmp/judge2.out"
