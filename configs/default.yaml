@@ -62,6 +62,11 @@ planner:
     # (270 -> 277 over seeds 1-50, 270 -> 281 over 51-100; the coffee press 42 -> 48 and
     # 43 -> 48 of 50). The motion checker allows as much.
     palm_outside_pads_inset: true
+    # A sensed flat face's pad rule from the line through its cells' steps: a box's face a few
+    # degrees off the fingers is a staircase of cells whose treads tie the fingertip with the
+    # pad while the face meets the tip first (277 -> 282 over seeds 1-50, 281 -> 280 over
+    # 51-100; the box 44 -> 46, the mug 45 -> 48 of 50; docs/architecture.md).
+    flat_face_fit: true
 
 stability:
   name: knn_mean

@@ -1,10 +1,12 @@
 #include "surface_planner.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <utility>
 
 #include "cluster_box.hpp"
@@ -196,6 +198,48 @@ double marginOver(double lead_m, double scale_m) {
   return scale_m > 0 ? 1.0 - std::clamp(lead_m / scale_m, 0.0, 1.0) : 1.0;
 }
 
+/// The pad rule on a flat face, from the cells a finger meets first along its length: `front`
+/// holds, per column of cells along the finger, its position u (tool x) and how near the finger
+/// its nearest cell stands. A face a few degrees off the finger's length is a staircase of 5 mm
+/// steps whose treads tie the tip (or root) with the pad; the line through the steps does not.
+/// Flat when a line fits the steps about as well as a parabola does (a staircase leaves about
+/// res / sqrt 12 either way; a 35 - 40 mm radius over the finger's 47 mm leaves twice that about
+/// a line and the staircase's about a parabola). Empty when the face is not flat or the pad
+/// meets none of it.
+struct FaceLine {
+  double pad_lead_m, off_pad_lead_m;  ///< The line's nearest point on and off the pad.
+};
+std::optional<FaceLine> flatFaceLine(const std::vector<std::pair<double, double>>& front,
+                                     double pad_centre_m, double pad_half_m, double res) {
+  constexpr double kLineOverParabola = 1.3, kFloorCells = 0.1, kMaxCells = 0.5;
+  if (front.size() < 4) return std::nullopt;
+  // Least squares with u about the pad's centre: a line (2 terms) and a parabola (3).
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Vec3 rhs = Vec3::Zero();
+  for (const auto& [u, lead] : front) {
+    const double x = u - pad_centre_m;
+    const Vec3 phi(1.0, x, x * x);
+    a += phi * phi.transpose(), rhs += phi * lead;
+  }
+  const Eigen::Vector2d line = a.topLeftCorner<2, 2>().ldlt().solve(rhs.head<2>());
+  const Vec3 parabola = a.ldlt().solve(rhs);
+  double ss_line = 0.0, ss_parabola = 0.0, on_pad = -kInf, off_pad = -kInf;
+  for (const auto& [u, lead] : front) {
+    const double x = u - pad_centre_m, fit = line(0) + line(1) * x;
+    ss_line += (lead - fit) * (lead - fit);
+    const double q = parabola(0) + parabola(1) * x + parabola(2) * x * x;
+    ss_parabola += (lead - q) * (lead - q);
+    double& nearest = std::abs(x) <= pad_half_m ? on_pad : off_pad;
+    nearest = std::max(nearest, fit);
+  }
+  const double n = static_cast<double>(front.size());
+  const double rms_line = std::sqrt(ss_line / n), rms_parabola = std::sqrt(ss_parabola / n);
+  const bool flat = rms_line <= kLineOverParabola * rms_parabola + kFloorCells * res &&
+                    rms_line < kMaxCells * res;
+  if (!flat || !std::isfinite(on_pad)) return std::nullopt;
+  return FaceLine{on_pad, off_pad};
+}
+
 }  // namespace
 
 void SurfacePlannerOptions::bind(ParamBinder& b) {
@@ -229,6 +273,10 @@ void SurfacePlannerOptions::bind(ParamBinder& b) {
          "estimates)");
   b.real("pad_tolerance_m", pad_tolerance_m, "m", 0.0, 0.02,
          "A finger's first touch may be at most this much nearer than its pad's");
+  b.boolean("flat_face_fit", flat_face_fit,
+            "A sensed contact on a flat face takes the pad rule from the line through the cells "
+            "the finger meets first along its length, not from the cells: a face a few degrees "
+            "off the finger is a staircase of cells whose steps tie its tip with its pad");
   b.real("finger_clearance_m", finger_clearance_m, "m", 0.0, 0.05,
          "Each finger opens this far beyond the segment it holds, within the gripper's "
          "range");
@@ -492,6 +540,7 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
     // more than filling them.
     std::vector<Lead> leads;
     std::vector<char> covered;
+    std::vector<std::pair<double, double>> front;
     auto touch = [&](const Pose3& p, Finger f) {
       FingerTouch t;
       const double sign = f == Finger::left ? 1.0 : -1.0;
@@ -573,6 +622,21 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
         }
       }
       t.angle_rad = worst >= 0.0 ? worst : 0.5 * M_PI;
+      // On a flat face the line through the cells' steps says which part of the finger meets it
+      // first. A hypothesis's cells are not a face the camera saw: left to the probes.
+      if (o.flat_face_fit && !t.hypothesised) {
+        std::map<long, double> nearest;  // per column of cells along the finger
+        for (const Lead& l : leads) {
+          if (!evidence(l)) continue;
+          const double ur = oc.q(l.i).x() - u_root;
+          auto [it, fresh] = nearest.emplace(std::lround(std::floor(ur / res)), l.lead);
+          if (!fresh) it->second = std::max(it->second, l.lead);
+        }
+        front.clear();
+        for (const auto& [k, lead] : nearest) front.emplace_back((k + 0.5) * res, lead);
+        if (const auto face = flatFaceLine(front, g.pad_centre_x_m, 0.5 * g.pad_length_m, res))
+          t.pad = face->off_pad_lead_m - face->pad_lead_m <= o.pad_tolerance_m;
+      }
       t.p = p_n > 0 ? p_sum / p_n : 0.0;
       t.coverage = static_cast<double>(std::count(covered.begin(), covered.end(), 1)) /
                    static_cast<double>(covered.size());

@@ -29,6 +29,14 @@ struct SurfacePlannerOptions {
   double friction_margin_deg = 5.0;  ///< Contacts must lie this far inside the cone.
   /// A finger's first touch may be at most this much nearer than its pad's (the judge's rule).
   double pad_tolerance_m = 0.0015;
+  /// A sensed contact on a flat face takes the pad rule from the line through the cells the
+  /// finger meets first along its length (per column of cells, the nearest), not from the cells.
+  /// A box's face turned 5 - 15 deg off the fingers is a staircase of 5 mm cells whose treads tie
+  /// its tip with its pad while the face meets the tip first ("toward its tip, 7.7 mm beyond the
+  /// pad"), and a face turned with the fingers ties a step with the pad. Flat: a line fits the
+  /// steps about as well as a parabola. Over 50 paired seeds a scene, 277 -> 282 grasped of 300
+  /// (seeds 1 - 50; the box and the mug), 281 -> 280 (51 - 100) (docs/architecture.md).
+  bool flat_face_fit = false;
   double finger_clearance_m = 0.008;  ///< Each finger opens this far beyond the held segment.
   /// ...and this far where an end of the segment is a hypothesis (its width is a guess).
   double hypothesis_clearance_m = 0.02;

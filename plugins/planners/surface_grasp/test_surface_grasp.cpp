@@ -494,3 +494,40 @@ TEST(SurfaceGrasp, ATopGraspIsCentredOverThePartItHoldsNotOverTheCloud) {
   EXPECT_LT(on_held, 0.5 * g.pad_height_m);
   EXPECT_GT(on_cloud, 0.5 * g.pad_height_m);
 }
+
+TEST(SurfaceGrasp, OnASolidBoxTurnedAFewDegreesTheFingersLieAlongItsFaces) {
+  // A solid cloud (as the occlusion prior fills one), every cell sensed. Fingers 9 deg or more off
+  // a face meet it with the tip (or root) 1.5 mm before the pad (9.5 mm x tan 9 deg): the judge's
+  // "off its pad". On the cells such a grasp looks perfect when it runs along the lattice, the
+  // steps of the turned face tying with the pad; the line through the steps does not.
+  const GripperModel g;
+  const Vec3 c0(0.7, 0.0, kTable);
+  auto offFaceSideGrasps = [&](const GraspCandidates& cands, double yaw) {
+    const Vec3 ax(std::cos(yaw), std::sin(yaw), 0.0), ay(-std::sin(yaw), std::cos(yaw), 0.0);
+    int n = 0;
+    for (const GraspCandidate& c : cands) {
+      const double along =
+          std::max(std::abs(c.closing_axis.dot(ax)), std::abs(c.closing_axis.dot(ay)));
+      if (c.family == "side" && along < std::cos(9.0 * M_PI / 180.0)) ++n;
+    }
+    return n;
+  };
+  SurfacePlannerOptions fit;
+  fit.flat_face_fit = true;
+  int off_without = 0;
+  for (const double yaw : {0.2, 0.25}) {
+    SCOPED_TRACE("yaw " + std::to_string(yaw));
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+    const auto cloud = cellsWhere(
+        [&](const Vec3& x) {
+          const Vec3 q = r.transpose() * (x - c0 - Vec3(0, 0, 0.06));
+          return (q.cwiseAbs() - Vec3(0.03, 0.04, 0.06)).maxCoeff() <= 0.0;
+        },
+        c0 + Vec3(-0.06, -0.06, 0.0), c0 + Vec3(0.06, 0.06, 0.125));
+    const auto with = SurfaceGraspPlanner(fit).plan(cloud, g, TablePlane::horizontal(kTable));
+    ASSERT_FALSE(with.empty());
+    EXPECT_EQ(offFaceSideGrasps(with, yaw), 0);
+    off_without += offFaceSideGrasps(planner().plan(cloud, g, TablePlane::horizontal(kTable)), yaw);
+  }
+  EXPECT_GT(off_without, 0) << "the cells alone no longer tie a turned face's steps with the pad";
+}
