@@ -40,8 +40,9 @@ ProbabilisticCloud cellsWhere(F&& on_surface, const Vec3& lo, const Vec3& hi) {
   return c;
 }
 
-// A box 60 x 80 x 120 mm turned by `yaw` about z, standing on the table at (0.7, 0).
-ProbabilisticCloud boxShell(double yaw) {
+// A box 60 x 80 x 120 mm turned by `yaw` about z, standing on the table at (0.7, 0): its faces'
+// cells, or with `solid` every cell inside it too (as the occlusion prior fills an object).
+ProbabilisticCloud boxShell(double yaw, bool solid = false) {
   const Vec3 c(0.7, 0.0, kTable);
   const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
   const Vec3 half(0.03, 0.04, 0.06);
@@ -49,7 +50,7 @@ ProbabilisticCloud boxShell(double yaw) {
       [&](const Vec3& x) {
         const Vec3 q = r.transpose() * (x - c - Vec3(0, 0, 0.06));
         const Vec3 d = q.cwiseAbs() - half;
-        return d.maxCoeff() <= 0.0 && d.maxCoeff() > -0.001;
+        return d.maxCoeff() <= 0.0 && (solid || d.maxCoeff() > -0.001);
       },
       c + Vec3(-0.06, -0.06, 0.0), c + Vec3(0.06, 0.06, 0.125));
 }
@@ -501,7 +502,6 @@ TEST(SurfaceGrasp, OnASolidBoxTurnedAFewDegreesTheFingersLieAlongItsFaces) {
   // "off its pad". On the cells such a grasp looks perfect when it runs along the lattice, the
   // steps of the turned face tying with the pad; the line through the steps does not.
   const GripperModel g;
-  const Vec3 c0(0.7, 0.0, kTable);
   auto offFaceSideGrasps = [&](const GraspCandidates& cands, double yaw) {
     const Vec3 ax(std::cos(yaw), std::sin(yaw), 0.0), ay(-std::sin(yaw), std::cos(yaw), 0.0);
     int n = 0;
@@ -517,13 +517,7 @@ TEST(SurfaceGrasp, OnASolidBoxTurnedAFewDegreesTheFingersLieAlongItsFaces) {
   int off_without = 0;
   for (const double yaw : {0.2, 0.25}) {
     SCOPED_TRACE("yaw " + std::to_string(yaw));
-    const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
-    const auto cloud = cellsWhere(
-        [&](const Vec3& x) {
-          const Vec3 q = r.transpose() * (x - c0 - Vec3(0, 0, 0.06));
-          return (q.cwiseAbs() - Vec3(0.03, 0.04, 0.06)).maxCoeff() <= 0.0;
-        },
-        c0 + Vec3(-0.06, -0.06, 0.0), c0 + Vec3(0.06, 0.06, 0.125));
+    const auto cloud = boxShell(yaw, /*solid=*/true);
     const auto with = SurfaceGraspPlanner(fit).plan(cloud, g, TablePlane::horizontal(kTable));
     ASSERT_FALSE(with.empty());
     EXPECT_EQ(offFaceSideGrasps(with, yaw), 0);
