@@ -100,14 +100,12 @@ struct CollisionScene::Impl {
     if (!(opt.palm_inset_m > 0.0)) {
       check(gripper.palm, false, false);
     } else {
-      Box beside = gripper.palm, above = gripper.palm, below = gripper.palm;
+      Box beside = gripper.palm;
       if (opt.palm_outside_pads_inset) {
-        const double half = 0.5 * gripper.finger_height_m;
-        beside.min_m.z() = std::max(beside.min_m.z(), -half);
-        beside.max_m.z() = std::min(beside.max_m.z(), half);
-        above.min_m.z() = beside.max_m.z(), below.max_m.z() = beside.min_m.z();
-        if (above.size().z() > 0) check(above, true, false);
-        if (below.size().z() > 0) check(below, true, false);
+        const GripperModel::PalmBands bands = gripper.palmBands();
+        beside = bands.beside;
+        if (bands.above.size().z() > 0) check(bands.above, true, false);
+        if (bands.below.size().z() > 0) check(bands.below, true, false);
       }
       check(beside, true, false);
       check(beside, false, true);

@@ -485,11 +485,9 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
     std::size_t palm_parts = 1;
     palm[0] = {g.palm, top ? kInsetNone : kInsetUnderFirm};
     if (!top && o.palm_outside_pads_inset) {
-      Box beside = g.palm, above = g.palm, below = g.palm;
-      beside.min_m.z() = std::max(beside.min_m.z(), -0.5 * fh);
-      beside.max_m.z() = std::min(beside.max_m.z(), 0.5 * fh);
-      above.min_m.z() = beside.max_m.z(), below.max_m.z() = beside.min_m.z();
-      palm = {Part{beside, kInsetUnderFirm}, Part{above, kInsetAll}, Part{below, kInsetAll}};
+      const GripperModel::PalmBands bands = g.palmBands();
+      palm = {Part{bands.beside, kInsetUnderFirm}, Part{bands.above, kInsetAll},
+              Part{bands.below, kInsetAll}};
       palm_parts = 3;
     }
 
@@ -625,15 +623,19 @@ GraspCandidates SurfaceGraspPlanner::plan(const ProbabilisticCloud& cloud, const
       // On a flat face the line through the cells' steps says which part of the finger meets it
       // first. A hypothesis's cells are not a face the camera saw: left to the probes.
       if (o.flat_face_fit && !t.hypothesised) {
-        std::map<long, double> nearest;  // per column of cells along the finger
-        for (const Lead& l : leads) {
-          if (!evidence(l)) continue;
-          const double ur = oc.q(l.i).x() - u_root;
-          auto [it, fresh] = nearest.emplace(std::lround(std::floor(ur / res)), l.lead);
-          if (!fresh) it->second = std::max(it->second, l.lead);
-        }
+        // Per column of cells along the finger (its centre u), the nearest lead.
         front.clear();
-        for (const auto& [k, lead] : nearest) front.emplace_back((k + 0.5) * res, lead);
+        for (const Lead& l : leads)
+          if (evidence(l))
+            front.emplace_back((std::floor((oc.q(l.i).x() - u_root) / res) + 0.5) * res, l.lead);
+        std::sort(front.begin(), front.end());
+        std::size_t columns = 0;
+        for (const auto& [u, lead] : front)
+          if (columns > 0 && front[columns - 1].first == u)
+            front[columns - 1].second = lead;  // sorted: the last of a column is its nearest
+          else
+            front[columns++] = {u, lead};
+        front.resize(columns);
         if (const auto face = flatFaceLine(front, g.pad_centre_x_m, 0.5 * g.pad_length_m, res))
           t.pad = face->off_pad_lead_m - face->pad_lead_m <= o.pad_tolerance_m;
       }

@@ -101,6 +101,21 @@ struct GripperModel {
     }
     return out;
   }
+  /// The palm cut at the fingers' height: the part beside the fingers and the parts above and
+  /// below them (empty, zero height, where the palm is no taller than the fingers). A palm
+  /// stopping short of a lid's rim cells above the fingers is one the planner and the motion
+  /// checker treat apart from the part beside what the pads hold.
+  struct PalmBands {
+    Box beside, above, below;
+  };
+  PalmBands palmBands() const {
+    PalmBands b{palm, palm, palm};
+    b.beside.min_m.z() = std::max(palm.min_m.z(), -0.5 * finger_height_m);
+    b.beside.max_m.z() = std::min(palm.max_m.z(), 0.5 * finger_height_m);
+    b.above.min_m.z() = b.beside.max_m.z();
+    b.below.max_m.z() = b.beside.min_m.z();
+    return b;
+  }
   /// The free space between the fingers at a given opening, tool frame.
   Box closingRegion(double opening_m) const {
     const double inner = 0.5 * opening_m, h = 0.5 * finger_height_m;
